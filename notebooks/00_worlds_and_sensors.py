@@ -1,0 +1,214 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3 (ipykernel)
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # 00 · Worlds and sensors
+#
+# Every experiment in this companion runs in a simulated 2-D world: a [pymunk](https://www.pymunk.org)
+# space stepped at a fixed time step, with walls, doors, ceiling lights, posters, desk objects
+# and walking people. The sensors the five papers use are built on that world:
+#
+# * a **laser range finder** (Kluge's wheelchair: 361 beams over 180°) and short **infrared**
+#   beams (Martín's legged robot) by ray casting;
+# * a **camera** that renders real RGB images by casting one ray per image column, either a
+#   pinhole camera (Martín, Porta) or a 360° panorama (Kröse);
+# * **3-D map points** on wall surfaces projected with a pinhole model, as the humanoid paper's
+#   visual localization needs.
+#
+# This notebook tours the three shared worlds, takes a scan, renders images, projects map
+# points and shows that the same seed gives the same run. Items here are the foundation's own
+# (prefix **W**); the papers' items start in notebook 01.
+
+# %%
+# %matplotlib inline
+import matplotlib.pyplot as plt
+import numpy as np
+
+from repro.plotting.common import draw_pose, draw_rays, draw_world, savefig
+from repro.reference import ROOT, check, record
+from repro.sensors import Camera, Laser, project_points
+from repro.world import load_world
+
+WORLDS = ROOT / "data" / "worlds"
+plt.rcParams["figure.dpi"] = 80
+
+# %% [markdown]
+# ## W-F1 · The three worlds from above
+#
+# A world is a JSON spec in `data/worlds/` (format at the top of `repro/world/spec.py`). The
+# spec is validated on load; a malformed file stops with one line naming the file, the field
+# and the problem (try `python -m repro world check FILE`). Three worlds are shared:
+#
+# * **corridor**: a 20 m office corridor with doors on both sides (closed doors solid, open ones
+#   dotted), ceiling lights every 2.5 m, two rooms behind doors and two people walking;
+# * **room**: a 6 × 4 m office with a desk carrying movable objects, posters and a plant;
+# * **station**: a 30 × 16 m concourse with pillars and twenty pedestrians, some standing.
+
+# %%
+corridor = load_world(WORLDS / "corridor.json", seed=0)
+room = load_world(WORLDS / "room.json", seed=0)
+station = load_world(WORLDS / "station.json", seed=0)
+
+fig, axes = plt.subplots(1, 3, figsize=(15, 4), gridspec_kw={"width_ratios": [2.2, 1, 1.6]})
+for ax, w in zip(axes, (corridor, room, station), strict=True):
+    draw_world(w, ax, map_points=True)
+    ax.set_title(f"{w.name}: {len(w.segments())} surfaces, {len(w.people)} people")
+savefig(fig, "W-F1_worlds")
+
+# %% [markdown]
+# ## W-F2 · A laser scan in the station
+#
+# The laser casts 361 beams over 180° at 0.5° spacing from 0.4 m above the floor, with 1 cm
+# Gaussian range noise from a seeded generator. Beams without a return read the maximum range
+# (8 m, drawn faint). People and pillars are cylinders; the robot sees their front arcs.
+
+# %%
+pose = np.array([3.0, 8.0, 0.0])
+station.step(40)  # two seconds of walking
+laser = Laser(fov_deg=180, n_beams=361, max_range=8.0, sigma=0.01)
+ranges, angles = laser.scan(station, pose, np.random.default_rng(1))
+points = laser.points(ranges, angles, pose)
+
+fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(13, 4.5))
+draw_world(station, ax1, lights=False)
+draw_rays(ax1, pose, ranges, angles, max_range=laser.max_range, every=4)
+ax1.scatter(points[:, 0], points[:, 1], s=3, color="k", zorder=4)
+draw_pose(ax1, pose)
+ax1.set_title("361-beam scan from the robot (red arrow)")
+ax2.plot(np.degrees(angles), ranges, ".", ms=3)
+ax2.set_xlabel("beam angle (deg, left positive)")
+ax2.set_ylabel("range (m)")
+ax2.set_title("the same scan as range vs angle")
+savefig(fig, "W-F2_laser_scan")
+
+# %% [markdown]
+# ## W-F3 · Rendered camera images
+#
+# The camera casts one ray per column. Each surface the ray crosses covers the rows between its
+# bottom and top heights at its depth; a z-buffer over surfaces, ceiling and floor picks what
+# each pixel sees. Walls are shaded by distance and orientation and carry textures; doors show
+# in their colour; ceiling lights are bright discs on the ceiling plane. The result is a
+# `numpy.uint8` RGB image that OpenCV processes like any photograph.
+
+# %%
+views = [
+    ("corridor, pinhole 90°", corridor, (0.6, 1.0, 0.0), Camera(160, 120, fov_deg=90)),
+    ("room, pinhole 90°", room, (1.0, 1.2, 0.2), Camera(160, 120, fov_deg=90)),
+    ("station, pinhole 90°", station, (3.0, 8.0, 0.0), Camera(160, 120, fov_deg=90)),
+]
+panos = [
+    ("corridor, panorama 360°", corridor, (6.0, 1.0, 0.0)),
+    ("room, panorama 360°", room, (3.0, 2.0, 0.0)),
+]
+fig, axes = plt.subplots(2, 3, figsize=(15, 6.5))
+images = {}
+for ax, (title, w, p, cam) in zip(axes[0], views, strict=True):
+    images[title] = cam.render(w, p, eye_height=0.5)
+    ax.imshow(images[title])
+    ax.set_title(title)
+    ax.axis("off")
+pano_cam = Camera(256, 64, panoramic=True, vfov_deg=70)
+for ax, (title, w, p) in zip(axes[1, :2], panos, strict=True):
+    images[title] = pano_cam.render(w, p, eye_height=0.5)
+    ax.imshow(images[title])
+    ax.set_title(title)
+    ax.axis("off")
+axes[1, 2].imshow(Camera(160, 120, fov_deg=90).render(room, (1.0, 1.2, 0.2), eye_height=0.5,
+                                                       pan=np.radians(-60)))
+axes[1, 2].set_title("room, camera panned 60° right")
+axes[1, 2].axis("off")
+savefig(fig, "W-F3_camera_images")
+
+# %% [markdown]
+# ## W-F4 · Projecting 3-D map points
+#
+# Map points live on wall surfaces (2-D position plus a height). `project_points` builds the
+# OpenCV extrinsics of the camera (x right, y down, z forward), projects with
+# `cv2.projectPoints`, and keeps the points that are in front of the camera, inside the image
+# and not hidden behind a surface. Drawn over the rendered image, the visible points sit on the
+# walls they belong to.
+
+# %%
+cam = Camera(160, 120, fov_deg=90)
+cpose = (1.0, 1.0, 0.0)
+img = cam.render(corridor, cpose, eye_height=0.5)
+uv, visible = project_points(corridor, corridor.map_points, cpose, cam.K, (160, 120),
+                             eye_height=0.5)
+fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(13, 4), gridspec_kw={"width_ratios": [1, 1.7]})
+ax1.imshow(img)
+ax1.scatter(uv[visible, 0], uv[visible, 1], s=10, facecolor="none", edgecolor="magenta")
+ax1.set_title(f"{visible.sum()} of {len(uv)} map points visible")
+ax1.axis("off")
+draw_world(corridor, ax2, people=False)
+ax2.scatter(*corridor.map_points[~visible, :2].T, s=6, color="0.6", label="not visible")
+ax2.scatter(*corridor.map_points[visible, :2].T, s=8, color="magenta", label="visible")
+draw_pose(ax2, cpose)
+ax2.legend(loc="upper right", fontsize=8)
+savefig(fig, "W-F4_map_point_projection")
+
+# %% [markdown]
+# ## W-F5 · Same seed, same run
+#
+# The crowd and every sensor draw from seeded `numpy` generators and pymunk steps at a fixed
+# `dt`, so a run is a function of its seed. Two station runs with seed 7 end bit for bit in the
+# same place; seed 8 differs.
+
+# %%
+def crowd_run(seed: int, steps: int = 200) -> np.ndarray:
+    w = load_world(WORLDS / "station.json", seed=seed)
+    track = []
+    for _ in range(steps // 10):
+        w.step(10)
+        track.append([p.position for p in w.people])
+    return np.array(track)  # (time, person, xy)
+
+
+run_a, run_b, run_c = crowd_run(7), crowd_run(7), crowd_run(8)
+same_seed_identical = bool(np.array_equal(run_a, run_b))
+other_seed_max_diff = float(np.abs(run_a - run_c).max())
+
+fig, ax = plt.subplots(figsize=(8, 4.5))
+draw_world(load_world(WORLDS / "station.json"), ax, people=False, lights=False)
+for k in range(run_a.shape[1]):
+    ax.plot(run_a[:, k, 0], run_a[:, k, 1], "-", color="tab:blue", lw=1.5)
+    ax.plot(run_c[:, k, 0], run_c[:, k, 1], "--", color="tab:orange", lw=1)
+ax.set_title(f"10 s of walking: seed 7 twice (identical: {same_seed_identical}), "
+             "seed 8 dashed")
+savefig(fig, "W-F5_determinism")
+
+# %% [markdown]
+# ## Checks
+#
+# The values below are regression guards from `data/reference/W.json`: they fail the notebook
+# (and `make test`) if the worlds or sensors change behaviour.
+
+# %%
+summary = {
+    "station_scan_returns": int(np.sum(ranges < laser.max_range)),
+    "station_scan_mean_range_m": float(ranges.mean()),
+    "corridor_render_mean_intensity": float(images["corridor, pinhole 90°"].mean()),
+    "corridor_visible_map_points": int(visible.sum()),
+    "same_seed_identical": same_seed_identical,
+    "other_seed_max_diff_m": other_seed_max_diff,
+}
+check("W-F2/scan_mean_range_m", summary["station_scan_mean_range_m"])
+check("W-F3/corridor_mean_intensity", summary["corridor_render_mean_intensity"])
+check("W-F4/visible_map_points", summary["corridor_visible_map_points"])
+check("W-F5/same_seed_identical", float(summary["same_seed_identical"]))
+check("W-F5/other_seed_max_diff_m", summary["other_seed_max_diff_m"])
+record("W", summary)
+
+# %%
+# NBVAL_CHECK_OUTPUT
+for key, value in summary.items():
+    print(f"{key:34s} {value:.2f}" if isinstance(value, float) else f"{key:34s} {value}")

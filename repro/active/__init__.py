@@ -1,0 +1,1 @@
+"""Active localization: entropy-based action selection."""

@@ -1,0 +1,1 @@
+"""Appearance models: PCA features and nearest-neighbour / Parzen observation models."""

@@ -1,0 +1,1 @@
+"""Benchmark modules, one per topic; each defines ``run() -> list[repro.bench.BenchRow]``."""

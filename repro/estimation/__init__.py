@@ -1,0 +1,1 @@
+"""Bayesian estimators: discrete (topological Markov) filters and particle filters."""

@@ -1,0 +1,1 @@
+"""Plotting: shared helpers in common, one module per paper."""

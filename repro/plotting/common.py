@@ -1,0 +1,79 @@
+"""Shared plotting: save figures by item ID, draw worlds from above, scans and images."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.patches import Circle
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+FIGURES = ROOT / "figures"
+
+
+def savefig(fig, name: str, *, dpi: int = 100, directory: Path | None = None) -> Path:
+    """Save ``fig`` as ``figures/<name>.png`` with no timestamp metadata (reproducible bytes)."""
+    directory = FIGURES if directory is None else Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / f"{name}.png"
+    fig.savefig(path, dpi=dpi, bbox_inches="tight", metadata={"Software": None})
+    return path
+
+
+def _rgb(c) -> tuple:
+    return tuple(np.asarray(c, float) / 255.0)
+
+
+def draw_world(world, ax=None, *, people: bool = True, lights: bool = True,
+               map_points: bool = False, labels: bool = False):
+    """Draw a world from above: walls, doors (open dashed), posters, objects, lights, people."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(8, 4))
+    seg = world.segments()
+    for i in range(len(seg)):
+        kind = seg.kind[i]
+        lw = {"wall": 2.0, "door": 3.0, "poster": 4.0, "door_frame": 3.0}.get(kind, 1.5)
+        ax.plot([seg.a[i, 0], seg.b[i, 0]], [seg.a[i, 1], seg.b[i, 1]],
+                color=_rgb(seg.color[i]) if kind != "wall" else "0.2", lw=lw,
+                solid_capstyle="butt")
+    for d in world.doors:
+        if d.is_open:
+            ax.plot([d.a[0], d.b[0]], [d.a[1], d.b[1]], ls=":", color=_rgb(d.color), lw=1.5)
+        if labels:
+            m = (d.a + d.b) / 2
+            ax.annotate(d.name, m, fontsize=6, ha="center")
+    cir = world.circles()
+    for i in range(len(cir)):
+        if cir.kind[i] == "person" and not people:
+            continue
+        ax.add_patch(Circle(cir.center[i], cir.radius[i], color=_rgb(cir.color[i]),
+                            alpha=0.8 if cir.kind[i] == "person" else 1.0))
+    if lights and len(world.lights):
+        ax.scatter(world.lights[:, 0], world.lights[:, 1], marker="*", s=40, color="gold",
+                   edgecolor="0.4", lw=0.5, zorder=3, label="ceiling light")
+    if map_points and len(world.map_points):
+        ax.scatter(world.map_points[:, 0], world.map_points[:, 1], s=4, color="tab:purple",
+                   label="map points")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    return ax
+
+
+def draw_pose(ax, pose, *, color="tab:red", size=0.4, label=None):
+    """An arrow for a pose (x, y, theta)."""
+    x, y, th = pose
+    ax.arrow(x, y, size * np.cos(th), size * np.sin(th), width=size * 0.08, color=color,
+             length_includes_head=True, label=label, zorder=5)
+    return ax
+
+
+def draw_rays(ax, pose, ranges, angles, *, max_range=None, color="tab:red", every: int = 1):
+    """Laser beams from ``pose``; max-range beams faint."""
+    x, y, th = pose
+    for r, a in list(zip(ranges, angles, strict=True))[::every]:
+        faint = max_range is not None and r >= max_range
+        ax.plot([x, x + r * np.cos(th + a)], [y, y + r * np.sin(th + a)], color=color,
+                lw=0.3, alpha=0.15 if faint else 0.5)
+    return ax

@@ -1,0 +1,160 @@
+"""Reference values with tolerances, checks for notebooks, and recorded results.
+
+``data/reference/<L>.json`` (one file per paper letter) maps keys ``"<ITEM>/<name>"`` to
+``{"expected": v, "abs_tol": t}`` or ``{"min": a, "max": b}``, plus ``"paper"`` (the paper's
+number, if any) and ``"what"``. ``expected`` is *our* accepted value: a regression guard that
+makes a notebook fail when a result drifts, not a copy of the paper.
+
+``data/reference/claims.csv`` is the reproduction table: one row per item with the paper's
+value, ours, the criterion, the verdict and the explanation.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+ROOT = Path(__file__).resolve().parent.parent
+REFERENCE_DIR = ROOT / "data" / "reference"
+RESULTS_DIR = ROOT / "results"
+CLAIMS_FILE = REFERENCE_DIR / "claims.csv"
+CLAIM_COLUMNS = ["item", "claim", "paper", "ours", "criterion", "verdict", "explanation"]
+VERDICTS = ("reproduced", "partly", "not reproduced", "n/a")
+
+
+class ReferenceCheckError(AssertionError):
+    """A measured value left its accepted tolerance."""
+
+
+class ReferenceFileError(ValueError):
+    """A reference file is malformed."""
+
+
+def load_references(directory: Path = REFERENCE_DIR) -> dict[str, dict]:
+    """All reference entries from ``directory/*.json``, keyed ``"<ITEM>/<name>"``."""
+    refs: dict[str, dict] = {}
+    for path in sorted(Path(directory).glob("*.json")):
+        try:
+            data = json.loads(path.read_text())
+        except json.JSONDecodeError as exc:
+            raise ReferenceFileError(f"{path}: not valid JSON at line {exc.lineno}: {exc.msg}"
+                                     ) from None
+        if not isinstance(data, dict):
+            raise ReferenceFileError(f"{path}: expected an object of entries")
+        for key, entry in data.items():
+            if key.startswith("_"):
+                continue
+            _validate_entry(path, key, entry)
+            if key in refs:
+                raise ReferenceFileError(f"{path}: {key}: defined in two reference files")
+            refs[key] = entry
+    return refs
+
+
+def _validate_entry(path: Path, key: str, e: Any) -> None:
+    if not isinstance(e, dict):
+        raise ReferenceFileError(f"{path}: {key}: expected an object")
+    has_tol = "expected" in e and "abs_tol" in e
+    has_range = "min" in e or "max" in e
+    if has_tol == has_range:
+        raise ReferenceFileError(
+            f"{path}: {key}: give either expected + abs_tol or min and/or max")
+    for f in ("expected", "abs_tol", "min", "max"):
+        if f in e and (isinstance(e[f], bool) or not isinstance(e[f], int | float)):
+            raise ReferenceFileError(f"{path}: {key}.{f}: expected a number, got {e[f]!r}")
+    if has_tol and e["abs_tol"] < 0:
+        raise ReferenceFileError(f"{path}: {key}.abs_tol: must be >= 0")
+
+
+def check(key: str, measured: float, *, references: dict | None = None) -> float:
+    """Check ``measured`` against the accepted value for ``key``; return it unchanged.
+
+    Raises
+    ------
+    ReferenceCheckError
+        naming the item, the expected value and tolerance (or range) and the measured value.
+    KeyError
+        if no reference entry exists for ``key``.
+    """
+    refs = load_references() if references is None else references
+    if key not in refs:
+        raise KeyError(f"no reference value for {key!r} in {REFERENCE_DIR} "
+                       f"(known: {', '.join(sorted(refs)) or 'none'})")
+    e = refs[key]
+    what = f" ({e['what']})" if e.get("what") else ""
+    try:
+        x = float(measured)
+    except (TypeError, ValueError):
+        raise ReferenceCheckError(f"{key}{what}: measured value {measured!r} is not a number"
+                                  ) from None
+    if not math.isfinite(x):
+        raise ReferenceCheckError(f"{key}{what}: measured value is {x}")
+    if "expected" in e:
+        if abs(x - e["expected"]) > e["abs_tol"]:
+            raise ReferenceCheckError(
+                f"{key}{what}: expected {e['expected']:g} ± {e['abs_tol']:g}, measured {x:.6g}")
+    else:
+        lo, hi = e.get("min", -math.inf), e.get("max", math.inf)
+        if not lo <= x <= hi:
+            raise ReferenceCheckError(f"{key}{what}: expected within [{lo:g}, {hi:g}], "
+                                      f"measured {x:.6g}")
+    return x
+
+
+def _round(v: Any, digits: int) -> Any:
+    if isinstance(v, float):
+        return round(v, digits)
+    if isinstance(v, dict):
+        return {k: _round(x, digits) for k, x in v.items()}
+    if isinstance(v, list | tuple):
+        return [_round(x, digits) for x in v]
+    if hasattr(v, "item"):  # numpy scalars
+        return _round(v.item(), digits)
+    return v
+
+
+def record(item: str, values: dict, *, digits: int = 6, directory: Path | None = None) -> Path:
+    """Write measured results of ``item`` to ``results/<item>.json`` (atomically)."""
+    directory = RESULTS_DIR if directory is None else Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / f"{item.replace('/', '_')}.json"
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    tmp.write_text(json.dumps(_round(dict(values), digits), indent=1, sort_keys=True) + "\n")
+    os.replace(tmp, path)
+    return path
+
+
+def load_claims(path: Path = CLAIMS_FILE) -> pd.DataFrame:
+    """The reproduction table, validated."""
+    if not Path(path).exists():
+        return pd.DataFrame(columns=CLAIM_COLUMNS)
+    df = pd.read_csv(path, dtype=str, keep_default_na=False)
+    missing = [c for c in CLAIM_COLUMNS if c not in df.columns]
+    if missing:
+        raise ReferenceFileError(f"{path}: missing columns {missing}")
+    bad = df[~df["verdict"].isin(VERDICTS)]
+    if len(bad):
+        raise ReferenceFileError(f"{path}: item {bad.iloc[0]['item']}: verdict "
+                                 f"{bad.iloc[0]['verdict']!r} is not one of {VERDICTS}")
+    return df[CLAIM_COLUMNS]
+
+
+def _item_order(item: str) -> tuple:
+    order = "WMKPTH"
+    letter = item.split("-")[0]
+    return (order.index(letter) if letter in order else len(order), item)
+
+
+def claims_markdown(path: Path = CLAIMS_FILE) -> str:
+    """The reproduction table as Markdown, in paper order."""
+    df = load_claims(path)
+    df = df.iloc[sorted(range(len(df)), key=lambda i: _item_order(df.iloc[i]["item"]))]
+    head = "| " + " | ".join(CLAIM_COLUMNS) + " |\n|" + "---|" * len(CLAIM_COLUMNS) + "\n"
+    body = "".join("| " + " | ".join(str(r[c]).replace("|", "\\|").replace("\n", " ")
+                                     for c in CLAIM_COLUMNS) + " |\n" for _, r in df.iterrows())
+    return head + body

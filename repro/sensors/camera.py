@@ -1,0 +1,187 @@
+"""A ray-cast camera that renders real RGB images of a 2-D world with vertical extent.
+
+One ray is cast per image column (:func:`repro.sensors.raycast.intersect_all`); every surface
+the ray crosses spans a range of rows given by its bottom and top heights and its depth. A
+z-buffer over the surfaces, the ceiling and the floor picks what each pixel sees. Walls carry
+their colour and texture, shaded by distance and orientation; doors show in their colour;
+ceiling lights are bright discs on the ceiling plane.
+
+Pinhole geometry follows OpenCV: ``K = [[f, 0, cx], [0, f, cy], [0, 0, 1]]`` with
+``f = (W / 2) / tan(fov / 2)``, ``cx = (W - 1) / 2``, ``cy = (H - 1) / 2``; column u looks
+along ``(u - cx) / f`` to the right of the optical axis. The panoramic camera is cylindrical:
+column u looks at azimuth ``(cx - u) 2 pi / W`` left of the heading.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from repro.sensors.raycast import intersect_all
+
+LIGHT_COLOR = np.array([255, 255, 235], float)
+
+
+def camera_matrix(width: int, height: int, fov_deg: float) -> np.ndarray:
+    """OpenCV intrinsic matrix of a pinhole camera with horizontal field of view ``fov_deg``."""
+    if not 0 < fov_deg < 180:
+        raise ValueError(f"pinhole fov_deg must be in (0, 180), got {fov_deg!r}")
+    f = (width / 2) / np.tan(np.radians(fov_deg) / 2)
+    return np.array([[f, 0, (width - 1) / 2], [0, f, (height - 1) / 2], [0, 0, 1]], float)
+
+
+def _texture(names: list[str], idx: np.ndarray, s: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Brightness factor in (0, 1] of each pixel's surface texture at (s along, z up)."""
+    out = np.ones(idx.shape)
+    tex = np.array(names, dtype=object)[idx] if len(names) else np.full(idx.shape, "plain")
+    m = tex == "stripes"
+    out[m] = np.where(np.floor(s[m] / 0.12) % 2 == 0, 1.0, 0.45)
+    m = tex == "checker"
+    out[m] = np.where((np.floor(s[m] / 0.2) + np.floor(z[m] / 0.2)) % 2 == 0, 1.0, 0.5)
+    m = tex == "bricks"
+    row = np.floor(z[m] / 0.15)
+    out[m] = np.where((z[m] % 0.15 < 0.02) | ((s[m] + 0.15 * (row % 2)) % 0.3 < 0.02), 0.55, 1.0)
+    m = tex == "noise"
+    cell = (np.floor(s[m] / 0.08).astype(np.int64) * 73856093) ^ (
+        np.floor(z[m] / 0.08).astype(np.int64) * 19349663)
+    out[m] = 0.55 + 0.45 * ((cell % 1000) / 999.0)
+    return out
+
+
+@dataclass(frozen=True)
+class Camera:
+    """Image renderer.
+
+    Parameters
+    ----------
+    width, height : image size in pixels.
+    fov_deg : horizontal field of view of the pinhole camera (ignored when panoramic).
+    panoramic : True for a 360 deg cylindrical panorama (omnidirectional camera).
+    vfov_deg : vertical field of view of the panorama (pinhole: follows from fov and aspect).
+    """
+
+    width: int = 64
+    height: int = 48
+    fov_deg: float = 90.0
+    panoramic: bool = False
+    vfov_deg: float = 60.0
+
+    def __post_init__(self):
+        for name in ("width", "height"):
+            v = getattr(self, name)
+            if int(v) != v or v < 2:
+                raise ValueError(f"Camera.{name} must be a whole number >= 2, got {v!r}")
+        if not self.panoramic and not 0 < self.fov_deg < 180:
+            raise ValueError(f"Camera.fov_deg must be in (0, 180), got {self.fov_deg!r}")
+        if self.panoramic and not 0 < self.vfov_deg < 180:
+            raise ValueError(f"Camera.vfov_deg must be in (0, 180), got {self.vfov_deg!r}")
+
+    @property
+    def K(self) -> np.ndarray:
+        if self.panoramic:
+            raise ValueError("a panoramic camera has no pinhole matrix K")
+        return camera_matrix(self.width, self.height, self.fov_deg)
+
+    def column_angles(self) -> np.ndarray:
+        """Azimuth of each column relative to the optical axis, positive to the left."""
+        cx = (self.width - 1) / 2
+        u = np.arange(self.width)
+        if self.panoramic:
+            return (cx - u) * 2 * np.pi / self.width
+        return np.arctan((cx - u) / self.K[0, 0])
+
+    def _focal_v(self) -> float:
+        if self.panoramic:
+            return (self.height / 2) / np.tan(np.radians(self.vfov_deg) / 2)
+        return float(self.K[1, 1])
+
+    def render(self, world, pose, eye_height: float = 0.3, pan: float = 0.0,
+               depth: bool = False):
+        """Render the view from ``pose`` (x, y, theta) with the camera panned by ``pan`` rad.
+
+        Returns
+        -------
+        image : np.uint8 array (height, width, 3), RGB.
+        depth : (height, width) distance along the optical axis (if ``depth=True``).
+        """
+        pose = np.asarray(pose, float)
+        if pose.shape != (3,) or not np.all(np.isfinite(pose)):
+            raise ValueError(f"pose must be three finite numbers (x, y, theta), got {pose!r}")
+        hc = world.ceiling_height
+        if not 0 < eye_height < hc:
+            raise ValueError(f"eye_height must be between the floor and the ceiling ({hc} m), "
+                             f"got {eye_height!r}")
+        W, H = int(self.width), int(self.height)
+        alpha = self.column_angles()
+        heading = pose[2] + pan
+        az = heading + alpha
+        dirs = np.column_stack([np.cos(az), np.sin(az)])
+        hits = intersect_all(world, pose[:2], dirs)
+        cosa = np.ones(W) if self.panoramic else np.cos(alpha)
+        f = self._focal_v()
+        cy = (H - 1) / 2
+        D = hits.t * cosa[:, None]  # (W, M) depth used for the vertical projection
+        rows = np.arange(H, dtype=float)[:, None, None]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            v_top = cy - f * (hits.height[None, :] - eye_height) / D
+            v_bot = cy - f * (hits.bottom[None, :] - eye_height) / D
+        covered = (rows >= v_top[None] - 0.5) & (rows <= v_bot[None] + 0.5)
+        zb = np.where(covered, D[None, :, :], np.inf)  # (H, W, M)
+        if zb.shape[2]:
+            idx = np.argmin(zb, axis=2)
+            d_surf = np.take_along_axis(zb, idx[..., None], axis=2)[..., 0]
+        else:
+            idx = np.zeros((H, W), int)
+            d_surf = np.full((H, W), np.inf)
+        # ceiling above the horizon, floor below
+        vv = np.arange(H, dtype=float)[:, None] - cy
+        with np.errstate(divide="ignore"):
+            d_plane = np.where(vv < 0, (hc - eye_height) * f / -vv, eye_height * f / vv)
+        d_plane = np.broadcast_to(np.where(np.isfinite(d_plane), d_plane, 1e9), (H, W))
+        use_surface = d_surf < d_plane
+        d_pix = np.where(use_surface, d_surf, d_plane)
+        z_pix = eye_height + (cy - np.arange(H, dtype=float))[:, None] * d_pix / f
+
+        img = np.zeros((H, W, 3), float)
+        if zb.shape[2]:
+            s_pix = hits.s[np.arange(W)[None, :], idx]
+            base = hits.color[idx].astype(float)
+            tex = _texture(hits.texture, idx, s_pix, z_pix)
+            normal_shade = self._orientation_shade(world, hits, az)[np.arange(W)[None, :], idx]
+            shade = tex * normal_shade / (1.0 + 0.06 * d_pix)
+            surf = base * shade[..., None]
+            img = np.where(use_surface[..., None], surf, img)
+        # planes: ceiling with lights, floor with tiles
+        t_ray = d_plane / cosa[None, :]
+        px = pose[0] + t_ray * np.cos(az)[None, :]
+        py = pose[1] + t_ray * np.sin(az)[None, :]
+        ceiling = np.broadcast_to(vv < 0, (H, W))
+        plane = np.where(ceiling[..., None], world.ceiling_color.astype(float),
+                         world.floor_color.astype(float))
+        tiles = (np.floor(px / 0.5) + np.floor(py / 0.5)) % 2
+        plane_shade = np.where(ceiling, 1.0, 0.85 + 0.15 * tiles) / (1.0 + 0.04 * d_plane)
+        plane = plane * plane_shade[..., None]
+        if len(world.lights):
+            dl = np.min((px[..., None] - world.lights[:, 0]) ** 2
+                        + (py[..., None] - world.lights[:, 1]) ** 2, axis=-1)
+            lit = ceiling & (dl <= world.light_radius ** 2)
+            plane = np.where(lit[..., None], LIGHT_COLOR, plane)
+        img = np.where(use_surface[..., None], img, plane)
+        out = np.clip(np.rint(img), 0, 255).astype(np.uint8)
+        if depth:
+            return out, d_pix
+        return out
+
+    @staticmethod
+    def _orientation_shade(world, hits, az: np.ndarray) -> np.ndarray:
+        """Lambert-like factor (W, M): surfaces facing the viewer look brighter."""
+        seg = world.segments()
+        e = seg.b - seg.a
+        normal = np.column_stack([-e[:, 1], e[:, 0]]) / np.maximum(
+            np.linalg.norm(e, axis=1, keepdims=True), 1e-12)
+        view = np.column_stack([np.cos(az), np.sin(az)])
+        cos_seg = np.abs(view @ normal.T)  # (W, N)
+        n_circ = hits.t.shape[1] - hits.n_segments
+        shade = np.hstack([0.6 + 0.4 * cos_seg, np.full((len(az), n_circ), 0.9)])
+        return shade

@@ -1,0 +1,1 @@
+"""Multi-object tracking with a laser: segmentation, correspondence, applications."""

@@ -1,0 +1,304 @@
+"""Build a pymunk world from a validated spec, and step it at a fixed time step."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pymunk
+
+from repro.world.crowd import Person, crowd_velocities
+from repro.world.spec import WorldSpecError, load_spec, validate_spec
+
+DOOR_FRAME = 0.06  # m; the frame posts stay visible when a door is open
+
+
+@dataclass(frozen=True)
+class SegmentSet:
+    """Vertical wall-like surfaces: segment a-b on the floor, spanning [bottom, height]."""
+
+    a: np.ndarray
+    b: np.ndarray
+    color: np.ndarray
+    height: np.ndarray
+    bottom: np.ndarray
+    texture: list[str]
+    kind: list[str]
+    name: list[str]
+
+    def __len__(self) -> int:
+        return len(self.a)
+
+
+@dataclass(frozen=True)
+class CircleSet:
+    """Vertical cylinders (people, pillars, round objects)."""
+
+    center: np.ndarray
+    radius: np.ndarray
+    color: np.ndarray
+    height: np.ndarray
+    bottom: np.ndarray
+    kind: list[str]
+    name: list[str]
+
+    def __len__(self) -> int:
+        return len(self.center)
+
+
+@dataclass
+class Door:
+    name: str
+    a: np.ndarray
+    b: np.ndarray
+    color: tuple[int, int, int]
+    is_open: bool
+    height: float
+    shape: pymunk.Segment = field(repr=False)
+
+
+def _box_corners(center, size, angle) -> np.ndarray:
+    w, d = size[0] / 2, size[1] / 2
+    local = np.array([[-w, -d], [w, -d], [w, d], [-w, d]])
+    c, s = math.cos(angle), math.sin(angle)
+    return local @ np.array([[c, s], [-s, c]]) + np.asarray(center)
+
+
+class World:
+    """A 2-D pymunk world with vertical extent for rendering.
+
+    Static geometry (walls, closed doors, posters, boxes) is kept both as pymunk shapes (for
+    physics and for :func:`repro.sensors.raycast.cast_rays_pymunk`) and as numpy arrays for the
+    vectorised sensors. People are dynamic pymunk circles driven by :mod:`repro.world.crowd`.
+    The world advances only through :meth:`step`, at the fixed time step ``dt``.
+    """
+
+    def __init__(self, spec: dict, seed: int | None = None):
+        self.spec = spec
+        self.name = spec["name"]
+        self.dt = spec["dt"]
+        self.ceiling_height = spec["ceiling_height"]
+        self.light_radius = spec["light_radius"]
+        self.floor_color = np.array(spec["floor_color"], np.uint8)
+        self.ceiling_color = np.array(spec["ceiling_color"], np.uint8)
+        self.rng = np.random.default_rng(spec["seed"] if seed is None else seed)
+        self.time = 0.0
+        self.steps = 0
+        self.space = pymunk.Space()
+        self.space.gravity = (0.0, 0.0)
+        self.space.damping = 1.0
+        self._static_rows: list[dict] = []
+        self._circle_rows: list[dict] = []
+        body = self.space.static_body
+        for w in spec["walls"]:
+            self._add_static_segment(w, body)
+        for p in spec["posters"]:
+            # posters hang on walls: no physics, rendered slightly in front of the wall
+            self._static_rows.append(dict(p, physical=False))
+        self.doors: list[Door] = []
+        for d in spec["doors"]:
+            self._add_door(d, body)
+        self.objects: dict[str, dict] = {}
+        for o in spec["objects"]:
+            self.add_object(o)
+        self.lights = np.array(spec["lights"], float).reshape(-1, 2)
+        self.people: list[Person] = []
+        for p in spec["people"]:
+            self.add_person(p["start"], p["goals"], radius=p["radius"], speed=p["speed"],
+                            name=p["name"], standing=p["standing"], color=p["color"],
+                            height=p["height"])
+        self.map_points = self._make_map_points(spec["map_points"])
+        self._segments_cache: SegmentSet | None = None
+
+    # ----------------------------------------------------------------- construction
+    def _add_static_segment(self, w: dict, body) -> None:
+        shape = pymunk.Segment(body, tuple(w["a"]), tuple(w["b"]), 0.0)
+        shape.friction = 0.5
+        self.space.add(shape)
+        self._static_rows.append(dict(w, physical=True))
+
+    def _add_door(self, d: dict, body) -> None:
+        a, b = np.array(d["a"]), np.array(d["b"])
+        u = (b - a) / np.linalg.norm(b - a)
+        shape = pymunk.Segment(body, tuple(a), tuple(b), 0.0)
+        door = Door(d["name"], a, b, tuple(d["color"]), d["open"], d["height"], shape)
+        if not door.is_open:
+            self.space.add(shape)
+        self.doors.append(door)
+        # frame posts, always present, in the door colour
+        for p0, p1 in ((a, a + u * DOOR_FRAME), (b - u * DOOR_FRAME, b)):
+            self._static_rows.append({
+                "a": list(p0), "b": list(p1), "color": list(d["color"]), "height": d["height"],
+                "bottom": 0.0, "texture": "plain", "kind": "door_frame",
+                "name": f"{d['name']}.frame", "physical": False,
+            })
+
+    def add_object(self, o: dict) -> None:
+        """Add a desk object, table, pillar or box (spec ``objects`` entry) to the world."""
+        if o["name"] in self.objects:
+            raise WorldSpecError(f"<world>: objects.{o['name']}: duplicate object name")
+        body = self.space.static_body
+        if o["shape"] == "circle":
+            shape = pymunk.Circle(body, o["radius"], tuple(o["center"]))
+        else:
+            corners = _box_corners(o["center"], o["size"], o["angle"])
+            shape = pymunk.Poly(body, [tuple(p) for p in corners])
+        self.space.add(shape)
+        self.objects[o["name"]] = dict(o, body_shape=shape)
+        self._segments_cache = None
+
+    def move_object(self, name: str, center, angle: float | None = None) -> None:
+        """Move a movable object (e.g. desk items between training and test runs)."""
+        if name not in self.objects:
+            raise KeyError(f"no object named {name!r}; objects: {sorted(self.objects)}")
+        o = self.objects.pop(name)
+        if not o["movable"]:
+            self.objects[name] = o
+            raise ValueError(f"object {name!r} is not movable (set \"movable\": true in the spec)")
+        self.space.remove(o["body_shape"])
+        o = {k: v for k, v in o.items() if k != "body_shape"}
+        o["center"] = [float(center[0]), float(center[1])]
+        if angle is not None:
+            o["angle"] = float(angle)
+        self.add_object(o)
+
+    def add_person(self, start, goals=(), *, radius: float = 0.25, speed: float = 1.2,
+                   name: str | None = None, standing: bool = False, color=(60, 60, 140),
+                   height: float = 1.75) -> Person:
+        """Add a pedestrian: a dynamic pymunk circle walking through ``goals`` in turn."""
+        name = name or f"person{len(self.people)}"
+        if any(p.name == name for p in self.people):
+            raise ValueError(f"duplicate person name {name!r}")
+        body = pymunk.Body(mass=70.0, moment=float("inf"))
+        body.position = (float(start[0]), float(start[1]))
+        shape = pymunk.Circle(body, radius)
+        shape.friction = 0.0
+        shape.elasticity = 0.0
+        self.space.add(body, shape)
+        person = Person(name=name, body=body, shape=shape, radius=radius, speed=speed,
+                        goals=[np.asarray(g, float) for g in goals], standing=standing,
+                        color=tuple(int(c) for c in color), height=height)
+        self.people.append(person)
+        return person
+
+    def remove_person(self, name: str) -> None:
+        person = self.person(name)
+        self.space.remove(person.body, person.shape)
+        self.people.remove(person)
+
+    def person(self, name: str) -> Person:
+        for p in self.people:
+            if p.name == name:
+                return p
+        raise KeyError(f"no person named {name!r}")
+
+    def _make_map_points(self, entries: list[dict]) -> np.ndarray:
+        rows = {r["name"]: r for r in self._static_rows}
+        pts = []
+        for m in entries:
+            if "points" in m:
+                pts.extend(m["points"])
+                continue
+            w = rows[m["wall"]]
+            a, b = np.array(w["a"]), np.array(w["b"])
+            s = self.rng.uniform(0.02, 0.98, m["count"])
+            z = self.rng.uniform(m["z"][0], min(m["z"][1], w["height"]), m["count"])
+            xy = a + s[:, None] * (b - a)
+            pts.extend(np.column_stack([xy, z]).tolist())
+        return np.array(pts, float).reshape(-1, 3)
+
+    # ----------------------------------------------------------------- state
+    def set_door(self, name: str, is_open: bool) -> None:
+        """Open or close a door: a closed door is an obstacle for bodies and sensors."""
+        door = next((d for d in self.doors if d.name == name), None)
+        if door is None:
+            raise KeyError(f"no door named {name!r}; doors: {[d.name for d in self.doors]}")
+        if door.is_open == is_open:
+            return
+        if is_open:
+            self.space.remove(door.shape)
+        else:
+            self.space.add(door.shape)
+        door.is_open = is_open
+        self._segments_cache = None
+
+    def step(self, n: int = 1) -> None:
+        """Advance the world ``n`` fixed steps: crowd steering, then one pymunk step each."""
+        for _ in range(n):
+            if self.people:
+                vel = crowd_velocities(self.people, self.segments(), self.rng, self.dt)
+                for p, v in zip(self.people, vel, strict=True):
+                    p.body.velocity = (float(v[0]), float(v[1]))
+            self.space.step(self.dt)
+            self.steps += 1
+            self.time = self.steps * self.dt
+
+    # ----------------------------------------------------------------- geometry for sensors
+    def segments(self) -> SegmentSet:
+        """All vertical flat surfaces: walls, posters, door frames, closed doors, box faces."""
+        if self._segments_cache is not None:
+            return self._segments_cache
+        rows = list(self._static_rows)
+        for d in self.doors:
+            if not d.is_open:
+                rows.append({"a": list(d.a), "b": list(d.b), "color": list(d.color),
+                             "height": d.height, "bottom": 0.0, "texture": "plain",
+                             "kind": "door", "name": d.name})
+        for o in self.objects.values():
+            if o["shape"] != "box":
+                continue
+            c = _box_corners(o["center"], o["size"], o["angle"])
+            for i in range(4):
+                rows.append({"a": list(c[i]), "b": list(c[(i + 1) % 4]), "color": o["color"],
+                             "height": o["height"], "bottom": o["bottom"],
+                             "texture": o["texture"], "kind": o["kind"],
+                             "name": f"{o['name']}.{i}"})
+        self._segments_cache = SegmentSet(
+            a=np.array([r["a"] for r in rows], float).reshape(-1, 2),
+            b=np.array([r["b"] for r in rows], float).reshape(-1, 2),
+            color=np.array([r["color"] for r in rows], np.uint8).reshape(-1, 3),
+            height=np.array([r["height"] for r in rows], float),
+            bottom=np.array([r["bottom"] for r in rows], float),
+            texture=[r["texture"] for r in rows],
+            kind=[r["kind"] for r in rows],
+            name=[r["name"] for r in rows],
+        )
+        return self._segments_cache
+
+    def circles(self) -> CircleSet:
+        """Vertical cylinders: round objects and pillars (static) and people (current pose)."""
+        rows = [(o["center"], o["radius"], o["color"], o["height"], o["bottom"], o["kind"],
+                 o["name"]) for o in self.objects.values() if o["shape"] == "circle"]
+        rows += [(tuple(p.body.position), p.radius, p.color, p.height, 0.0, "person", p.name)
+                 for p in self.people]
+        return CircleSet(
+            center=np.array([r[0] for r in rows], float).reshape(-1, 2),
+            radius=np.array([r[1] for r in rows], float),
+            color=np.array([r[2] for r in rows], np.uint8).reshape(-1, 3),
+            height=np.array([r[3] for r in rows], float),
+            bottom=np.array([r[4] for r in rows], float),
+            kind=[r[5] for r in rows],
+            name=[r[6] for r in rows],
+        )
+
+    def people_positions(self) -> dict[str, np.ndarray]:
+        """Ground truth: name -> (x, y) of every person now."""
+        return {p.name: np.array(p.body.position) for p in self.people}
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        seg = self.segments()
+        pts = np.vstack([seg.a, seg.b]) if len(seg) else np.zeros((1, 2))
+        return float(pts[:, 0].min()), float(pts[:, 1].min()), float(pts[:, 0].max()), float(
+            pts[:, 1].max())
+
+
+def build_world(spec: dict, seed: int | None = None, source: str = "<spec>") -> World:
+    """Validate ``spec`` (raw or already validated) and build the :class:`World`."""
+    return World(validate_spec(spec, source), seed=seed)
+
+
+def load_world(path: str | Path, seed: int | None = None) -> World:
+    """Load a world spec file (``data/worlds/*.json``), validate it and build the world."""
+    return World(load_spec(path), seed=seed)

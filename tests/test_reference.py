@@ -1,0 +1,67 @@
+"""Reference checks and the reproduction table."""
+
+import json
+
+import pytest
+
+from repro.reference import (
+    ReferenceCheckError,
+    ReferenceFileError,
+    check,
+    claims_markdown,
+    load_claims,
+    load_references,
+    record,
+)
+
+REFS = {"X-1/acc": {"expected": 0.8, "abs_tol": 0.05, "what": "accuracy", "paper": 0.82},
+        "X-2/t": {"max": 1e-3}}
+
+
+def test_check_passes_inside_and_names_everything_outside():
+    assert check("X-1/acc", 0.83, references=REFS) == 0.83
+    with pytest.raises(ReferenceCheckError) as exc:
+        check("X-1/acc", 0.70, references=REFS)
+    msg = str(exc.value)
+    assert "X-1/acc" in msg and "0.8 ± 0.05" in msg and "0.7" in msg and "accuracy" in msg
+    with pytest.raises(ReferenceCheckError, match=r"within \[-inf, 0.001\]"):
+        check("X-2/t", 0.5, references=REFS)
+    with pytest.raises(ReferenceCheckError, match="nan"):
+        check("X-1/acc", float("nan"), references=REFS)
+    with pytest.raises(KeyError, match="no reference value"):
+        check("X-9/none", 1.0, references=REFS)
+
+
+def test_reference_files_validated(tmp_path):
+    (tmp_path / "A.json").write_text(json.dumps({"A-1/x": {"expected": 1.0}}))
+    with pytest.raises(ReferenceFileError, match="A-1/x"):
+        load_references(tmp_path)
+    (tmp_path / "A.json").write_text("{bad")
+    with pytest.raises(ReferenceFileError, match="not valid JSON"):
+        load_references(tmp_path)
+
+
+def test_shipped_reference_files_load():
+    refs = load_references()
+    assert all("/" in k for k in refs)
+
+
+def test_record_writes_rounded_sorted_json(tmp_path):
+    p = record("X-1", {"b": 1 / 3, "a": [0.1234567891]}, directory=tmp_path)
+    assert json.loads(p.read_text()) == {"a": [0.123457], "b": 0.333333}
+
+
+def test_claims_table(tmp_path):
+    path = tmp_path / "claims.csv"
+    path.write_text("item,claim,paper,ours,criterion,verdict,explanation\n"
+                    "P-C1,success > 95%,95%,97%,>= 95%,reproduced,fine\n"
+                    "M-C1,accuracy,82%,70%,+-10,partly,less noise\n")
+    md = claims_markdown(path)
+    assert md.index("M-C1") < md.index("P-C1")
+    path.write_text(path.read_text().replace("partly", "maybe"))
+    with pytest.raises(ReferenceFileError, match="verdict"):
+        load_claims(path)
+
+
+def test_shipped_claims_table_is_valid():
+    load_claims()
