@@ -187,6 +187,57 @@ ax.set_title(f"10 s of walking: seed 7 twice (identical: {same_seed_identical}),
 savefig(fig, "W-F5_determinism")
 
 # %% [markdown]
+# ## W-F6 · Robots and their motion noise
+#
+# Robots are poses moved by commands executed with noise, in the three forms the papers need:
+#
+# * a **discrete outcome model**: a command ends in one of a few outcomes with fixed
+#   probabilities, like Table 1 of Martín et al. (a "go forward" advances 0, 1, 2 or 3 states);
+# * **continuous odometry noise** on distance and heading, proportional to the motion;
+# * a **systematic slip**, a heading drift per metre walked: the humanoid paper's feet slip
+#   to the right.
+#
+# Below, 200 seeded executions of "walk 1 m in 10 steps", with and without a right-biased slip,
+# and the empirical frequencies of a Table-1-style outcome model.
+
+# %%
+from repro.world import DiscreteOutcomeModel, OdometryNoise, Robot  # noqa: E402
+
+rng = np.random.default_rng(3)
+ends = {}
+fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4))
+for label, noise, color in [("odometry noise", OdometryNoise(0.05, 0.03, 0.0), "tab:blue"),
+                            ("noise + slip to the right", OdometryNoise(0.05, 0.03, -0.25),
+                             "tab:red")]:
+    finals = []
+    for _ in range(200):
+        robot = Robot((0.0, 0.0, 0.0), noise)
+        path = [robot.pose[:2]] + [robot.move(0.1, 0.0, rng)[:2] for _ in range(10)]
+        path = np.array(path)
+        ax1.plot(path[:, 0], path[:, 1], color=color, alpha=0.08)
+        finals.append(path[-1])
+    finals = np.array(finals)
+    ends[label] = finals
+    ax1.scatter(*finals.T, s=4, color=color, label=label)
+ax1.set_aspect("equal")
+ax1.set_xlabel("x (m)")
+ax1.set_ylabel("y (m)")
+ax1.legend(fontsize=8)
+ax1.set_title("200 executions of 'walk 1 m'")
+outcome_model = DiscreteOutcomeModel({0: 0.20, 1: 0.60, 2: 0.15, 3: 0.05})
+draws = np.array([outcome_model.sample(rng) for _ in range(2000)])
+freq = np.bincount(draws, minlength=4) / len(draws)
+ax2.bar(np.arange(4) - 0.2, outcome_model.probs, 0.4, label="model")
+ax2.bar(np.arange(4) + 0.2, freq, 0.4, label="2000 draws")
+ax2.set_xticks(range(4), ["N", "F", "FF", "FFF"])
+ax2.set_ylabel("probability")
+ax2.legend()
+ax2.set_title("discrete outcomes of 'go forward'")
+savefig(fig, "W-F6_robot_noise")
+slip_mean_y = float(ends["noise + slip to the right"][:, 1].mean())
+plain_mean_y = float(ends["odometry noise"][:, 1].mean())
+
+# %% [markdown]
 # ## Checks
 #
 # The values below are regression guards from `data/reference/W.json`: they fail the notebook
@@ -200,12 +251,16 @@ summary = {
     "corridor_visible_map_points": int(visible.sum()),
     "same_seed_identical": same_seed_identical,
     "other_seed_max_diff_m": other_seed_max_diff,
+    "slip_mean_lateral_m": slip_mean_y,
+    "no_slip_mean_lateral_m": plain_mean_y,
 }
 check("W-F2/scan_mean_range_m", summary["station_scan_mean_range_m"])
 check("W-F3/corridor_mean_intensity", summary["corridor_render_mean_intensity"])
 check("W-F4/visible_map_points", summary["corridor_visible_map_points"])
 check("W-F5/same_seed_identical", float(summary["same_seed_identical"]))
 check("W-F5/other_seed_max_diff_m", summary["other_seed_max_diff_m"])
+check("W-F6/slip_mean_lateral_m", slip_mean_y)
+check("W-F6/no_slip_mean_lateral_m", plain_mean_y)
 record("W", summary)
 
 # %%

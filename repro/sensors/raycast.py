@@ -52,7 +52,7 @@ def _ray_segments(o: np.ndarray, d: np.ndarray, a: np.ndarray, b: np.ndarray):
         u = (ao[..., 0] * d[:, None, 1] - ao[..., 1] * d[:, None, 0]) / denom
     ok = (np.abs(denom) > EPS) & (u >= 0) & (u <= 1) & (t > EPS)
     length = np.linalg.norm(e, axis=1)
-    return np.where(ok, t, np.inf), np.where(ok, u * length[None, :], 0.0)
+    return np.where(ok, t, np.inf), np.where(ok, u, 0.0) * length[None, :]
 
 
 def _ray_circles(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: np.ndarray):
