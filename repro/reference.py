@@ -144,6 +144,35 @@ def load_claims(path: Path = CLAIMS_FILE) -> pd.DataFrame:
     return df[CLAIM_COLUMNS]
 
 
+def update_claims(rows: list[dict], letter: str, path: Path | None = None) -> None:
+    """Replace the rows of paper ``letter`` in the reproduction table with ``rows``.
+
+    Read-modify-write under an exclusive file lock, written through a temporary file and a
+    rename, so notebooks running in parallel neither lose each other's rows nor leave a
+    half-written table.
+    """
+    import fcntl
+
+    path = CLAIMS_FILE if path is None else Path(path)
+    for r in rows:
+        if set(r) != set(CLAIM_COLUMNS):
+            raise ValueError(f"claim row must have exactly the columns {CLAIM_COLUMNS}, "
+                             f"got {sorted(r)}")
+        if r["verdict"] not in VERDICTS:
+            raise ValueError(f"{r['item']}: verdict {r['verdict']!r} is not one of {VERDICTS}")
+        if not str(r["item"]).startswith(f"{letter}-"):
+            raise ValueError(f"{r['item']}: not an item of paper {letter!r}")
+    lock = path.with_name(f".{path.name}.lock")
+    with open(lock, "w") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        old = load_claims(path)
+        keep = old[~old["item"].str.startswith(f"{letter}-")]
+        new = pd.concat([keep, pd.DataFrame(rows, columns=CLAIM_COLUMNS)], ignore_index=True)
+        tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+        new.to_csv(tmp, index=False)
+        os.replace(tmp, path)
+
+
 def _item_order(item: str) -> tuple:
     order = "WMKPTH"
     letter = item.split("-")[0]

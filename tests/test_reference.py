@@ -65,3 +65,21 @@ def test_claims_table(tmp_path):
 
 def test_shipped_claims_table_is_valid():
     load_claims()
+
+
+def test_update_claims_replaces_only_that_paper(tmp_path):
+    from repro.reference import update_claims
+
+    path = tmp_path / "claims.csv"
+    path.write_text("item,claim,paper,ours,criterion,verdict,explanation\n"
+                    "P-C1,a,b,c,d,partly,e\nM-C1,a,b,c,d,partly,e\n")
+    row = dict(item="M-C1", claim="acc", paper="82%", ours="88%", criterion="+-10",
+               verdict="reproduced", explanation="x")
+    update_claims([row], "M", path)
+    df = load_claims(path)
+    assert df["item"].tolist() == ["P-C1", "M-C1"]
+    assert df.iloc[1]["verdict"] == "reproduced"
+    with pytest.raises(ValueError, match="not an item of paper"):
+        update_claims([dict(row, item="T-1")], "M", path)
+    with pytest.raises(ValueError, match="verdict"):
+        update_claims([dict(row, verdict="yes")], "M", path)

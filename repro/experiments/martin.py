@@ -609,27 +609,10 @@ def per_step_summary(df, cols=("error", "entropy")) -> dict:
 
 
 def update_claims(rows: list[dict], letter: str = "M") -> None:
-    """Replace this paper's rows of data/reference/claims.csv (read-modify-write, atomic)."""
-    import os
+    """Replace this paper's rows of data/reference/claims.csv (see repro.reference)."""
+    from repro.reference import update_claims as _update
 
-    import pandas as pd
-
-    from repro.reference import CLAIM_COLUMNS, CLAIMS_FILE, VERDICTS
-
-    for r in rows:
-        if set(r) != set(CLAIM_COLUMNS):
-            raise ValueError(f"claim row must have exactly the columns {CLAIM_COLUMNS}")
-        if r["verdict"] not in VERDICTS:
-            raise ValueError(f"verdict {r['verdict']!r} is not one of {VERDICTS}")
-    if CLAIMS_FILE.exists():
-        old = pd.read_csv(CLAIMS_FILE, dtype=str, keep_default_na=False)
-    else:
-        old = pd.DataFrame(columns=CLAIM_COLUMNS)
-    keep = old[~old["item"].str.startswith(f"{letter}-")]
-    new = pd.concat([keep, pd.DataFrame(rows, columns=CLAIM_COLUMNS)], ignore_index=True)
-    tmp = CLAIMS_FILE.with_name(f".{CLAIMS_FILE.name}.tmp{os.getpid()}")
-    new.to_csv(tmp, index=False)
-    os.replace(tmp, CLAIMS_FILE)
+    _update(rows, letter)
 
 
 def stable_from(values, threshold: float = 1.0) -> int:
