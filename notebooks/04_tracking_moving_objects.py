@@ -1,0 +1,503 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3 (ipykernel)
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # 04 · Tracking multiple moving objects in a crowded station (Kluge 2002)
+#
+# A robotic wheelchair with a SICK laser (180°, 361 beams, 0.5° apart) tracks the people
+# around it in the railway station of Ulm, detects people who deliberately obstruct it and
+# accompanies a guide.  The surviving text of the paper (end of section 3, sections 4-7) says:
+#
+# * objects are extracted from every scan; each has a **centre of gravity**;
+# * the motion of object shapes between successive scans is represented as **flows in
+#   bipartite graphs**; "by optimization (maximum flow, minimum cost, maximum weighted
+#   matching) we get plausible assignments of objects from successive scans" (section 7);
+# * the edge costs are **metric** (end of section 3: L1, L2, L∞ costs between points of the
+#   plane admit faster matching algorithms);
+# * the search for correspondents is **restricted to a local neighbourhood** (section 3.2,
+#   cited in section 6);
+# * it is "considerably more robust" than the predecessor, a **greedy nearest-neighbour search
+#   among the objects' centres of gravity**; 10-20 objects per scan take about 50 ms on a
+#   Pentium II 333 MHz, while the serial link limits the laser to **3 scans per second**.
+#
+# Sections 1-3 (the tracker itself) are missing from every available source, so the method
+# below is a reconstruction, marked as such.  Everything runs in a pymunk station world with a
+# crowd; ground truth (who is where) comes from the simulation.
+
+# %%
+# %matplotlib inline
+import time
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+from tqdm.auto import tqdm
+
+from repro.benchmarks.tracking import cost_growth, crowd_pair, synthetic_scan
+from repro.experiments import kluge as K
+from repro.plotting import kluge as KP
+from repro.plotting.common import FIGURES, savefig
+from repro.reference import check, record
+from repro.runner import run_trials, scaled
+from repro.tracking.association import (
+    assignment_cost,
+    brute_force_assign,
+    cost_matrix,
+    flow_assign,
+    flow_assign_networkx,
+    greedy_assign,
+)
+from repro.tracking.segmentation import segment_scan
+
+plt.rcParams["figure.dpi"] = 80
+T0 = time.perf_counter()
+SUMMARY = {}
+
+# %% [markdown]
+# ## The method
+#
+# **Reconstruction: object extraction.**  Walking along the beams in angular order, a new
+# object starts wherever two consecutive echoes are more than `split_dist = 0.3 m` apart (a
+# range discontinuity) or a beam returns nothing.  Each object is its point set
+# $P_k = \{p_i\}$ with centre of gravity $g_k = \frac{1}{|P_k|}\sum_{p_i\in P_k} p_i$.  The paper
+# only says objects are extracted and have centres of gravity, and that extraction sometimes
+# "fails to properly split composed objects" (section 6), which is exactly the failure of a
+# distance-threshold rule; 0.3 m is below the shoulder gap of two people walking apart and
+# above the 7 cm spacing of neighbouring echoes at 8 m.
+#
+# **Reconstruction: the network.**  For the objects $U$ of scan $t-1$ and $V$ of scan $t$ we
+# build the network
+#
+# $$ s \xrightarrow{\;1,\,0\;} u \xrightarrow{\;1,\; c(u,v)=\|g_u-g_v\|_2\;} v
+#    \xrightarrow{\;1,\,0\;} t, \qquad \text{edge } (u,v) \text{ only if } c(u,v) \le r, $$
+#
+# (capacity, cost on the arrows) and compute a **maximum flow of minimum cost**.  With unit
+# capacities the optimal flow is integral, so it is a **maximum weighted matching**: first as
+# many correspondences as possible (maximum flow), then the smallest total displacement
+# (minimum cost); these are the three optimisation words of section 7.  The cost is the L2
+# metric between centres of gravity (section 3's metric costs).  The **local search** radius is
+# $r = v_{\max}\,\Delta t + 0.3$ m with $v_{\max} = 2$ m/s: at 3 Hz, $r = 0.97$ m.  The text
+# in section 6 confirms the maximum-flow character: with three objects in a row, losing the
+# leftmost and gaining one on the right, "a flow computed as described above induces a false
+# assignment, that is a shift to the right", which happens only if the optimiser prefers more
+# correspondences over shorter ones; the local search restriction "partially" cures it.
+# There is **no motion prediction** (section 6 reports that prediction behaved poorly) and no
+# coasting: an object without a correspondent ends its track (section 6: a guide "hidden for
+# exactly one scan" was lost).
+#
+# **Reconstruction: unit capacities.**  Section 6 mentions "a significant flow into one node
+# from two predecessors", so the original capacities were probably object sizes, with a
+# matching extracted from the flow afterwards.  We use one unit per object, which makes the
+# flow itself a matching; the consequence the paper describes for merged objects ("either of
+# them is lost") is the same, and section T-C3 shows it.  The size-capacity variant is
+# implemented too (`weighted_flow`, capacities = number of scan points) and used in T-C3 to
+# test the paper's suggestion of detecting merged objects from the flow.
+#
+# **Solver.**  The network is solved as a rectangular assignment problem
+# (`scipy.optimize.linear_sum_assignment`) in which non-edges cost
+# $B > \min(|U|,|V|)\,r$, so that every optimum maximises the number of real pairs first.
+# For large scenes the network is split into connected components (k-d tree for the gated
+# edges); `networkx.max_flow_min_cost` on the literal network is the reference.
+#
+# **Baseline (Prassler et al. 1998).**  Greedy nearest neighbour on centres of gravity: old
+# objects in scan order each take the nearest still-free new object within the same radius.
+
+# %% [markdown]
+# ## T-M1 · Correspondence by network flows vs the greedy search
+#
+# First on small random cases against brute force (every partial matching enumerated), then a
+# concrete example where greedy strands an object.
+
+# %%
+rng = np.random.default_rng(4)
+n_cases, n_opt_flow, n_opt_greedy, n_same_nx = 300, 0, 0, 0
+for _ in range(n_cases):
+    n, m = rng.integers(1, 6, 2)
+    old = rng.uniform(0, 3, (n, 2))
+    new = rng.uniform(0, 3, (m, 2))
+    c = cost_matrix(old, new)
+    best = assignment_cost(c, *brute_force_assign(old, new, 1.0))
+    f = assignment_cost(c, *flow_assign(old, new, 1.0))
+    g = assignment_cost(c, *greedy_assign(old, new, 1.0))
+    x = assignment_cost(c, *flow_assign_networkx(old, new, 1.0))
+    n_opt_flow += f[0] == best[0] and abs(f[1] - best[1]) < 1e-9
+    n_opt_greedy += g[0] == best[0] and abs(g[1] - best[1]) < 1e-9
+    n_same_nx += x[0] == best[0] and abs(x[1] - best[1]) < 1e-5
+tm1 = {"flow_optimal_frac": n_opt_flow / n_cases, "greedy_optimal_frac": n_opt_greedy / n_cases,
+       "networkx_optimal_frac": n_same_nx / n_cases}
+print(tm1)
+
+old, new = crowd_pair(14, seed=3, step=0.35, density=1.2)
+gate = K.SceneConfig().gate
+pairs = {"flow": flow_assign(old, new, gate), "greedy": greedy_assign(old, new, gate)}
+fig = KP.plot_assignment_example(old, new, pairs, gate)
+savefig(fig, "T-M1_assignment")
+
+# %%
+check("T-M1/flow_optimal_frac", tm1["flow_optimal_frac"])
+check("T-M1/greedy_optimal_frac", tm1["greedy_optimal_frac"])
+record("T-M1", tm1)
+SUMMARY["T-M1 flow optimal (frac)"] = tm1["flow_optimal_frac"]
+SUMMARY["T-M1 greedy optimal (frac)"] = tm1["greedy_optimal_frac"]
+
+# %% [markdown]
+# ## The station world
+#
+# `data/worlds/kluge_station.json`: a 46 × 26 m concourse with two rows of pillars, three free
+# pillars and a kiosk.  The wheelchair starts at (0, 0) heading toward (30, -10) like Fig. 4.
+# Per seed, 40 pedestrians are drawn (every seventh stands still); they walk through goals and
+# avoid each other and the walls (foundation crowd), and collide with the wheelchair, a
+# kinematic pymunk disc.  A guide walks the route of the spec's `meta.guide_route` (and waits
+# when the wheelchair falls more than 3 m behind).  The laser has a 10 m range and 1 cm
+# noise.  World step 1/15 s (the crowd's cost dominates the run time), so a 3 Hz cycle is 5
+# steps, 1 Hz 15 steps and 15 Hz one.
+#
+# **Reconstruction: scoring.**  Ground-truth objects are the people and pillars hit by at
+# least 2 beams in the scan (what a tracker could see).  Hypotheses are the tracks whose
+# current object is at most 1.2 m wide (walls are tracked too, as in Fig. 4, but not scored).
+# CLEAR-MOT with a 0.5 m matching threshold (the centre of gravity of a visible arc lies about
+# 0.2 m in front of a person's centre).  MOTP is the mean matched distance in metres.
+
+# %% [markdown]
+# ## T-C1 · Flow vs greedy over 20 seeds (CLEAR-MOT)
+#
+# The same scans are tracked by both methods in every trial, so the comparison is paired.
+# Each trial is 30 s of the station with 40 pedestrians and the guide (20 s at 15 Hz).  The
+# claim is tested at the paper's 3 Hz over 20 seeds; 10 seeds at 1 Hz and 6 at 15 Hz show how
+# the difference depends on the displacement between scans (the local-search radius scales
+# with it).  `REPRO_SCALE=k` multiplies the seed counts.  Besides the paper's baseline
+# (sequential greedy, `greedy`) we also score a stronger greedy that takes the globally
+# closest pairs first (`greedy_global`), to see where the flow's advantage comes from.
+
+# %%
+METHODS = ("flow", "greedy", "greedy_global")
+cfg3 = K.SceneConfig(n_people=40, n_cycles=90, scan_hz=3.0, methods=METHODS)
+cfg1 = K.SceneConfig(n_people=40, n_cycles=30, scan_hz=1.0, methods=METHODS)
+cfg15 = K.SceneConfig(n_people=40, n_cycles=300, scan_hz=15.0, methods=METHODS)
+df3 = run_trials(K.trial_tc1, cfg3, n_seeds=scaled(20), root_seed=1, workers=2)
+df1 = run_trials(K.trial_tc1, cfg1, n_seeds=scaled(10), root_seed=3, workers=2)
+df15 = run_trials(K.trial_tc1, cfg15, n_seeds=scaled(6), root_seed=2, workers=2)
+tc1 = pd.concat([df1, df3, df15], ignore_index=True)
+agg = tc1.groupby(["scan_hz", "method"])[
+    ["mota", "motp", "num_switches", "num_fragmentations", "objects_per_scan"]
+].agg(["mean", "std"])
+agg.round(3)
+
+# %%
+piv = df3.pivot_table(index="seed", columns="method", values="num_switches")
+d_sw = piv["greedy"] - piv["flow"]
+piv_m = df3.pivot_table(index="seed", columns="method", values="mota")
+tc1_res = {
+    "mota_flow": float(piv_m["flow"].mean()), "mota_greedy": float(piv_m["greedy"].mean()),
+    "switches_flow": float(piv["flow"].mean()), "switches_greedy": float(piv["greedy"].mean()),
+    "switch_reduction_pct": float(100 * d_sw.sum() / piv["greedy"].sum()),
+    "seeds_flow_fewer_switches": int((d_sw > 0).sum()),
+    "seeds_greedy_fewer_switches": int((d_sw < 0).sum()),
+    "objects_per_scan": float(df3["objects_per_scan"].mean()),
+    "mota_greedy_global": float(df3.query("method == 'greedy_global'").mota.mean()),
+}
+for hz, d in ((1, df1), (15, df15)):
+    pm = d.pivot_table(index="seed", columns="method", values="mota")
+    ps = d.pivot_table(index="seed", columns="method", values="num_switches")
+    tc1_res[f"mota_flow_{hz}hz"] = float(pm["flow"].mean())
+    tc1_res[f"mota_greedy_{hz}hz"] = float(pm["greedy"].mean())
+    tc1_res[f"mota_greedy_global_{hz}hz"] = float(pm["greedy_global"].mean())
+    tc1_res[f"switch_reduction_pct_{hz}hz"] = float(
+        100 * (ps["greedy"] - ps["flow"]).sum() / ps["greedy"].sum())
+print(tc1_res)
+fig = KP.plot_tc1(tc1)
+savefig(fig, "T-C1_clear_mot")
+
+# %%
+check("T-C1/switch_reduction_pct", tc1_res["switch_reduction_pct"])
+check("T-C1/mota_flow_minus_greedy", tc1_res["mota_flow"] - tc1_res["mota_greedy"])
+check("T-C1/seeds_flow_fewer_switches", tc1_res["seeds_flow_fewer_switches"])
+check("T-C1/mota_flow_minus_greedy_1hz", tc1_res["mota_flow_1hz"] - tc1_res["mota_greedy_1hz"])
+record("T-C1", tc1_res)
+SUMMARY["T-C1 MOTA flow 3Hz"] = tc1_res["mota_flow"]
+SUMMARY["T-C1 MOTA greedy 3Hz"] = tc1_res["mota_greedy"]
+SUMMARY["T-C1 ID-switch reduction %"] = tc1_res["switch_reduction_pct"]
+SUMMARY["T-C1 MOTA flow 1Hz"] = tc1_res["mota_flow_1hz"]
+SUMMARY["T-C1 MOTA greedy 1Hz"] = tc1_res["mota_greedy_1hz"]
+SUMMARY["T-C1 MOTA greedy_global 1Hz"] = tc1_res["mota_greedy_global_1hz"]
+
+# %% [markdown]
+# At the paper's 3 Hz the flow association is better than greedy in almost every seed (see
+# `seeds_flow_fewer_switches`), but by a few percent of the ID switches and under one MOTA
+# point: more robust, not "considerably".  Most switches in our simulation come from
+# occlusions in the crowd (a hidden person's track ends, and both methods lose it alike), and
+# with 0.4 m of motion per scan people rarely come close enough for the greedy choice to go
+# wrong.  At 1 Hz (1.2 m per scan, 2.3 m search radius) the greedy search fails much more
+# often and the flow's advantage becomes large; at 15 Hz the two are indistinguishable.  The
+# globally greedy variant matches the flow at 3 Hz: the sequential greedy's weakness is its
+# order (an early object takes a later object's correspondent), which any global rule fixes;
+# only at 1 Hz, where many correspondences compete inside the larger search radius, is the
+# optimal flow also ahead of the global greedy.  The
+# paper's "considerably" may reflect a denser scene, slower effective scan rate in its
+# predecessor, or differences in that predecessor we cannot know.
+
+# %% [markdown]
+# ## T-C2 · Cycle time and its growth
+#
+# One cycle = segment a 361-beam scan with about 20 objects + flow association.  Measured in
+# this run (`python -m repro bench tracking` measures the same, with the networkx baseline).
+# The association of $n$ objects: dense assignment up to 150 objects, component-wise above
+# (the gated network falls apart into many small connected components); networkx's network
+# simplex on the literal network is the reference, and the assignments are compared.
+
+# %%
+from repro.bench import per_call  # noqa: E402
+
+r0, a0 = synthetic_scan(20, seed=1)
+r1, a1 = synthetic_scan(20, seed=2)
+prev = segment_scan(r0, a0, max_range=10.0).cog
+n_obj = len(segment_scan(r1, a1, max_range=10.0))
+t_cycle = per_call(lambda: flow_assign(prev, segment_scan(r1, a1, max_range=10.0).cog, 1.0))
+growth = cost_growth(sizes=(10, 20, 50, 100, 200, 500, 1000), networkx_up_to=500)
+print(f"cycle with {n_obj} objects: {t_cycle * 1e3:.3f} ms")
+pd.DataFrame(growth)
+
+# %%
+fig = KP.plot_cost_growth(growth)
+savefig(fig, "T-C2_cost_growth")
+g500 = next(r for r in growth if r["n"] == 500)
+tc2 = {"cycle_ms": t_cycle * 1e3, "assoc_500_ms": g500["flow_s"] * 1e3,
+       "networkx_ratio_500": g500["networkx_s"] / g500["flow_s"],
+       "identical_all": all(r["identical"] for r in growth if r["identical"] is not None),
+       "objects_per_scan_station": tc1_res["objects_per_scan"]}
+print(tc2)
+
+# %%
+# wall-clock times are reported, not checked (they depend on the machine); the ratio against
+# networkx is measured in the same run
+check("T-C2/networkx_ratio_500", tc2["networkx_ratio_500"])
+check("T-C2/identical_all", float(tc2["identical_all"]))
+check("T-C2/objects_per_scan_station", tc2["objects_per_scan_station"])
+record("T-C2", tc2)
+SUMMARY["T-C2 objects per scan"] = tc2["objects_per_scan_station"]
+
+# %% [markdown]
+# ## T-A2 · Guide following by velocity obstacles
+#
+# Each cycle the reachable velocities $RV = \{v: \|v - v_c\| \le a_{\max}\Delta t,
+# \|v\| \le v_{\max}\}$ are sampled on a grid; a velocity is in $CV$ if moving with it for the
+# horizon $T = 2$ s brings the wheelchair (radius 0.45 m with margin) closer than its radius to
+# any scan point of a tracked object, each moving with its track's velocity (walls: at rest);
+# $v$ is the velocity of $RAV = RV \setminus CV$ closest to
+# $v_g = v_{guide} + k\,(x_{guide} + R(\varphi_{guide})\,\delta - x_{robot})$, with the desired
+# position $\delta$ = 0.6 m behind and 1 m to the right of the guide, $k$ = 0.8 1/s.
+#
+# **Reconstruction:** the paper gives only the idea (details in its ref. [9]); the horizon,
+# grid, gains and offset are our choices.  The velocity is holonomic (a simplification of the
+# wheelchair's kinematics); the heading follows the velocity but keeps the guide within ±60°.
+# The guide is indicated once ("it is sufficient to indicate the guiding person") and
+# re-indicated, as a user would, when its track is lost.
+
+# %%
+cfg_f4 = K.SceneConfig(n_people=40, n_cycles=247, record_points=True)
+sc_f4 = K.run_station(cfg_f4, seed=0, progress=lambda it: tqdm(it, desc="station"))
+fol = K.following_stats(sc_f4)
+fol["rav_empty_cycles"] = sum(1 for c2 in sc_f4.log if c2.vo is not None and c2.vo["rav_empty"])
+# one cycle of the controller in detail: the cycle in which closest to half of the reachable
+# velocities collide, while the guide was tracked
+k_vo = min((k for k, c in enumerate(sc_f4.log) if c.vo is not None and c.guide_track >= 0),
+           key=lambda k: (abs(sc_f4.log[k].vo["cv"].mean() - 0.5), k))
+c = sc_f4.log[k_vo]
+info = c.vo
+g = c.gt_pos[c.gt_names.index("guide")]
+fig = KP.plot_vo(info, info["v_goal"], info["v"], c.pose[:2], info["obst_pts"], guide_pos=g)
+savefig(fig, "T-A2_velocity_obstacles")
+print(f"cycle {k_vo}: {info['cv'].mean():.0%} of RV collide; "
+      f"RAV empty in {fol['rav_empty_cycles']} of {len(sc_f4.log)} cycles")
+print(fol)
+
+# %%
+check("T-A2/guide_tracked_frac", fol["guide_tracked_frac"])
+check("T-A2/median_guide_dist_m", fol["median_guide_dist_m"])
+check("T-A2/contacts_robot_moving_toward", fol["contacts_robot_moving_toward"])
+record("T-A2", fol)
+SUMMARY["T-A2 guide tracked frac"] = fol["guide_tracked_frac"]
+SUMMARY["T-A2 contacts (robot moving toward)"] = fol["contacts_robot_moving_toward"]
+
+# %% [markdown]
+# The velocity chosen from RAV never collides in the brute-force check of
+# `tests/tracking/test_velocity_obstacles.py` (fine time sampling of every candidate).  In the
+# station run the ground truth still shows a few contacts (negative `min_clearance_m`): in all
+# of them the wheelchair was not moving toward the person (`contacts_robot_moving_toward`);
+# the simulated pedestrians do not avoid the wheelchair and walk into it, partly from outside
+# the laser's 180° (the paper's wheelchair had a sonar ring for that).  When a pedestrian is
+# already closer than the safety radius, every reachable velocity collides (RAV empty); the
+# controller then brakes as hard as it can (the fallback of `choose_velocity`).
+
+# %% [markdown]
+# ## T-F4 · The station scene, 247 cycles (82 s)
+#
+# Trajectories of all person-sized tracks while the wheelchair follows the guide from (0, 0)
+# toward (30, -10); the guide stops at the end of its route.  Tracks are short: without
+# coasting every occlusion in the crowd ends a track (T-C3), so one pedestrian leaves several
+# track pieces.  Pillars appear as short static tracks, as the paper's static obstacles do.
+
+# %%
+fig = KP.plot_tracks(sc_f4, title=f"station, {len(sc_f4.log)} cycles "
+                     f"({len(sc_f4.log) / cfg_f4.scan_hz:.0f} s)")
+savefig(fig, "T-F4_station_tracks")
+KP.station_gif(sc_f4, FIGURES / "T-F4_station.gif", frames=range(0, 247, 12), dpi=75)
+end = sc_f4.log[-1].pose[:2]
+tf4 = {"cycles": len(sc_f4.log), "person_tracks": K.person_tracks(sc_f4),
+       "end_x": float(end[0]), "end_y": float(end[1]),
+       "end_dist_to_30_m10": float(np.hypot(end[0] - 30, end[1] + 10)),
+       "gif_kb": (FIGURES / "T-F4_station.gif").stat().st_size / 1024}
+print(tf4)
+
+# %%
+check("T-F4/cycles", tf4["cycles"])
+check("T-F4/end_dist_to_30_m10", tf4["end_dist_to_30_m10"])
+check("T-F4/person_tracks", tf4["person_tracks"])
+check("T-F4/gif_kb", tf4["gif_kb"])
+record("T-F4", tf4)
+SUMMARY["T-F4 person tracks"] = tf4["person_tracks"]
+SUMMARY["T-F4 end dist to (30,-10) m"] = tf4["end_dist_to_30_m10"]
+
+# %% [markdown]
+# ## T-F3 · Following a guide on the parking place until the track is lost
+#
+# An open parking place in front of the lab (built in code: a row of parked cars, six
+# passers-by); the guide walks a counter-clockwise tour with a small loop.  The run ends when
+# the guide's track has no correspondent (no re-indication), or after 1100 cycles (just above
+# the paper's 1073).  The cause is read from the ground truth of that scan.  Three seeds.
+
+# %%
+runs = []
+for seed in tqdm(range(3), desc="guide runs"):
+    r = K.trial_guide(K.SceneConfig(methods=("flow",), n_people=6), seed, max_cycles=1100)
+    runs.append(r)
+tab_f3 = pd.DataFrame([{k: r[k] for k in ("cycles_tracked", "cause", "seconds")} for r in runs])
+tab_f3
+
+# %%
+best = max(runs, key=lambda r: r["cycles_tracked"])
+fig = KP.plot_tracks(best["scene"], title=f"parking place: guide tracked "
+                     f"{best['cycles_tracked']} cycles ({best['cause']})")
+savefig(fig, "T-F3_guide_trajectory")
+tf3 = {"max_cycles_tracked": int(tab_f3.cycles_tracked.max()),
+       "median_cycles_tracked": float(tab_f3.cycles_tracked.median()),
+       "n_occluded": int((tab_f3.cause == "occluded").sum())}
+print(tf3)
+
+# %%
+check("T-F3/median_cycles_tracked", tf3["median_cycles_tracked"])
+check("T-F3/n_occluded", tf3["n_occluded"])
+record("T-F3", tf3)
+SUMMARY["T-F3 median cycles tracked"] = tf3["median_cycles_tracked"]
+
+# %% [markdown]
+# ## T-A1 · Obstruction detection
+#
+# Supervised area: 1.5 m × 1.2 m in front of the wheelchair.  An object is *blocking* if its
+# centre of gravity is inside and it moves slower than 0.3 m/s along the desired direction.
+# Counters per object: (1) entrances, (2) current blocking time, (3) overall blocking time;
+# thresholds 3 entrances, 4 s, 8 s; counters 1 and 3 forget blockings older than 30 s
+# (dynamic window).  Each detection consumes the evidence and escalates: **inform**, then
+# **stop and ask** (the wheelchair waits 5 s), then **give up** (the run ends).
+#
+# **Reconstruction:** area size, speed threshold, counter thresholds and window are not in
+# the surviving text; they are our choices, set once and not tuned per scenario.  Five seeds
+# per scenario (50 s each unless the robot gives up); the figure shows seed 0.
+#
+# Scenario *blocker*: one pedestrian keeps walking to a point 0.9 m in front of the
+# wheelchair.  Scenario *passers*: eight pedestrians cross its path at their own pace.
+
+# %%
+obs_runs = {m: [K.run_obstruction(m, seed=k) for k in range(5)] for m in ("blocker", "passers")}
+obs = {m: r[0] for m, r in obs_runs.items()}
+fig = KP.plot_obstruction(obs)
+savefig(fig, "T-A1_obstruction")
+rows = []
+for m, runs_m in obs_runs.items():
+    for k, r in enumerate(runs_m):
+        rows.append({"scenario": m, "seed": k, "detections": r["detections"],
+                     "false_alarms": r["false_alarms"], "gave_up": r["gave_up"],
+                     "people_in_area": len(r["people_in_area"]),
+                     "responses": " > ".join(e["response"] for e in r["events"])})
+tab_a1 = pd.DataFrame(rows)
+ta1 = {"blocker_runs_detected": int((tab_a1.query("scenario == 'blocker'").detections > 0).sum()),
+       "blocker_runs_gave_up": int(tab_a1.query("scenario == 'blocker'").gave_up.sum()),
+       "false_alarms_total": int(tab_a1.false_alarms.sum()),
+       "passers_in_area_total": int(tab_a1.query("scenario == 'passers'").people_in_area.sum())}
+print(ta1)
+tab_a1
+
+# %%
+check("T-A1/blocker_runs_detected", ta1["blocker_runs_detected"])
+check("T-A1/false_alarms_total", ta1["false_alarms_total"])
+check("T-A1/passers_in_area_total", ta1["passers_in_area_total"])
+record("T-A1", ta1)
+SUMMARY["T-A1 blocker runs detected (of 5)"] = ta1["blocker_runs_detected"]
+SUMMARY["T-A1 false alarms (10 runs)"] = ta1["false_alarms_total"]
+
+# %% [markdown]
+# ## T-C3 · The failure cases of section 6, shown happening
+#
+# 1. **Occlusion**: a pedestrian crosses between the laser and a standing person, who is
+#    hidden for one scan; its track ends and a new one starts.
+# 2. **Simultaneous appear/disappear at the edge of the view**: people stand on a half circle
+#    (0.85 m apart) around the wheelchair, which turns by one spacing per scan; one leaves the
+#    view on the right as one enters on the left.  With the local-search radius (0.97 m at
+#    3 Hz) above the spacing, the maximum flow shifts every assignment by one; with a radius
+#    of 0.5 m it does not.  (The sequential greedy search, starting from the vacated edge,
+#    shifts as well.)
+# 3. **Merged objects**: two people join and walk on with touching outlines; extraction gives
+#    one object and one of the two tracks is lost.  Section 6 suggests that "this situation
+#    may be recognized by looking at the minimum cost flow in the graph, if there is a
+#    significant flow into one node from two predecessors".  With unit capacities that cannot
+#    happen, so we also solve the size-capacity variant (`weighted_flow`: capacities = number
+#    of scan points, networkx) and flag new objects fed by two predecessors with at least a
+#    quarter of their size each (`merge_hints`).
+
+# %%
+occ = K.failure_occlusion()
+shift = K.failure_shift()
+shift_tight = K.failure_shift(gate=0.5)
+merge = K.failure_merge()
+fig = KP.plot_failures(occ, shift, merge)
+savefig(fig, "T-C3_failures")
+tc3 = {"occlusion_hidden_cycles": occ["hidden_cycles"], "occlusion_track_ids": occ["n_track_ids"],
+       "shift_wrong_flow": shift["wrong_assignments"]["flow"],
+       "shift_wrong_flow_tight_gate": shift_tight["wrong_assignments"]["flow"],
+       "merge_min_tracks": min(len(r["tracks"]) for r in merge["rows"][8:]),
+       "merge_first_merged_cycle": next(r["cycle"] for r in merge["rows"]
+                                        if r["objects_near"] == 1),
+       "merge_hint_cycles": [r["cycle"] for r in merge["rows"] if r["merge_hint"]]}
+print(tc3)
+
+# %%
+check("T-C3/occlusion_track_ids", tc3["occlusion_track_ids"])
+check("T-C3/shift_wrong_flow", tc3["shift_wrong_flow"])
+check("T-C3/shift_wrong_flow_tight_gate", tc3["shift_wrong_flow_tight_gate"])
+check("T-C3/merge_min_tracks", tc3["merge_min_tracks"])
+hint_ok = tc3["merge_hint_cycles"] == [tc3["merge_first_merged_cycle"]]
+check("T-C3/merge_hint_at_merge", float(hint_ok))
+record("T-C3", tc3)
+SUMMARY["T-C3 shift wrong (flow, r=0.97)"] = tc3["shift_wrong_flow"]
+SUMMARY["T-C3 shift wrong (flow, r=0.5)"] = tc3["shift_wrong_flow_tight_gate"]
+
+# %% [markdown]
+# ## Summary
+
+# %%
+# NBVAL_CHECK_OUTPUT
+summary = pd.Series(SUMMARY).astype(float).round(2)
+print(summary.to_string())
+
+# %%
+print(f"notebook ran in {time.perf_counter() - T0:.0f} s")

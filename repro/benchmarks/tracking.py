@@ -1,0 +1,105 @@
+"""Benchmarks of the Kluge 2002 tracker (T-C2).
+
+- one full cycle: segment a 361-beam scan with 20 objects and associate them with the previous
+  scan's objects (paper: about 50 ms on a Pentium II 333 MHz; target <= 1 ms);
+- association of 500 objects (target <= 20 ms);
+- the same gated bipartite network solved by ``networkx.max_flow_min_cost`` (baseline, same
+  run, identical assignments checked here).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from repro.bench import BenchRow, per_call
+from repro.tracking.association import flow_assign, flow_assign_networkx
+from repro.tracking.segmentation import segment_scan
+
+__all__ = ["run", "synthetic_scan", "crowd_pair", "cost_growth"]
+
+
+def synthetic_scan(n_objects: int = 20, seed: int = 0, n_beams: int = 361, max_range=10.0):
+    """A 180 deg scan of ``n_objects`` person-sized discs in front of a wall (exact ranges)."""
+    rng = np.random.default_rng(seed)
+    ang = np.linspace(-np.pi / 2, np.pi / 2, n_beams)
+    d = np.column_stack([np.cos(ang), np.sin(ang)])
+    r = np.full(n_beams, max_range)
+    with np.errstate(divide="ignore"):
+        r = np.minimum(r, np.where(d[:, 0] > 1e-9, 8.0 / d[:, 0], np.inf))  # wall x = 8
+    # disc bearings spread over the field of view so that they do not all overlap
+    bear = np.sort(rng.uniform(-1.45, 1.45, n_objects))
+    dist = rng.uniform(1.5, 7.0, n_objects)
+    c = np.column_stack([dist * np.cos(bear), dist * np.sin(bear)])
+    for cx, cy in c:
+        b = d @ np.array([cx, cy])
+        disc = b * b - (cx * cx + cy * cy - 0.25**2)
+        t = np.where(disc >= 0, b - np.sqrt(np.maximum(disc, 0)), np.inf)
+        r = np.minimum(r, np.where(t > 0, t, np.inf))
+    return np.minimum(r, max_range), ang
+
+
+def crowd_pair(n: int, seed: int = 0, step: float = 0.3, density: float = 0.5):
+    """Centres of gravity of ``n`` objects in two successive scans: uniform positions at
+    ``density`` objects per m^2, each moved by N(0, step) (m), 5 % vanishing, 5 % new."""
+    rng = np.random.default_rng(seed)
+    side = np.sqrt(n / density)
+    old = rng.uniform(0, side, (n, 2))
+    new = old + rng.normal(0, step, old.shape)
+    keep = rng.random(n) > 0.05
+    extra = rng.uniform(0, side, (n - int(keep.sum()), 2))
+    new = np.vstack([new[keep], extra])
+    return old, new[rng.permutation(len(new))]
+
+
+def _cycle(ranges, angles, prev_cog, gate):
+    obj = segment_scan(ranges, angles, (0.0, 0.0, 0.0), max_range=10.0)
+    return flow_assign(prev_cog, obj.cog, gate)
+
+
+def cost_growth(sizes=(10, 20, 50, 100, 200, 500, 1000), gate: float = 1.0,
+                networkx_up_to: int = 200, min_time: float = 0.05):
+    """Seconds per association for growing object counts: fast flow and networkx reference.
+    Returns a list of dicts (n, flow_s, networkx_s or None, identical or None)."""
+    out = []
+    for n in sizes:
+        old, new = crowd_pair(n, seed=n)
+        t_f = per_call(lambda o=old, w=new: flow_assign(o, w, gate), min_time=min_time,
+                       repeats=3)
+        row = {"n": int(n), "flow_s": t_f, "networkx_s": None, "identical": None}
+        if n <= networkx_up_to:
+            t_n = per_call(lambda o=old, w=new: flow_assign_networkx(o, w, gate),
+                           min_time=min_time, repeats=3)
+            a = flow_assign(old, new, gate)
+            b = flow_assign_networkx(old, new, gate)
+            row["networkx_s"] = t_n
+            row["identical"] = bool(np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]))
+        out.append(row)
+    return out
+
+
+def run() -> list[BenchRow]:
+    gate = 1.0
+    r0, a0 = synthetic_scan(20, seed=1)
+    r1, a1 = synthetic_scan(20, seed=2)
+    prev = segment_scan(r0, a0, (0.0, 0.0, 0.0), max_range=10.0).cog
+    t_cycle = per_call(lambda: _cycle(r1, a1, prev, gate))
+    n_obj = len(segment_scan(r1, a1, (0.0, 0.0, 0.0), max_range=10.0))
+    rows = [BenchRow(f"tracking cycle: segment 361 beams ({n_obj} objects) + flow association",
+                     t_cycle, target_s=1e-3, note="paper ~50 ms on a Pentium II 333 MHz")]
+    old, new = crowd_pair(20, seed=20)
+    t20 = per_call(lambda: flow_assign(old, new, gate))
+    t20n = per_call(lambda: flow_assign_networkx(old, new, gate), min_time=0.3)
+    same20 = all(np.array_equal(x, y) for x, y in
+                 zip(flow_assign(old, new, gate), flow_assign_networkx(old, new, gate),
+                     strict=True))
+    rows.append(BenchRow("flow association, 20 objects", t20, "networkx max_flow_min_cost",
+                         t20n, note=f"identical assignments: {same20}"))
+    old, new = crowd_pair(500, seed=500)
+    t500 = per_call(lambda: flow_assign(old, new, gate))
+    t500n = per_call(lambda: flow_assign_networkx(old, new, gate), min_time=0.5, repeats=3)
+    same = all(np.array_equal(x, y) for x, y in
+               zip(flow_assign(old, new, gate), flow_assign_networkx(old, new, gate),
+                   strict=True))
+    rows.append(BenchRow("flow association, 500 objects", t500, "networkx max_flow_min_cost",
+                         t500n, target_s=20e-3, note=f"identical assignments: {same}"))
+    return rows
