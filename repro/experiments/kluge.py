@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pymunk
 
-from repro.sensors import Laser, cast_rays
+from repro.sensors import Laser
 from repro.tracking.association import gate_radius, merge_hints, weighted_flow
 from repro.tracking.obstruction import ObstructionMonitor, ObstructionParams
 from repro.tracking.scoring import clear_mot
@@ -218,14 +218,7 @@ class Scene:
     # -- sensing
     def scan(self):
         """(ranges, angles, hit) with hit = circle index or -1, like Laser.scan plus hits."""
-        ang = self.laser.angles
-        th = self.pose[2] + ang
-        dirs = np.column_stack([np.cos(th), np.sin(th)])
-        dist, hit = cast_rays(self.world, self.pose[:2], dirs, self.laser.max_range,
-                              z=self.laser.height)
-        valid = dist < self.laser.max_range
-        noise = self.rng.normal(0.0, self.laser.sigma, dist.shape)
-        dist = np.clip(np.where(valid, dist + noise, dist), 0.0, self.laser.max_range)
+        dist, ang, hit = self.laser.scan(self.world, self.pose, self.rng, return_hits=True)
         circ = np.where(hit >= self.n_segments, hit - self.n_segments, -1)
         return dist, ang, circ
 

@@ -53,17 +53,25 @@ class Laser:
             return np.zeros(1)
         return np.linspace(-half, half, int(self.n_beams))
 
-    def scan(self, world, pose, rng: np.random.Generator | None = None):
-        """Return ``(ranges, angles)``; noise only when ``rng`` is given, clipped to range."""
+    def scan(self, world, pose, rng: np.random.Generator | None = None, *,
+             return_hits: bool = False):
+        """Return ``(ranges, angles)``, or ``(ranges, angles, hit)`` with ``return_hits``.
+
+        Noise is added only when ``rng`` is given (one normal draw per beam, also when
+        ``sigma`` is 0, so a run's random stream does not depend on the noise level); returns
+        stay clipped to [0, max_range] and beams without a return read ``max_range``. ``hit``
+        indexes the surface each beam hit, as in :func:`repro.sensors.raycast.cast_rays`
+        (segments first, then circles; -1 for none).
+        """
         pose = _check_pose(pose)
         ang = self.angles
         dirs = np.column_stack([np.cos(pose[2] + ang), np.sin(pose[2] + ang)])
-        dist, _ = cast_rays(world, pose[:2], dirs, self.max_range, z=self.height)
-        if rng is not None and self.sigma > 0:
-            hit = dist < self.max_range
-            dist = np.where(hit, dist + rng.normal(0.0, self.sigma, dist.shape), dist)
+        dist, hit = cast_rays(world, pose[:2], dirs, self.max_range, z=self.height)
+        if rng is not None:
+            valid = dist < self.max_range
+            dist = np.where(valid, dist + rng.normal(0.0, self.sigma, dist.shape), dist)
             dist = np.clip(dist, 0.0, self.max_range)
-        return dist, ang
+        return (dist, ang, hit) if return_hits else (dist, ang)
 
     def points(self, ranges, angles, pose) -> np.ndarray:
         """World-frame end points (n, 2) of the beams that returned (max-range beams dropped)."""

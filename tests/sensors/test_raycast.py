@@ -102,3 +102,22 @@ def test_inside_a_closed_box_every_ray_hits_within_the_diagonal(x, y, th):
     on_wall = (np.isclose(end[:, 0], 0) | np.isclose(end[:, 0], 10) | np.isclose(end[:, 1], 0)
                | np.isclose(end[:, 1], 6))
     assert np.all(on_wall)
+
+
+def test_laser_returns_hit_indices_and_noise_stream_is_level_independent():
+    w = build_world(dict(BOX, objects=[{"name": "c", "shape": "circle", "center": [5, 3],
+                                        "radius": 0.3}]))
+    laser = Laser(fov_deg=2, n_beams=3, sigma=0.0, max_range=20.0)
+    r, ang, hit = laser.scan(w, (2, 3, 0), return_hits=True)
+    assert np.all(hit == len(w.segments()))  # the circle comes after the segments
+    assert r[1] == pytest.approx(2.7)
+    # with sigma = 0 the generator is still advanced by one draw per beam
+    rng = np.random.default_rng(4)
+    laser.scan(w, (2, 3, 0), rng)
+    assert rng.random() == pytest.approx(_after_draws(4, 3))
+
+
+def _after_draws(seed, n):
+    g = np.random.default_rng(seed)
+    g.normal(0.0, 1.0, n)
+    return g.random()
