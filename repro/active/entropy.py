@@ -1,0 +1,397 @@
+"""Entropy-based action selection (Porta, Terwijn and Kröse 2003, sec. IV, Fig. 1).
+
+The expected entropy of the camera pose after an action u (eq. 4),
+
+    H(u) = - int int p(y|x) p(x|u) log [ p(y|x) p(x|u) / p(y|u) ] dx dy,            (4)
+
+is discretised with the particles {(pi_i, x_i)} and the training set T = {(x_n, y_n)}:
+
+* p(x_{t+1}|u) = sum_i pi_i delta(x_{t+1} | x_i(u)), with x_i(u) particle i shifted by the
+  (noise-free) pan action u;
+* the possible observations Y_u are the training images y' of the training points x' closest to
+  the shifted particles, with p(y'|u) = sum of the weights of the particles that advocate y';
+* p(y | x_i(u)) = sum_j lambda_j(y) phi(x_i(u) | x_j(y))  (eq. 5), neighbours precomputed.
+
+This gives (sec. IV-B)
+
+    H(u) = - sum_{y in Y_u} sum_i g_{y,i} log(g_{y,i} / p(y|u)),
+    g_{y,i} = pi_i sum_j lambda_j(y) phi(x_i(u) | x_j(y)),
+
+and the selected action is the one with the lowest H(u).  Cost O(U I^2 J).  Replacing x_i(u) by
+its closest training point x' makes eq. (5) a lookup in a precomputed N x N table, O(U I^2).
+
+Implementations here (all return H for every action, same numbers):
+
+* :func:`entropy_fig1_literal`  -- Fig. 1 line by line, Python loops (the readable reference).
+* :func:`entropy_fast`          -- the same quantity, vectorised over particles and actions.
+* :func:`entropy_snapped_literal` / :func:`entropy_snapped_fast` -- the O(U I^2) variant.  The
+  fast one groups the particles by the training point they snap to, which is exact and makes its
+  cost O(U (I + N^2)) with BLAS, independent of the particle count beyond one bincount.
+
+Conventions: 0 log 0 = 0 (a term with g = 0 contributes nothing); particles with zero weight are
+dropped before the evaluation (they carry no probability mass, and keeping them would put a
+y with p(y|u) = 0 into Y_u, making log(g/p) infinite); the weights are normalised to sum to one.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import sparse
+from scipy.special import xlogy
+
+from repro.appearance.sensor_model import NearestNeighbourSensorModel, wrap_angle
+
+__all__ = [
+    "EntropyModel",
+    "entropy_fig1_literal",
+    "entropy_fast",
+    "entropy_snapped_literal",
+    "entropy_snapped_fast",
+    "select_action",
+    "particle_spread",
+    "should_trigger",
+    "shift_poses",
+]
+
+
+# ---------------------------------------------------------------------------------- helpers
+def shift_poses(poses: np.ndarray, shifts: np.ndarray, periodic: np.ndarray) -> np.ndarray:
+    """x_i(u) for every action: poses (I, D) + shifts (U, D) -> (U, I, D), angles wrapped.
+
+    A pan action moves only the camera orientation and adds no noise (sec. IV-B), so the
+    particles are shifted, not blurred.
+    """
+    out = np.asarray(poses, dtype=np.float64)[None, :, :] + np.asarray(shifts, np.float64)[:, None]
+    if np.any(periodic):
+        out[..., periodic] = wrap_angle(out[..., periodic])
+    return out
+
+
+def _clean_weights(particles: np.ndarray, weights: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Validate, drop zero-weight particles, normalise.  One clear error for bad input."""
+    x = np.asarray(particles, dtype=np.float64)
+    w = np.asarray(weights, dtype=np.float64)
+    if x.ndim != 2 or w.shape != (x.shape[0],):
+        raise ValueError(f"particles (I, D) and weights (I,) expected, got {x.shape}, {w.shape}")
+    if x.shape[0] == 0:
+        raise ValueError("no particles")
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(w))):
+        raise ValueError("particles or weights contain NaN or inf")
+    if np.any(w < 0):
+        raise ValueError("particle weights must be non-negative")
+    total = w.sum()
+    if not total > 0:
+        raise ValueError("all particle weights are zero")
+    keep = w > 0
+    return x[keep], w[keep] / total
+
+
+def particle_spread(particles: np.ndarray, weights: np.ndarray, dims=(0, 1)) -> float:
+    """Variance of the particle centres: trace of the weighted covariance over ``dims``.
+
+    This is the localisation-error estimate that triggers action selection (end of sec. IV-B).
+    Units: m^2 for the (x, y) dimensions.
+    """
+    x, w = _clean_weights(particles, weights)
+    xs = x[:, list(dims)]
+    mean = w @ xs
+    return float(w @ ((xs - mean) ** 2).sum(axis=1))
+
+
+def should_trigger(particles: np.ndarray, weights: np.ndarray, threshold: float) -> bool:
+    """True when the particle variance (m^2) exceeds ``threshold``: run action selection."""
+    return particle_spread(particles, weights) > float(threshold)
+
+
+def select_action(h: np.ndarray) -> int:
+    """u* = argmin_u H(u); the first minimum wins (Fig. 1 uses a strict ``h < h*``).
+
+    NaN entries are never selected; all-NaN raises ValueError.
+    """
+    h = np.asarray(h, dtype=np.float64)
+    if h.size == 0 or np.all(np.isnan(h)):
+        raise ValueError("no finite action entropy to select from")
+    return int(np.nanargmin(h))
+
+
+# ---------------------------------------------------------------------------------- model
+@dataclass
+class EntropyModel:
+    """Training-set geometry and precomputed tables for evaluating H(u).
+
+    Parameters
+    ----------
+    sensor : NearestNeighbourSensorModel
+        Eq. (5), with the neighbours and lambdas of every training image precomputed.
+    snap_scale : array_like, shape (D,)
+        Scale of each pose dimension in the distance ||x' - x_i(u)|| used to find the closest
+        training point (e.g. the grid spacing: metres for x, y; radians for theta), so that
+        ||.||^2 = sum_d (wrapped difference_d / snap_scale_d)^2.
+
+    Notes
+    -----
+    If the training poses form a product grid (every position with the same list of
+    orientations, index n = p * O + o) the closest training point is found per factor, which is
+    exactly the minimiser of the scaled distance above and costs O(P + O) instead of O(N).
+    """
+
+    sensor: NearestNeighbourSensorModel
+    snap_scale: np.ndarray
+    grid_positions: np.ndarray | None = field(default=None, repr=False)
+    grid_orientations: np.ndarray | None = field(default=None, repr=False)
+    table: np.ndarray = field(default=None, repr=False)  # M[y, k] = p(y_y | x_k), eq. (5)
+    table_xlogx: np.ndarray = field(default=None, repr=False)
+    weight_matrix: np.ndarray = field(default=None, repr=False)  # W[y, n] = lambda of n for y
+    _uniform: tuple | None = field(default=None, repr=False)
+
+    @classmethod
+    def build(cls, sensor: NearestNeighbourSensorModel, snap_scale) -> EntropyModel:
+        n, dim = sensor.poses.shape
+        scale = np.broadcast_to(np.asarray(snap_scale, dtype=np.float64), (dim,)).copy()
+        if not np.all(scale > 0):
+            raise ValueError(f"snap_scale must be > 0, got {scale}")
+        model = cls(sensor=sensor, snap_scale=scale)
+        model._detect_grid()
+        # W[y, n]: lambda_j(y) placed at the column of neighbour x_j(y).
+        w = np.zeros((n, n))
+        rows = np.repeat(np.arange(n), sensor.n_neighbours)
+        np.add.at(w, (rows, sensor.train_neighbours.ravel()), sensor.train_lambdas.ravel())
+        model.weight_matrix = w
+        # M[y, k] = p(y | x_k) = sum_j lambda_j(y) phi(x_k | x_j(y)): eq. (5) at training poses.
+        phi_all = sensor.phi(sensor.poses[:, None, :], sensor.poses[None, :, :])  # (n, k)
+        model.table = w @ phi_all
+        model.table_xlogx = xlogy(model.table, model.table)
+        return model
+
+    def _detect_grid(self) -> None:
+        """Detect a product grid (positions x orientations) and uniform axes for O(1) snapping."""
+        x = self.sensor.poses
+        per = self.sensor.periodic
+        if x.shape[1] != 3 or not per[2] or per[0] or per[1]:
+            return
+        n = x.shape[0]
+        o = int(np.argmax(np.any(x[:, :2] != x[0, :2], axis=1))) or n
+        ori = x[:o, 2]
+        if n % o:
+            return
+        pos = x[::o, :2]
+        expect = np.column_stack([np.repeat(pos, o, axis=0), np.tile(ori, n // o)])
+        if not np.array_equal(expect, x):
+            return
+        self.grid_positions, self.grid_orientations = pos.copy(), ori.copy()
+        # Uniform axes: positions = {x_a} x {y_b} with constant steps, orientations evenly
+        # spaced and not covering the full circle.  Then rounding finds the minimiser.
+        xs, ys = np.unique(pos[:, 0]), np.unique(pos[:, 1])
+        axes = []
+        for v in (xs, ys, ori):
+            if len(v) == 1:
+                axes.append((float(v[0]), 1.0, 1))
+                continue
+            step = np.diff(v)
+            if not np.allclose(step, step[0], rtol=1e-9, atol=1e-12) or step[0] <= 0:
+                return
+            axes.append((float(v[0]), float(step[0]), len(v)))
+        if len(xs) * len(ys) != len(pos) or axes[2][1] * axes[2][2] > 2.0 * np.pi + 1e-9:
+            return
+        ix = np.rint((pos[:, 0] - axes[0][0]) / axes[0][1]).astype(int)
+        iy = np.rint((pos[:, 1] - axes[1][0]) / axes[1][1]).astype(int)
+        lookup = -np.ones((len(xs), len(ys)), dtype=int)
+        lookup[ix, iy] = np.arange(len(pos))
+        if np.any(lookup < 0):
+            return
+        centre = 0.5 * (ori[0] + ori[-1])
+        self._uniform = (axes, lookup, centre)
+
+    @property
+    def is_grid(self) -> bool:
+        """True when the training poses form a product grid (positions x orientations)."""
+        return self.grid_positions is not None
+
+    @staticmethod
+    def _round_axis(v: np.ndarray, axis: tuple[float, float, int]) -> np.ndarray:
+        start, step, n = axis
+        return np.clip(np.rint((v - start) / step), 0, n - 1).astype(np.intp)
+
+    # -------------------------------------------------------------- closest training point
+    def snap(self, poses: np.ndarray) -> np.ndarray:
+        """Index of the training point x' with minimum scaled ||x' - x|| for poses (..., D)."""
+        x = np.asarray(poses, dtype=np.float64)
+        lead = x.shape[:-1]
+        x = x.reshape(-1, x.shape[-1])
+        s = self.snap_scale
+        if self._uniform is not None:
+            axes, lookup, centre = self._uniform
+            ia = self._round_axis(x[:, 0], axes[0])
+            ib = self._round_axis(x[:, 1], axes[1])
+            # orientations span less than the full circle: measure from the centre of their
+            # range so that the gap behind lies at +-pi and clipping picks the nearer end
+            th = wrap_angle(x[:, 2] - centre) + centre
+            io = self._round_axis(th, axes[2])
+            idx = lookup[ia, ib] * len(self.grid_orientations) + io
+        elif self.is_grid:
+            dp = (x[:, None, :2] - self.grid_positions[None]) / s[:2]
+            p = np.argmin((dp * dp).sum(-1), axis=1)
+            do = wrap_angle(x[:, None, 2] - self.grid_orientations[None]) / s[2]
+            o = np.argmin(do * do, axis=1)
+            idx = p * len(self.grid_orientations) + o
+        else:
+            diff = x[:, None, :] - self.sensor.poses[None]
+            per = self.sensor.periodic
+            diff[..., per] = wrap_angle(diff[..., per])
+            idx = np.argmin(((diff / s) ** 2).sum(-1), axis=1)
+        return idx.reshape(lead)
+
+    def phi_to_training(self, poses: np.ndarray) -> np.ndarray:
+        """phi(x_i | x_n) for every training pose n: poses (..., I, D) -> (..., N, I)."""
+        sen = self.sensor
+        x = np.asarray(poses, dtype=np.float64)
+        if self.is_grid:
+            sig = sen.pose_sigma
+            xy = x[..., :2]
+            lead = x.shape[:-2]
+            if x.ndim == 3 and np.all(xy == xy[:1]):
+                xy = xy[:1]  # pan-only actions: the position factor is shared by all actions
+            dx = (xy[..., None, :, 0] - self.grid_positions[:, None, 0]) / sig[0]
+            dy = (xy[..., None, :, 1] - self.grid_positions[:, None, 1]) / sig[1]
+            a = np.exp(-0.5 * (dx * dx + dy * dy))  # (.., P, I)
+            do = wrap_angle(x[..., None, :, 2] - self.grid_orientations[:, None]) / sig[2]
+            b = np.exp(-0.5 * do * do)  # (.., O, I)
+            out = (sen.peak_density * a)[..., :, None, :] * b[..., None, :, :]  # (.., P, O, I)
+            return out.reshape(*lead, -1, x.shape[-2])
+        return sen.phi(x[..., None, :, :], sen.poses[:, None, :])
+
+
+# ---------------------------------------------------------------------------------- literal
+def _closest_training_literal(model: EntropyModel, x: np.ndarray) -> int:
+    """(x', y') in T with minimum ||x' - x||: a scan over the training set (Fig. 1, line 4)."""
+    diff = x - model.sensor.poses
+    per = model.sensor.periodic
+    diff[:, per] = (diff[:, per] + np.pi) % (2.0 * np.pi) - np.pi
+    return int(np.argmin(((diff / model.snap_scale) ** 2).sum(axis=1)))
+
+
+def _fig1(model: EntropyModel, particles, weights, shifts, snapped: bool) -> np.ndarray:
+    x, w = _clean_weights(particles, weights)
+    sen = model.sensor
+    sigma, per = sen.pose_sigma, sen.periodic
+    norm = float(np.prod(1.0 / (np.sqrt(2.0 * np.pi) * sigma)))
+    nbrs, lams, tposes = sen.train_neighbours, sen.train_lambdas, sen.poses
+    shifts = np.atleast_2d(np.asarray(shifts, dtype=np.float64))
+    hs = []
+    for u in range(shifts.shape[0]):  # For each candidate action u
+        p_y = {}  # Y_u with p(y'|u); a dict keeps insertion order
+        shifted, closest = [], []
+        for i in range(x.shape[0]):  # For each particle (pi_i, x_i)
+            xi = x[i] + shifts[u]  # x_i(u): a pan shifts, it adds no noise
+            xi[per] = (xi[per] + np.pi) % (2.0 * np.pi) - np.pi
+            yprime = _closest_training_literal(model, xi)  # (x', y') closest to x_i(u)
+            shifted.append(xi)
+            closest.append(yprime)
+            if yprime in p_y:
+                p_y[yprime] += w[i]
+            else:
+                p_y[yprime] = w[i]
+        h = 0.0
+        for y, py in p_y.items():  # For each y in Y_u
+            centres = tposes[nbrs[y]]  # x_j(y), j = 1..J
+            for i in range(x.shape[0]):  # For each particle
+                xi = tposes[closest[i]] if snapped else shifted[i]
+                diff = xi - centres
+                diff[:, per] = (diff[:, per] + np.pi) % (2.0 * np.pi) - np.pi
+                phi = norm * np.exp(-0.5 * ((diff / sigma) ** 2).sum(axis=1))  # Gaussian phi
+                g = w[i] * float(lams[y] @ phi)  # pi_i sum_j lambda_j(y) phi(x_i(u)|x_j(y))
+                if g > 0.0:  # 0 log 0 = 0
+                    h -= g * math.log(g / py)
+        hs.append(h)
+    return np.array(hs)
+
+
+def entropy_fig1_literal(model: EntropyModel, particles, weights, shifts) -> np.ndarray:
+    """H(u) for every action by the Fig. 1 algorithm, literally (loops; slow, O(U I^2 J)).
+
+    Parameters
+    ----------
+    model : EntropyModel
+    particles : array_like, shape (I, D)
+        Particle states x_t^i.
+    weights : array_like, shape (I,)
+        Weights pi_t^i (normalised here; zero-weight particles dropped).
+    shifts : array_like, shape (U, D)
+        Noise-free displacement of each candidate action (pan: (0, 0, delta_theta)).
+
+    Returns
+    -------
+    numpy.ndarray, shape (U,)
+        H(u) of sec. IV-B; choose with :func:`select_action`.
+    """
+    return _fig1(model, particles, weights, shifts, snapped=False)
+
+
+def entropy_snapped_literal(model: EntropyModel, particles, weights, shifts) -> np.ndarray:
+    """Like :func:`entropy_fig1_literal` with x_i(u) replaced by its closest training point x'."""
+    return _fig1(model, particles, weights, shifts, snapped=True)
+
+
+# ---------------------------------------------------------------------------------- fast
+def entropy_fast(model: EntropyModel, particles, weights, shifts) -> np.ndarray:
+    """H(u) of Fig. 1 (exact phi at x_i(u)), vectorised; equal to the literal version.
+
+    All (action, observation) pairs (u, y), y in Y_u, become the rows r of one sparse matrix
+    S[r, (u, n)] = lambda of training point n among the neighbours of y, so that
+    g_{r,i} = pi_i (S @ Phi)[r, i] with Phi[(u, n), i] = phi(x_i(u) | x_n) (separable over
+    position and orientation on a product grid).  Then H(u) = -sum_{r in u} xlogy(g, g / p(y|u)).
+    Work O(U I |Y_u| J), as in the paper, but in a few C-level calls.
+    """
+    x, w = _clean_weights(particles, weights)
+    shifts = np.atleast_2d(np.asarray(shifts, dtype=np.float64))
+    nu, ni, n = shifts.shape[0], x.shape[0], model.sensor.n_train
+    xs = shift_poses(x, shifts, model.sensor.periodic)  # (U, I, D)
+    k = model.snap(xs)  # (U, I)
+    flat = (k + n * np.arange(nu)[:, None]).ravel()
+    p_uy = np.bincount(flat, weights=np.tile(w, nu), minlength=nu * n)  # p(y|u), (U*N,)
+    rows = np.flatnonzero(p_uy)  # the pairs (u, y in Y_u), sorted by u
+    ru, ry = np.divmod(rows, n)
+    sen = model.sensor
+    jn = sen.n_neighbours
+    cols = (ru[:, None] * n + sen.train_neighbours[ry]).ravel()
+    s_mat = sparse.csr_matrix(
+        (sen.train_lambdas[ry].ravel(), cols, np.arange(0, len(rows) * jn + 1, jn)),
+        shape=(len(rows), nu * n),
+    )
+    phi = model.phi_to_training(xs).reshape(nu * n, ni)  # (U*N, I)
+    g = (s_mat @ phi) * w  # (R, I)
+    # sum_i g log(g / p) = sum_i g log g - log p sum_i g, with 0 log 0 = 0
+    logg = np.log(g, out=np.zeros_like(g), where=g > 0)
+    terms = np.einsum("ri,ri->r", g, logg) - np.log(p_uy[rows]) * g.sum(axis=1)
+    return -np.bincount(ru, weights=terms, minlength=nu)
+
+
+def entropy_snapped_fast(model: EntropyModel, particles, weights, shifts) -> np.ndarray:
+    """O(U I^2) variant, exact rearrangement grouped by snapped training point.
+
+    With k_i the training point closest to x_i(u), s_k = sum_{i: k_i = k} pi_i (= p(y_k|u)),
+    t_k = sum_{i: k_i = k} pi_i log pi_i and M[y, k] = p(y | x_k) (eq. 5, precomputed):
+
+        sum_i g log g = sum_k (M[y,k] t_k + M[y,k] log M[y,k] s_k),
+        sum_i g       = sum_k M[y,k] s_k,
+
+    so H(u) = -sum_{y in Y_u} [ (M t)_y + (M log M s)_y - log s_y (M s)_y ].
+    """
+    x, w = _clean_weights(particles, weights)
+    shifts = np.atleast_2d(np.asarray(shifts, dtype=np.float64))
+    nu = shifts.shape[0]
+    n = model.sensor.n_train
+    xs = shift_poses(x, shifts, model.sensor.periodic)
+    k = model.snap(xs)  # (U, I)
+    flat = (k + n * np.arange(nu)[:, None]).ravel()
+    s = np.bincount(flat, weights=np.tile(w, nu), minlength=nu * n).reshape(nu, n)
+    t = np.bincount(flat, weights=np.tile(xlogy(w, w), nu), minlength=nu * n).reshape(nu, n)
+    m, mlogm = model.table, model.table_xlogx
+    q_glogg = t @ m.T + s @ mlogm.T  # (U, N): sum_i g log g for each y
+    q_g = s @ m.T  # (U, N): sum_i g for each y
+    mask = s > 0
+    logs = np.log(np.where(mask, s, 1.0))
+    return -np.where(mask, q_glogg - logs * q_g, 0.0).sum(axis=1)

@@ -1,0 +1,83 @@
+"""Nearest-neighbour sensor model p(y|x) = sum_j lambda_j(y) phi(x|x_j(y)) (Porta eq. 5)."""
+
+import numpy as np
+import pytest
+
+from repro.appearance.sensor_model import NearestNeighbourSensorModel, wrap_angle
+
+
+def _model(n=40, q=3, j=5, seed=0):
+    rng = np.random.default_rng(seed)
+    feats = rng.normal(size=(n, q))
+    poses = np.column_stack([rng.uniform(0, 3, n), rng.uniform(0, 2, n),
+                             rng.uniform(-np.pi, np.pi, n)])
+    return NearestNeighbourSensorModel.fit(feats, poses, j, pose_sigma=[0.3, 0.3, 0.2],
+                                           periodic=[False, False, True]), rng
+
+
+def test_neighbours_sorted_and_weights_normalised():
+    m, rng = _model()
+    y = rng.normal(size=3)
+    idx, lam = m.neighbours(y)
+    d = np.linalg.norm(m.features[idx] - y, axis=1)
+    assert np.all(np.diff(d) >= 0)
+    brute = np.argsort(np.linalg.norm(m.features - y, axis=1), kind="stable")[:5]
+    np.testing.assert_array_equal(idx, brute)
+    assert lam.sum() == pytest.approx(1.0)
+    assert np.all(np.diff(lam) <= 1e-15)  # closer neighbours weigh more
+    # precomputed training neighbours include the image itself first
+    np.testing.assert_array_equal(m.train_neighbours[:, 0], np.arange(m.n_train))
+
+
+def test_likelihood_equals_explicit_sum_with_wrapped_angles():
+    m, rng = _model()
+    y = rng.normal(size=3)
+    x = np.column_stack([rng.uniform(0, 3, 7), rng.uniform(0, 2, 7), rng.uniform(-4, 4, 7)])
+    idx, lam = m.neighbours(y)
+    expect = np.zeros(7)
+    for i in range(7):
+        for j, n in enumerate(idx):
+            dxy = x[i, :2] - m.poses[n, :2]
+            dth = wrap_angle(x[i, 2] - m.poses[n, 2])
+            expect[i] += lam[j] * np.exp(-0.5 * ((dxy / 0.3) ** 2).sum() - 0.5 * (dth / 0.2) ** 2) \
+                / ((2 * np.pi) ** 1.5 * 0.3 * 0.3 * 0.2)
+    np.testing.assert_allclose(m.likelihood(y, x), expect, rtol=1e-12)
+    # an angle and the same angle + 2 pi give the same likelihood
+    x2 = x.copy()
+    x2[:, 2] += 2 * np.pi
+    np.testing.assert_allclose(m.likelihood(y, x2), expect, rtol=1e-9)
+
+
+def test_sample_comes_from_the_neighbour_mixture():
+    m, rng = _model(j=1)
+    y = m.features[3]
+    s = m.sample(y, 4000, np.random.default_rng(5))
+    assert s.shape == (4000, 3) and np.all(np.abs(s[:, 2]) <= np.pi)
+    np.testing.assert_allclose(s[:, :2].mean(0), m.poses[3, :2], atol=0.03)
+
+
+def test_general_dimensions_for_other_papers():
+    rng = np.random.default_rng(3)
+    m = NearestNeighbourSensorModel.fit(rng.normal(size=(20, 8)), rng.normal(size=(20, 2)), 4,
+                                        pose_sigma=0.5)
+    assert m.likelihood(rng.normal(size=8), rng.normal(size=(6, 2))).shape == (6,)
+
+
+def test_bad_inputs_raise():
+    rng = np.random.default_rng(0)
+    f, p = rng.normal(size=(5, 2)), rng.normal(size=(5, 3))
+    with pytest.raises(ValueError, match="n_neighbours"):
+        NearestNeighbourSensorModel.fit(f, p, 6)
+    with pytest.raises(ValueError, match="pose_sigma"):
+        NearestNeighbourSensorModel.fit(f, p, 2, pose_sigma=0.0)
+    with pytest.raises(ValueError, match="NaN"):
+        NearestNeighbourSensorModel.fit(np.full((5, 2), np.nan), p, 2)
+    with pytest.raises(ValueError, match="equal N"):
+        NearestNeighbourSensorModel.fit(f, p[:4], 2)
+    m = NearestNeighbourSensorModel.fit(f, p, 2)
+    with pytest.raises(ValueError, match="NaN"):
+        m.neighbours(np.array([np.nan, 0.0]))
+    with pytest.raises(ValueError, match="values"):
+        m.neighbours(np.zeros(3))
+    with pytest.raises(ValueError, match="bandwidth_rule"):
+        NearestNeighbourSensorModel.fit(f, p, 2, bandwidth_rule="median")
