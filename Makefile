@@ -29,7 +29,7 @@ reproduce: $(STAMP)
 	  echo "== $$nb"; \
 	  $(BIN)/jupytext --quiet --to ipynb --update "$$nb" || exit 1; \
 	  $(BIN)/jupyter nbconvert --log-level=WARN --to notebook --execute --inplace \
-	    --ExecutePreprocessor.timeout=1200 "$${nb%.py}.ipynb" || exit 1; \
+	    --ExecutePreprocessor.timeout=1200 --ExecutePreprocessor.record_timing=False "$${nb%.py}.ipynb" || exit 1; \
 	done
 	$(BIN)/python -m repro claims --readme
 	@echo "figures: $$(ls figures/*.png | wc -l) files in figures/"

@@ -12,13 +12,20 @@ ROOT = Path(__file__).resolve().parent.parent.parent
 FIGURES = ROOT / "figures"
 
 
-def savefig(fig, name: str, *, dpi: int = 100, directory: Path | None = None) -> Path:
-    """Save ``fig`` as ``figures/<name>.png`` with no timestamp metadata (reproducible bytes)."""
-    directory = FIGURES if directory is None else Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    path = directory / f"{name}.png"
+def figure_path(name: str, directory: Path | None = None) -> Path:
+    """Where :func:`savefig` writes the figure ``name``."""
+    return (FIGURES if directory is None else Path(directory)) / f"{name}.png"
+
+
+def savefig(fig, name: str, *, dpi: int = 100, directory: Path | None = None) -> None:
+    """Save ``fig`` as ``figures/<name>.png`` with no timestamp metadata (reproducible bytes).
+
+    Returns nothing, so that a notebook cell ending in ``savefig(...)`` shows only the figure;
+    :func:`figure_path` gives the file's path.
+    """
+    path = figure_path(name, directory)
+    path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=dpi, bbox_inches="tight", metadata={"Software": None})
-    return path
 
 
 def _rgb(c) -> tuple:
