@@ -1,10 +1,13 @@
 """Entropy-based action selection (Porta et al. 2003, Fig. 1): fast == literal."""
 
+from contextlib import contextmanager
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import repro.active.entropy as ent
 from repro.active.entropy import (
     EntropyModel,
     entropy_fast,
@@ -170,3 +173,76 @@ def test_non_uniform_grid_snap_and_entropy_match_brute_force():
     np.testing.assert_allclose(entropy_fast(model, x[:9], w, shifts),
                                entropy_fig1_literal(model, x[:9], w, shifts), rtol=1e-9,
                                atol=1e-9)
+
+
+# ------------------------------------------------------------- exact fast paths vs literal
+@contextmanager
+def _knobs(**values):
+    """Temporarily set tuning constants of repro.active.entropy (path choice, block sizes)."""
+    old = {k: getattr(ent, k) for k in values}
+    try:
+        for k, v in values.items():
+            setattr(ent, k, v)
+        yield
+    finally:
+        for k, v in old.items():
+            setattr(ent, k, v)
+
+
+def _assert_same_as_literal(model, x, w, shifts):
+    h_lit = entropy_fig1_literal(model, x, w, shifts)
+    h_fast = entropy_fast(model, x, w, shifts)
+    np.testing.assert_allclose(h_fast, h_lit, rtol=1e-9, atol=1e-9)
+    u_lit = select_action(h_lit)
+    # same choice, unless another action ties with the minimum to rounding (symmetric cases)
+    assert select_action(h_fast) == u_lit or np.isclose(h_lit[select_action(h_fast)],
+                                                        h_lit[u_lit], rtol=1e-12, atol=1e-15)
+
+
+@pytest.mark.parametrize("path", ["sparse", "dense"])
+@settings(max_examples=12, deadline=None)
+@given(seed=st.integers(0, 2**31), nx=st.integers(1, 4), ny=st.integers(1, 3),
+       no=st.integers(2, 9), j=st.integers(1, 6), n_part=st.integers(1, 30),
+       full=st.booleans(), block=st.sampled_from([1, 64, 1 << 16]))
+def test_fast_equals_literal_over_random_sizes(path, seed, nx, ny, no, j, n_part, full, block):
+    """Both exact evaluations (sparse, BLAS) on random grid sizes, J, particle counts, blocks."""
+    j = min(j, nx * ny * no)
+    model, ori = _grid_model(nx=nx, ny=ny, no=no, j=j, seed=seed % 11, full_circle=full)
+    rng = np.random.default_rng(seed)
+    x = _particles(rng, n_part, lo=(-0.5, -0.5), hi=(0.75 * nx, 0.75 * ny))
+    w = rng.random(n_part) + 1e-3
+    now = int(rng.integers(no))
+    shifts = _pan_shifts(ori, now)
+    if rng.random() < 0.3:  # a subset of the pans, in random order
+        shifts = shifts[rng.permutation(no)[: int(rng.integers(1, no + 1))]]
+    ratio = 0.0 if path == "dense" else np.inf
+    with _knobs(_DENSE_RATIO=ratio, _BLOCK=block, _DENSE_BLOCK=block, _V_BLOCK=block):
+        _assert_same_as_literal(model, x, w, shifts)
+
+
+def test_fast_equals_literal_on_grid_with_translations_and_underflow():
+    """Grid model, shifts that also move the position (several position factors), and poses
+    so far away that phi underflows to 0 (0 log 0 = 0 in every path)."""
+    model, ori = _grid_model(nx=3, ny=2, no=5, j=3, seed=2)
+    rng = np.random.default_rng(3)
+    x = _particles(rng, 10)
+    x[:3, 0] += 60.0  # phi = exp(-0.5 (60 / 0.375)^2) = 0 for these particles
+    w = rng.random(10)
+    shifts = rng.normal(scale=0.3, size=(4, 3))
+    _assert_same_as_literal(model, x, w, shifts)
+    pan = _pan_shifts(ori, 1)
+    for ratio in (0.0, np.inf):
+        with _knobs(_DENSE_RATIO=ratio, _BLOCK=8, _DENSE_BLOCK=8):
+            _assert_same_as_literal(model, x, w, pan)
+            _assert_same_as_literal(model, x, w, pan)  # cached plan gives the same numbers
+
+
+@settings(max_examples=8, deadline=None)
+@given(seed=st.integers(0, 2**31), n=st.integers(3, 30), j=st.integers(1, 4),
+       n_part=st.integers(1, 20), n_act=st.integers(1, 5))
+def test_fast_equals_literal_without_grid_over_random_sizes(seed, n, j, n_part, n_act):
+    model = _random_model(n=n, j=min(j, n), seed=seed % 13)
+    assert not model.is_grid
+    rng = np.random.default_rng(seed)
+    x, w = _particles(rng, n_part), rng.random(n_part) + 1e-3
+    _assert_same_as_literal(model, x, w, rng.normal(scale=0.4, size=(n_act, 3)))
