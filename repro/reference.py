@@ -118,15 +118,22 @@ def _round(v: Any, digits: int) -> Any:
     return v
 
 
-def record(item: str, values: dict, *, digits: int = 6, directory: Path | None = None) -> Path:
-    """Write measured results of ``item`` to ``results/<item>.json`` (atomically)."""
+def result_path(item: str, directory: Path | None = None) -> Path:
+    """Where :func:`record` writes the results of ``item``."""
     directory = RESULTS_DIR if directory is None else Path(directory)
-    directory.mkdir(parents=True, exist_ok=True)
-    path = directory / f"{item.replace('/', '_')}.json"
+    return directory / f"{item.replace('/', '_')}.json"
+
+
+def record(item: str, values: dict, *, digits: int = 6, directory: Path | None = None) -> None:
+    """Write measured results of ``item`` to ``results/<item>.json`` (atomically).
+
+    Returns nothing, so that a notebook cell ending in ``record(...)`` shows no output.
+    """
+    path = result_path(item, directory)
+    path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
     tmp.write_text(json.dumps(_round(dict(values), digits), indent=1, sort_keys=True) + "\n")
     os.replace(tmp, path)
-    return path
 
 
 def load_claims(path: Path = CLAIMS_FILE) -> pd.DataFrame:

@@ -47,7 +47,8 @@ def test_shipped_reference_files_load():
 
 
 def test_record_writes_rounded_sorted_json(tmp_path):
-    p = record("X-1", {"b": 1 / 3, "a": [0.1234567891]}, directory=tmp_path)
+    assert record("X-1", {"b": 1 / 3, "a": [0.1234567891]}, directory=tmp_path) is None
+    p = tmp_path / "X-1.json"
     assert json.loads(p.read_text()) == {"a": [0.123457], "b": 0.333333}
 
 
