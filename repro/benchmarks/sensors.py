@@ -7,6 +7,7 @@ import numpy as np
 from repro.bench import BenchRow, per_call
 from repro.reference import ROOT
 from repro.sensors import Camera, Laser, cast_rays_pymunk
+from repro.sensors.camera_reference import render_reference
 from repro.world import load_world
 
 
@@ -24,6 +25,8 @@ def run() -> list[BenchRow]:
     cam_dirs = np.column_stack([np.cos(pose[2] + cam.column_angles()),
                                 np.sin(pose[2] + cam.column_angles())])
     t_cols = per_call(lambda: cast_rays_pymunk(world, pose[:2], cam_dirs, 50.0), repeats=3)
+    t_literal = per_call(lambda: render_reference(cam, world, pose, eye_height=0.3),
+                         min_time=0.0, repeats=1)
     pano = Camera(256, 64, panoramic=True)
     t_pano = per_call(lambda: pano.render(world, pose, eye_height=0.3), repeats=3)
     return [
@@ -31,5 +34,7 @@ def run() -> list[BenchRow]:
                  "per-ray Space.segment_query_first loop", t_loop),
         BenchRow("camera render 64x48 (one ray per column + z-buffer)", t_render,
                  "per-column segment_query_first rays only (no image)", t_cols),
+        BenchRow("camera render 64x48 (one ray per column + z-buffer)", t_render,
+                 "literal per-pixel renderer (same image)", t_literal),
         BenchRow("panoramic render 256x64", t_pano),
     ]

@@ -79,3 +79,20 @@ def test_bad_camera_arguments():
     with pytest.raises(ValueError, match="eye_height"):
         Camera().render(build_world({}), (0, 0, 0), eye_height=5.0)
     assert camera_matrix(64, 48, 90)[0, 0] == pytest.approx(32.0)
+
+
+@pytest.mark.parametrize("world_name,pose,cam", [
+    ("corridor", (0.8, 1.0, 0.05), Camera(40, 30, fov_deg=90)),
+    ("room", (1.0, 1.2, 0.4), Camera(40, 30, fov_deg=70)),
+    ("station", (3.0, 8.0, 0.0), Camera(48, 16, panoramic=True, vfov_deg=70)),
+])
+def test_vectorised_render_equals_literal_per_pixel_renderer(worlds_dir, world_name, pose, cam):
+    from repro.sensors.camera_reference import render_reference
+
+    w = load_world(worlds_dir / f"{world_name}.json", seed=0)
+    w.step(5)
+    fast = cam.render(w, pose, eye_height=0.5, pan=0.1).astype(int)
+    slow = render_reference(cam, w, np.array(pose), eye_height=0.5, pan=0.1).astype(int)
+    diff = np.abs(fast - slow).max(axis=2)
+    # identical but for rare rounding at .5 or a pixel exactly on a surface's edge
+    assert np.mean(diff > 0) < 0.005, f"{np.sum(diff > 0)} pixels differ"
