@@ -70,7 +70,7 @@ from repro.experiments import martin as M
 from repro.experiments.martin_map import WORLD_PATH, topomap_from_spec
 from repro.plotting import martin as MP
 from repro.plotting.common import savefig
-from repro.reference import check, record
+from repro.reference import check, record, update_claims
 from repro.runner import run_trials, scaled
 from repro.sensors.detectors_martin import (
     detect_ceiling_lights,
@@ -562,7 +562,7 @@ rows = [
               f"landmarks agree with the map in {land_acc:.0%}",
          criterion="n/a", verdict="n/a", explanation="reconstruction"),
 ]
-M.update_claims(rows)
+update_claims(rows, "M")
 pd.DataFrame(rows)[["item", "paper", "ours", "verdict"]]
 
 # %%

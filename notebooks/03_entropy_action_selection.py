@@ -50,7 +50,7 @@ from repro.benchmarks import entropy as bench_entropy
 from repro.experiments import porta
 from repro.plotting import porta as pplot
 from repro.plotting.common import savefig
-from repro.reference import check, record
+from repro.reference import check, record, update_claims
 from repro.runner import scaled
 
 plt.rcParams["figure.dpi"] = 80
@@ -524,7 +524,7 @@ rows_claims = [
                     f"{'yes' if c2['exact_5000_ms'] <= 50 else 'no'}; timed on a shared "
                     "2-core machine, best of repeats"},
 ]
-porta.update_claims(rows_claims)
+update_claims(rows_claims, "P")
 pd.DataFrame(rows_claims)[["item", "paper", "ours", "verdict"]]
 
 # %% [markdown]

@@ -47,7 +47,8 @@ import numpy as np
 from scipy import sparse
 from scipy.special import xlogy
 
-from repro.appearance.sensor_model import NearestNeighbourSensorModel, wrap_angle
+from repro.appearance.sensor_model import NearestNeighbourSensorModel
+from repro.geometry import wrap_angle
 
 __all__ = [
     "EntropyModel",

@@ -26,12 +26,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["NearestNeighbourSensorModel", "wrap_angle"]
+from repro.geometry import wrap_angle
 
-
-def wrap_angle(a: np.ndarray | float) -> np.ndarray:
-    """Wrap angles to [-pi, pi)."""
-    return (np.asarray(a, dtype=np.float64) + np.pi) % (2.0 * np.pi) - np.pi
+__all__ = ["NearestNeighbourSensorModel"]
 
 
 def _sq_dists(a: np.ndarray, b: np.ndarray) -> np.ndarray:

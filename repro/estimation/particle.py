@@ -31,11 +31,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from repro.geometry import wrap_angle
+
 __all__ = ["AuxiliaryParticleFilter", "StepInfo", "uniform_poses"]
-
-
-def _wrap(a):
-    return (a + np.pi) % (2.0 * np.pi) - np.pi
 
 
 def uniform_poses(n: int, low, high, rng: np.random.Generator, periodic=None) -> np.ndarray:
@@ -47,7 +45,7 @@ def uniform_poses(n: int, low, high, rng: np.random.Generator, periodic=None) ->
     out = rng.uniform(low, high, size=(int(n), low.shape[0]))
     if periodic is not None and np.any(periodic):
         per = np.asarray(periodic, bool)
-        out[:, per] = _wrap(out[:, per])
+        out[:, per] = wrap_angle(out[:, per])
     return out
 
 
@@ -91,7 +89,7 @@ class AuxiliaryParticleFilter:
         self.bounds = bounds
         self.collapse_floor = float(collapse_floor)
         if np.any(self.periodic):
-            x[:, self.periodic] = _wrap(x[:, self.periodic])
+            x[:, self.periodic] = wrap_angle(x[:, self.periodic])
         self.particles = x
         self.weights = np.full(x.shape[0], 1.0 / x.shape[0])
 
@@ -121,7 +119,7 @@ class AuxiliaryParticleFilter:
         d = np.asarray(delta, dtype=np.float64)
         self.particles = self.particles + d
         if np.any(self.periodic):
-            self.particles[:, self.periodic] = _wrap(self.particles[:, self.periodic])
+            self.particles[:, self.periodic] = wrap_angle(self.particles[:, self.periodic])
 
     def step(self, likelihood: Callable[[np.ndarray], np.ndarray], delta=None,
              noise_sigma=None, recover: Callable[[int, np.random.Generator], np.ndarray]
@@ -148,7 +146,7 @@ class AuxiliaryParticleFilter:
         d = np.zeros(dim) if delta is None else np.asarray(delta, dtype=np.float64)
         mu = self.particles + d  # 1. predicted points
         if np.any(self.periodic):
-            mu[:, self.periodic] = _wrap(mu[:, self.periodic])
+            mu[:, self.periodic] = wrap_angle(mu[:, self.periodic])
         lik_mu = np.asarray(likelihood(mu), dtype=np.float64)
         if lik_mu.shape != (self.n,):
             raise ValueError(f"likelihood returned shape {lik_mu.shape}, expected ({self.n},)")
@@ -166,7 +164,7 @@ class AuxiliaryParticleFilter:
         if noise_sigma is not None:  # 4. sample the action model
             new += self.rng.normal(size=new.shape) * np.asarray(noise_sigma, dtype=np.float64)
             if np.any(self.periodic):
-                new[:, self.periodic] = _wrap(new[:, self.periodic])
+                new[:, self.periodic] = wrap_angle(new[:, self.periodic])
             lik_new = np.asarray(likelihood(new), dtype=np.float64)
             w = lik_new / lik_mu[k]  # 5. second-stage weights
             w = np.where(np.isfinite(w), w, 0.0)
@@ -191,7 +189,7 @@ class AuxiliaryParticleFilter:
             raise ValueError(f"recovery sampler returned {x.shape}, expected "
                              f"{self.particles.shape} finite poses")
         if np.any(self.periodic):
-            x[:, self.periodic] = _wrap(x[:, self.periodic])
+            x[:, self.periodic] = wrap_angle(x[:, self.periodic])
         self.particles = x
         self.weights = np.full(self.n, 1.0 / self.n)
 

@@ -608,13 +608,6 @@ def per_step_summary(df, cols=("error", "entropy")) -> dict:
                         q75=lambda x: x.quantile(0.75)) for c in cols}
 
 
-def update_claims(rows: list[dict], letter: str = "M") -> None:
-    """Replace this paper's rows of data/reference/claims.csv (see repro.reference)."""
-    from repro.reference import update_claims as _update
-
-    _update(rows, letter)
-
-
 def stable_from(values, threshold: float = 1.0) -> int:
     """First index after which ``values`` never exceed ``threshold`` again (len if never)."""
     v = np.asarray(values, float)

@@ -33,8 +33,9 @@ from repro.active.entropy import (
     should_trigger,
 )
 from repro.appearance.pca import PCA, fit_pca
-from repro.appearance.sensor_model import NearestNeighbourSensorModel, wrap_angle
+from repro.appearance.sensor_model import NearestNeighbourSensorModel
 from repro.estimation.particle import AuxiliaryParticleFilter, uniform_poses
+from repro.geometry import wrap_angle
 from repro.reference import ROOT
 from repro.sensors import Camera
 from repro.world import build_world, load_spec
@@ -375,10 +376,3 @@ def run_policies(cfg: PortaConfig, n_seeds: int, tests=(0, 1), policies=POLICIES
 def success_after(df, moves: int = 3):
     """Success ratio per policy after ``moves`` camera movements (= moves + 1 images)."""
     return df[df["image"] == moves + 1].groupby("policy")["success"].mean()
-
-
-def update_claims(rows: list[dict]) -> None:
-    """Replace the P-* rows of data/reference/claims.csv (see repro.reference)."""
-    from repro.reference import update_claims as _update
-
-    _update(rows, "P")

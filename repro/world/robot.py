@@ -17,6 +17,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from repro.geometry import wrap_angle
+
 
 class DiscreteOutcomeModel:
     """Categorical outcome of a discrete action (Martín et al., Table 1).
@@ -67,11 +69,6 @@ class OdometryNoise:
                 raise ValueError(f"OdometryNoise.{name} must be finite and >= 0, got {v!r}")
         if not np.isfinite(self.slip):
             raise ValueError(f"OdometryNoise.slip must be finite, got {self.slip!r}")
-
-
-def wrap_angle(a):
-    """Wrap angles to [-pi, pi)."""
-    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
 
 
 @dataclass

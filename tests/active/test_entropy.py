@@ -18,7 +18,8 @@ from repro.active.entropy import (
     select_action,
     should_trigger,
 )
-from repro.appearance.sensor_model import NearestNeighbourSensorModel, wrap_angle
+from repro.appearance.sensor_model import NearestNeighbourSensorModel
+from repro.geometry import wrap_angle
 
 
 def _grid_model(nx=3, ny=2, no=5, j=4, q=3, seed=0, full_circle=False):

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from repro.appearance.sensor_model import NearestNeighbourSensorModel, wrap_angle
+from repro.appearance.sensor_model import NearestNeighbourSensorModel
+from repro.geometry import wrap_angle
 
 
 def _model(n=40, q=3, j=5, seed=0):
