@@ -43,8 +43,12 @@ lint: $(STAMP)
 unit: $(STAMP)
 	$(BIN)/pytest -q -p no:cacheprovider tests
 
+## nbtest: notebooks under nbval; their figures, results and table rows go to a temporary
+## directory (REPRO_OUTPUT_DIR), so testing leaves the work tree as it was
 nbtest: $(STAMP)
-	$(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile --nbval-lax --nbval-current-env notebooks
+	@out=$$(mktemp -d); \
+	REPRO_OUTPUT_DIR=$$out $(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile \
+	  --nbval-lax --nbval-current-env notebooks; rc=$$?; rm -rf $$out; exit $$rc
 
 bench: $(STAMP)
 	$(BIN)/python -m repro bench

@@ -33,7 +33,20 @@ def _world(args) -> int:
 
 
 def _claims(args) -> int:
-    from repro.reference import claims_markdown
+    from repro.claims import ClaimRuleError, claims_markdown, verify_table
+    from repro.reference import CLAIMS_FILE
+
+    if args.check:
+        try:
+            problems = verify_table(CLAIMS_FILE)
+        except (ReferenceFileError, ClaimRuleError) as exc:
+            raise CLIError(str(exc)) from None
+        for p in problems:
+            print(p)
+        print(f"{CLAIMS_FILE.name}: {len(problems)} rows that do not follow from the rules "
+              "and results" if problems else f"{CLAIMS_FILE.name}: every row follows from "
+              "its rule and the recorded results")
+        return 1 if problems else 0
 
     try:
         md = claims_markdown()
@@ -105,6 +118,9 @@ def build_parser() -> argparse.ArgumentParser:
     wc.set_defaults(func=_world)
     c = sub.add_parser("claims", help="print the reproduction table as Markdown")
     c.add_argument("--readme", action="store_true", help="write it into README.md")
+    c.add_argument("--check", action="store_true",
+                   help="re-render every row from its rule and the recorded results and list "
+                        "the rows that do not follow (exit 1 if any)")
     c.set_defaults(func=_claims)
     b = sub.add_parser("bench", help="run benchmarks (all, or the modules named)")
     b.add_argument("names", nargs="*")

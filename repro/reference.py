@@ -19,8 +19,8 @@ from typing import Any
 
 import pandas as pd
 
-ROOT = Path(__file__).resolve().parent.parent
-REFERENCE_DIR = ROOT / "data" / "reference"
+from repro.paths import REFERENCE_DIR, ROOT, claims_file, results_dir  # noqa: F401
+
 RESULTS_DIR = ROOT / "results"
 CLAIMS_FILE = REFERENCE_DIR / "claims.csv"
 CLAIM_COLUMNS = ["item", "claim", "paper", "ours", "criterion", "verdict", "explanation"]
@@ -120,7 +120,7 @@ def _round(v: Any, digits: int) -> Any:
 
 def result_path(item: str, directory: Path | None = None) -> Path:
     """Where :func:`record` writes the results of ``item``."""
-    directory = RESULTS_DIR if directory is None else Path(directory)
+    directory = results_dir() if directory is None else Path(directory)
     return directory / f"{item.replace('/', '_')}.json"
 
 
@@ -160,7 +160,7 @@ def update_claims(rows: list[dict], letter: str, path: Path | None = None) -> No
     """
     import fcntl
 
-    path = CLAIMS_FILE if path is None else Path(path)
+    path = claims_file() if path is None else Path(path)
     for r in rows:
         if set(r) != set(CLAIM_COLUMNS):
             raise ValueError(f"claim row must have exactly the columns {CLAIM_COLUMNS}, "
@@ -169,6 +169,7 @@ def update_claims(rows: list[dict], letter: str, path: Path | None = None) -> No
             raise ValueError(f"{r['item']}: verdict {r['verdict']!r} is not one of {VERDICTS}")
         if not str(r["item"]).startswith(f"{letter}-"):
             raise ValueError(f"{r['item']}: not an item of paper {letter!r}")
+    path.parent.mkdir(parents=True, exist_ok=True)
     lock = path.with_name(f".{path.name}.lock")
     with open(lock, "w") as fh:
         fcntl.flock(fh, fcntl.LOCK_EX)
@@ -178,19 +179,3 @@ def update_claims(rows: list[dict], letter: str, path: Path | None = None) -> No
         tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
         new.to_csv(tmp, index=False)
         os.replace(tmp, path)
-
-
-def _item_order(item: str) -> tuple:
-    order = "WMKPTH"
-    letter = item.split("-")[0]
-    return (order.index(letter) if letter in order else len(order), item)
-
-
-def claims_markdown(path: Path = CLAIMS_FILE) -> str:
-    """The reproduction table as Markdown, in paper order."""
-    df = load_claims(path)
-    df = df.iloc[sorted(range(len(df)), key=lambda i: _item_order(df.iloc[i]["item"]))]
-    head = "| " + " | ".join(CLAIM_COLUMNS) + " |\n|" + "---|" * len(CLAIM_COLUMNS) + "\n"
-    body = "".join("| " + " | ".join(str(r[c]).replace("|", "\\|").replace("\n", " ")
-                                     for c in CLAIM_COLUMNS) + " |\n" for _, r in df.iterrows())
-    return head + body

@@ -8,7 +8,6 @@ from repro.reference import (
     ReferenceCheckError,
     ReferenceFileError,
     check,
-    claims_markdown,
     load_claims,
     load_references,
     record,
@@ -57,6 +56,8 @@ def test_claims_table(tmp_path):
     path.write_text("item,claim,paper,ours,criterion,verdict,explanation\n"
                     "P-C1,success > 95%,95%,97%,>= 95%,reproduced,fine\n"
                     "M-C1,accuracy,82%,70%,+-10,partly,less noise\n")
+    from repro.claims import claims_markdown
+
     md = claims_markdown(path)
     assert md.index("M-C1") < md.index("P-C1")
     path.write_text(path.read_text().replace("partly", "maybe"))

@@ -8,13 +8,14 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Circle
 
-ROOT = Path(__file__).resolve().parent.parent.parent
+from repro.paths import ROOT, figures_dir
+
 FIGURES = ROOT / "figures"
 
 
 def figure_path(name: str, directory: Path | None = None) -> Path:
-    """Where :func:`savefig` writes the figure ``name``."""
-    return (FIGURES if directory is None else Path(directory)) / f"{name}.png"
+    """Where :func:`savefig` writes the figure ``name`` (see :mod:`repro.paths`)."""
+    return (figures_dir() if directory is None else Path(directory)) / f"{name}.png"
 
 
 def savefig(fig, name: str, *, dpi: int = 100, directory: Path | None = None) -> None:

@@ -1,0 +1,170 @@
+"""The reproduction table is computed: rules, expressions, templates, and the stored table."""
+
+import json
+
+import pytest
+
+from repro.claims import (
+    ClaimRuleError,
+    claims_markdown,
+    evaluate,
+    item_order,
+    load_rules,
+    render,
+    render_row,
+    render_rows,
+    verify_table,
+    write_claims,
+)
+from repro.paths import REPO_CLAIMS, REPO_RESULTS
+from repro.reference import load_claims, record
+
+RULE = {
+    "claim": "accuracy of something", "paper": "82%", "kind": "result",
+    "criterion": "|ours - {0.82:.0%}| <= 10 points",
+    "reproduced": "abs(acc - 0.82) <= 0.10", "partly": "abs(acc - 0.82) <= 0.20",
+    "ours": "{acc:.0%} over {n} seeds",
+    "explanation": "{'above' if acc > 0.82 else 'below'} the paper",
+}
+
+
+def _setup(tmp_path, values, rule=RULE, letter="X", item="X-C1"):
+    ref = tmp_path / "ref"
+    res = tmp_path / "results"
+    ref.mkdir()
+    (ref / f"{letter}.json").write_text(json.dumps({"_claims": {item: rule}}))
+    record(item, values, directory=res)
+    return ref, res
+
+
+@pytest.mark.parametrize("acc, verdict", [(0.85, "reproduced"), (0.91, "reproduced"),
+                                          (0.95, "partly"), (0.50, "not reproduced")])
+def test_verdict_follows_the_rule(tmp_path, acc, verdict):
+    ref, res = _setup(tmp_path, {"acc": acc, "n": 20})
+    row = render_row("X-C1", load_rules("X", ref)["X-C1"], [res])
+    assert row["verdict"] == verdict
+    assert row["ours"] == f"{acc:.0%} over 20 seeds"
+    assert row["explanation"] == ("above" if acc > 0.82 else "below") + " the paper"
+    assert row["criterion"] == "|ours - 82%| <= 10 points"
+
+
+def test_na_kinds_label_and_holds(tmp_path):
+    rule = {"claim": "4 states per node", "paper": "4", "kind": "by construction",
+            "criterion": "n_states = 4 n_nodes", "holds": "n_states == 4 * n_nodes",
+            "ours": "{n_states} states"}
+    ref, res = _setup(tmp_path, {"n_states": 120, "n_nodes": 30}, rule)
+    row = render_row("X-C1", load_rules("X", ref)["X-C1"], [res])
+    assert row["verdict"] == "n/a" and row["explanation"] == "By construction."
+    record("X-C1", {"n_states": 121, "n_nodes": 30}, directory=res)
+    with pytest.raises(ClaimRuleError, match="does not hold"):
+        render_row("X-C1", load_rules("X", ref)["X-C1"], [res])
+
+
+def test_rule_changed_is_said(tmp_path):
+    ref, res = _setup(tmp_path, {"acc": 0.85, "n": 3},
+                      {**RULE, "rule_changed": "it was <= 5 points."})
+    row = render_row("X-C1", load_rules("X", ref)["X-C1"], [res])
+    assert row["explanation"].endswith("Rule changed after seeing results: it was <= 5 points.")
+
+
+@pytest.mark.parametrize("bad, match", [
+    ({"kind": "opinion"}, "kind"), ({"reproduced": None}, "both rules"),
+    ({"ours": ""}, "ours"), ({"colour": "red"}, "unknown fields"), ({"reads": "X-C1"}, "reads"),
+])
+def test_malformed_rules_refused(tmp_path, bad, match):
+    rule = {k: v for k, v in {**RULE, **bad}.items() if v is not None}
+    with pytest.raises(ClaimRuleError, match=match):
+        _setup(tmp_path, {"acc": 0.8, "n": 1}, rule)
+        load_rules("X", tmp_path / "ref")
+
+
+def test_na_kind_may_not_carry_a_verdict_rule(tmp_path):
+    ref, _ = _setup(tmp_path, {"acc": 1, "n": 1}, {**RULE, "kind": "sanity"})
+    with pytest.raises(ClaimRuleError, match="has verdict n/a"):
+        load_rules("X", ref)
+
+
+def test_expressions_are_a_safe_subset():
+    names = {"a": 2, "xs": [1, 2, 3], "d": {"k": 5}}
+    assert evaluate("a ** 2 + 1 if a > 1 and not a == 3 else 0", names) == 5
+    assert evaluate("median(xs) == 2 and max(xs) - min(xs) == 2 and d['k'] == 5", names)
+    assert evaluate("1 < a <= 2", names) is True
+    for bad in ("__import__('os')", "a.real", "[x for x in xs]", "lambda: 1", "open('f')"):
+        with pytest.raises(ClaimRuleError):
+            evaluate(bad, names)
+    with pytest.raises(ClaimRuleError, match="no recorded result named 'b'"):
+        evaluate("b + 1", names)
+
+
+def test_templates():
+    names = {"x": 0.123456, "s": "seven"}
+    assert render("{x:.2f} and {{braces}} and {s}", names) == "0.12 and {braces} and seven"
+    assert render("{'big' if x > 0.1 else 'small'}: {x * 100:.0f}%", names) == "big: 12%"
+    assert render("{d['k']:d}", {"d": {"k": 3}}) == "3"
+    for bad in ("{x", "x}", "{x:q}"):
+        with pytest.raises(ClaimRuleError):
+            render(bad, names)
+
+
+def test_missing_results_and_clashing_keys(tmp_path):
+    ref, res = _setup(tmp_path, {"acc": 0.8, "n": 1}, {**RULE, "reads": ["X-C1", "X-F1"]})
+    with pytest.raises(ClaimRuleError, match="X-F1: no recorded results"):
+        render_row("X-C1", load_rules("X", ref)["X-C1"], [res])
+    record("X-F1", {"acc": 0.1}, directory=res)
+    with pytest.raises(ClaimRuleError, match="also in another file"):
+        render_row("X-C1", load_rules("X", ref)["X-C1"], [res])
+
+
+def test_write_then_verify_then_tamper(tmp_path):
+    ref, res = _setup(tmp_path, {"acc": 0.85, "n": 20})
+    table = tmp_path / "claims.csv"
+    from repro.reference import update_claims
+
+    update_claims(render_rows("X", [res], ref).to_dict("records"), "X", table)
+    assert verify_table(table, [res], ref) == []
+    text = table.read_text()
+    table.write_text(text.replace("reproduced", "partly"))
+    assert any("verdict" in p for p in verify_table(table, [res], ref))
+    table.write_text(text.replace("85%", "95%"))
+    assert any("ours" in p for p in verify_table(table, [res], ref))
+    table.write_text(text + "X-F9,typed,a,b,c,reproduced,d\n")
+    assert any("X-F9: row has no rule" in p for p in verify_table(table, [res], ref))
+    record("X-C1", {"acc": 0.95, "n": 20}, directory=res)  # results changed, table stale
+    table.write_text(text)
+    assert any("verdict" in p for p in verify_table(table, [res], ref))
+
+
+def test_write_claims_goes_to_the_output_dir(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    monkeypatch.setenv("REPRO_OUTPUT_DIR", str(out))
+    ref = tmp_path / "ref"
+    ref.mkdir()
+    (ref / "X.json").write_text(json.dumps({"_claims": {"X-C1": RULE}}))
+    record("X-C1", {"acc": 0.85, "n": 20})  # goes to the output dir too
+    before = REPO_CLAIMS.read_bytes()
+    write_claims("X", directory=ref)
+    assert REPO_CLAIMS.read_bytes() == before
+    assert (out / "results" / "X-C1.json").exists()
+    assert list(load_claims(out / "claims.csv")["item"]) == ["X-C1"]
+
+
+def test_paper_order():
+    items = ["M-F12/F13", "P-C1", "M-C1", "M-F2", "W-F1", "M-T1", "K-F1", "H-T1", "T-M1"]
+    assert sorted(items, key=item_order) == ["W-F1", "M-T1", "M-F2", "M-F12/F13", "M-C1",
+                                             "K-F1", "P-C1", "T-M1", "H-T1"]
+
+
+def test_markdown_has_counts_and_legend(tmp_path):
+    ref, res = _setup(tmp_path, {"acc": 0.85, "n": 20})
+    table = tmp_path / "claims.csv"
+    from repro.reference import update_claims
+
+    update_claims(render_rows("X", [res], ref).to_dict("records"), "X", table)
+    md = claims_markdown(table)
+    assert md.startswith("1 rows: 1 reproduced.") and "**n/a**:" in md
+
+
+def test_shipped_table_follows_from_rules_and_results():
+    """Every row of data/reference/claims.csv is what its rule computes from results/."""
+    problems = verify_table(REPO_CLAIMS, [REPO_RESULTS])
+    assert not problems, "\n".join(problems)
