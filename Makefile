@@ -1,67 +1,88 @@
 # Two commands do everything on a fresh machine: `make reproduce` and `make test`.
-# Each first builds .venv from environment.lock (hash-checked) when it is missing or older
-# than the lock, then installs the repro package itself without dependencies.
+# Each first builds .venv from environment.lock (hash-checked) when it is missing or older than
+# the lock, then installs the repro package itself without dependencies (again whenever
+# pyproject.toml changes, without rebuilding the environment). `make help` lists every target.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-from-lock
+PKG := $(VENV)/.installed-package
 NOTEBOOKS := $(sort $(wildcard notebooks/[0-9][0-9]_*.py))
 
 export MPLBACKEND := Agg
 export PYTHONHASHSEED := 0
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 
-.PHONY: reproduce test unit nbtest notebooks lint lab lock bench book clean
+.PHONY: help venv reproduce notebooks claims test unit nbtest lint lab lock bench clean
 
-$(STAMP): environment.lock pyproject.toml
+## help: list the targets
+help:
+	@grep -E '^## [a-z-]+:' $(MAKEFILE_LIST) | sed 's/^## //' | awk -F': ' '{printf "  make %-10s %s\n", $$1, $$2}'
+
+$(STAMP): environment.lock
 	rm -rf $(VENV)
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --disable-pip-version-check --require-hashes --no-deps -r environment.lock
-	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
 	$(BIN)/python -m ipykernel install --sys-prefix --name python3 >/dev/null
 	touch $(STAMP)
 
-venv: $(STAMP)
+$(PKG): $(STAMP) pyproject.toml
+	$(BIN)/python -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	touch $(PKG)
 
-## reproduce: execute every notebook in place, refresh figures/ and the README's table
-reproduce: $(STAMP)
+## venv: build .venv from environment.lock (only when the lock changed) and install repro
+venv: $(PKG)
+
+## reproduce: execute every notebook in place, refresh figures/, results/ and the README's table
+reproduce: notebooks claims
+	@echo "figures: $$(ls figures/*.png | wc -l) files in figures/"
+
+## notebooks: pair (jupytext) and execute every notebook in place, writing figures/ and results/
+notebooks: $(PKG)
 	@for nb in $(NOTEBOOKS); do \
 	  echo "== $$nb"; \
 	  $(BIN)/jupytext --quiet --to ipynb --update "$$nb" || exit 1; \
 	  $(BIN)/jupyter nbconvert --log-level=WARN --to notebook --execute --inplace \
 	    --ExecutePreprocessor.timeout=1200 --ExecutePreprocessor.record_timing=False "$${nb%.py}.ipynb" || exit 1; \
 	done
+
+## claims: check the reproduction table against its rules and write it into README.md
+claims: $(PKG)
+	$(BIN)/python -m repro claims --check
 	$(BIN)/python -m repro claims --readme
-	@echo "figures: $$(ls figures/*.png | wc -l) files in figures/"
 
-## test: lint, unit and property tests, then every notebook under nbval
-test: $(STAMP) lint unit nbtest
+## test: lint, unit and property tests, then every notebook under nbval (leaves the tree clean)
+test: lint unit nbtest
 
-lint: $(STAMP)
+## lint: ruff over the package, the tests and the notebooks' py twins
+lint: $(PKG)
 	$(BIN)/ruff check repro tests notebooks
 
-unit: $(STAMP)
+## unit: unit and property tests
+unit: $(PKG)
 	$(BIN)/pytest -q -p no:cacheprovider tests
 
 ## nbtest: notebooks under nbval; their figures, results and table rows go to a temporary
 ## directory (REPRO_OUTPUT_DIR), so testing leaves the work tree as it was
-nbtest: $(STAMP)
+nbtest: $(PKG)
 	@out=$$(mktemp -d); \
 	REPRO_OUTPUT_DIR=$$out $(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile \
 	  --nbval-lax --nbval-current-env notebooks; rc=$$?; rm -rf $$out; exit $$rc
 
-bench: $(STAMP)
+## bench: benchmarks as ratios against a baseline in the same run (python -m repro bench)
+bench: $(PKG)
 	$(BIN)/python -m repro bench
 
 ## lab: JupyterLab on notebooks/
-lab: $(STAMP)
-	$(BIN)/jupyter lab notebooks/
+lab: $(PKG)
+	$(BIN)/jupyter lab $(if $(filter 0,$(shell id -u)),--allow-root) notebooks/
 
 ## lock: rewrite environment.lock from pyproject.toml (every package pinned with hashes)
 lock:
 	@test -x $(BIN)/uv || { $(PYTHON) -m venv $(VENV) && $(BIN)/pip install --quiet uv; }
-	$(BIN)/uv pip compile pyproject.toml --extra dev --generate-hashes --python-version 3.11 \
+	$(BIN)/uv pip compile pyproject.toml --all-extras --generate-hashes --python-version 3.11 \
 	  --no-header --quiet -o environment.lock
 
+## clean: remove .venv and caches
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis
