@@ -42,7 +42,7 @@ notebooks: $(PKG)
 	@for nb in $(NOTEBOOKS); do \
 	  echo "== $$nb"; \
 	  $(BIN)/jupytext --quiet --to ipynb --update "$$nb" || exit 1; \
-	  $(BIN)/jupyter nbconvert --log-level=WARN --to notebook --execute --inplace \
+	  REPRO_PROGRESS=plain $(BIN)/jupyter nbconvert --log-level=WARN --to notebook --execute --inplace \
 	    --ExecutePreprocessor.timeout=1200 --ExecutePreprocessor.record_timing=False "$${nb%.py}.ipynb" || exit 1; \
 	done
 
@@ -66,7 +66,7 @@ unit: $(PKG)
 ## directory (REPRO_OUTPUT_DIR), so testing leaves the work tree as it was
 nbtest: $(PKG)
 	@out=$$(mktemp -d); \
-	REPRO_OUTPUT_DIR=$$out $(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile \
+	REPRO_OUTPUT_DIR=$$out REPRO_PROGRESS=plain $(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile \
 	  --nbval-lax --nbval-current-env notebooks; rc=$$?; rm -rf $$out; exit $$rc
 
 ## bench: benchmarks as ratios against a baseline in the same run (python -m repro bench)
