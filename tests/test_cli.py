@@ -21,7 +21,8 @@ def test_unknown_experiment_is_one_line():
 
 def test_claims_prints_markdown():
     r = _run("claims")
-    assert r.returncode == 0 and r.stdout.startswith("| item | claim |")
+    assert r.returncode == 0 and " rows: " in r.stdout.splitlines()[0]
+    assert "| item | claim |" in r.stdout and "**reproduced**:" in r.stdout
 
 
 def test_bench_sensors_prints_table():
