@@ -1,0 +1,64 @@
+"""Synthetic future views along the promising directions (sec. 5 of the paper, eq 4).
+
+For each direction the camera is moved ``horizon`` metres along it and turned to face it
+("the views the robot would have faced if it had translated 1 m from its initial position,
+keeping the three most promising directions", sec. 5.2). The map points are projected with
+
+    P_cam = K [R | t]                                                          (eq 4)
+
+where ``x_cam = R X_w + t`` maps world to camera coordinates (Hartley and Zisserman's
+P = K [R | t], t = -R C); the text's "expressed from the camera axis to the world axis"
+describes the same matrix. Only points in front of the camera and inside the image count
+(sec. 5); no occlusion test is made, as in the paper's synthetic views.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from repro.sensors.projection import camera_extrinsics
+
+
+def projection_matrix(K, R, t) -> np.ndarray:
+    """Eq 4: the 3 x 4 camera projection matrix ``K [R | t]``."""
+    return np.asarray(K, float) @ np.column_stack([np.asarray(R, float), np.asarray(t, float)])
+
+
+def view_pose(pose, heading: float, horizon: float) -> np.ndarray:
+    """The camera base pose after translating ``horizon`` m along ``heading`` and facing it."""
+    x, y = np.asarray(pose, float)[:2]
+    return np.array([x + horizon * np.cos(heading), y + horizon * np.sin(heading), heading])
+
+
+def view_matrices(pose, headings, horizon: float, K, eye_height: float) -> np.ndarray:
+    """(k, 3, 4) projection matrices of the views along ``headings`` (world, rad)."""
+    mats = []
+    for h in np.atleast_1d(np.asarray(headings, float)):
+        R, t = camera_extrinsics(view_pose(pose, h, horizon), eye_height)
+        mats.append(projection_matrix(K, R, t))
+    return np.array(mats).reshape(-1, 3, 4)
+
+
+def project_views(points, mats, image_size) -> list[np.ndarray]:
+    """Pixels of the points inside each view (a list of (n_k, 2) arrays).
+
+    Parameters
+    ----------
+    points : (M, 3) world points.
+    mats : (k, 3, 4) projection matrices (:func:`view_matrices`).
+    image_size : (width, height); a pixel counts when it lies in [-0.5, w - 0.5] x
+        [-0.5, h - 0.5] (pixel centres at integers, as in OpenCV and
+        :func:`repro.sensors.projection.project_points`).
+    """
+    pts = np.asarray(points, float)
+    w, h = image_size
+    proj = np.einsum("kij,nj->kni", mats[:, :, :3], pts) + mats[:, None, :, 3]
+    out = []
+    for q in proj:
+        z = q[:, 2]
+        front = z > 1e-6
+        uv = q[front, :2] / z[front, None]
+        inside = ((uv[:, 0] >= -0.5) & (uv[:, 0] <= w - 0.5) & (uv[:, 1] >= -0.5)
+                  & (uv[:, 1] <= h - 0.5))
+        out.append(uv[inside])
+    return out
