@@ -52,13 +52,29 @@ def scatter(uv) -> np.ndarray:
     return U.T @ U
 
 
+COLLINEAR_RTOL = 1e-10
+
+
+def scatter_det(S) -> float:
+    """``det(S)`` of a 2 x 2 scatter matrix, set to 0 for points collinear up to rounding.
+
+    ``det = s_uu s_vv - s_uv^2`` cancels for collinear points (always for two): its rounding
+    error, ~1e-16 s_uu s_vv, would survive the square root of eq 6 and then be blown up to
+    a unit-length column by the normalisation of eq 7. Below ``COLLINEAR_RTOL * s_uu s_vv``
+    the determinant is taken as exactly 0.
+    """
+    suu, svv, suv = float(S[0, 0]), float(S[1, 1]), float(S[0, 1])
+    det = suu * svv - suv * suv
+    return det if det > COLLINEAR_RTOL * suu * svv else 0.0
+
+
 def dispersion(uv, image_size) -> float:
     """Eq 6: ``pi sqrt(det(U^T U)) / (4 u_c v_c)`` with ``4 u_c v_c = W H``."""
     uv = _uv(uv)
     if len(uv) < 2:
         return 0.0
     w, h = image_size
-    return float(np.pi * np.sqrt(max(np.linalg.det(scatter(uv)), 0.0)) / (w * h))
+    return float(np.pi * np.sqrt(scatter_det(scatter(uv))) / (w * h))
 
 
 def view_criteria(uv, image_size) -> np.ndarray:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from repro.humanoid.criteria import WEIGHTS
+from repro.humanoid.criteria import COLLINEAR_RTOL, WEIGHTS
 
 
 def _extrinsics(pose, eye_height):
@@ -102,7 +102,8 @@ def criteria_literal(uv, image_size):
     svv = sum((v - mv) ** 2 for _, v in uv)
     suv = sum((u - mu) * (v - mv) for u, v in uv)
     det = suu * svv - suv * suv
-    d = math.pi * math.sqrt(max(det, 0.0)) / (4 * (w / 2) * (h / 2)) if n > 1 else 0.0
+    det = det if det > COLLINEAR_RTOL * suu * svv else 0.0
+    d = math.pi * math.sqrt(det) / (4 * (w / 2) * (h / 2)) if n > 1 else 0.0
     return e, d, n
 
 
