@@ -72,17 +72,24 @@ def walking_plane(points, pose, eye_height: float) -> tuple[np.ndarray, np.ndarr
     """
     pts = _points3(points)
     R, t = camera_extrinsics(pose, eye_height)
-    cam = pts @ R.T + t
-    front = cam[:, 2] > 0
-    return cam[front][:, [0, 2]], np.flatnonzero(front)
+    x = pts @ R[0]  # camera x (right); camera y (down) is not needed
+    x += t[0]
+    z = pts @ R[2]  # camera z (forward)
+    z += t[2]
+    front = z > 0
+    X = np.empty((int(front.sum()), 2), order="F")  # contiguous columns x and z
+    X[:, 0], X[:, 1] = x[front], z[front]
+    return X, np.flatnonzero(front)
 
 
-def leading_direction(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Eigen-decomposition of ``X^T X`` (eq 1): leading eigenvector oriented forward (z >= 0).
+def leading_direction(x: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigen-decomposition of ``X^T X`` (eq 1) for ``X = [x, z]``: the leading eigenvector
+    oriented forward (z >= 0).
 
     Returns ``(P, eigenvalues)`` with P's columns the leading eigenvector and its left normal.
     """
-    M = X.T @ X
+    xz = float(x @ z)
+    M = np.array([[float(x @ x), xz], [xz, float(z @ z)]])
     vals, vecs = np.linalg.eigh(M)
     lead = vecs[:, 1]
     if lead[1] < 0 or (lead[1] == 0 and lead[0] < 0):
@@ -114,13 +121,14 @@ def promising_directions(X) -> Directions:
         raise ValueError(f"X: need at least 2 points in front of the camera, got {len(X)}")
     if not np.all(np.isfinite(X)):
         raise ValueError("X: points contain NaN or infinite coordinates")
-    P, vals = leading_direction(X)
-    rotated = X @ P  # rows of X' ^T = (P^T X^T)^T
-    t = rotated[:, 1] > 0  # eq 2
+    x, z = X[:, 0], X[:, 1]
+    P, vals = leading_direction(x, z)
+    t = x * P[0, 1] + z * P[1, 1] > 0  # eq 2 on the second row of X' = P^T X^T
     sides = []
     for mask in (t, ~t):  # eq 3 with diag(t) and diag(not t); zero rows dropped
-        half = X[mask]  # = (P X'_half^T)^T: the rotation back gives the original points
-        sides.append(_angle(leading_direction(half)[0]) if len(half) else float("nan"))
+        # rotating the kept rows back (P X'^T) returns the original points of that half
+        xh, zh = x[mask], z[mask]
+        sides.append(_angle(leading_direction(xh, zh)[0]) if len(xh) else float("nan"))
     return Directions(theta_l=sides[0], theta_m=_angle(P), theta_r=sides[1], P=P,
                       eigenvalues=vals, left=t)
 

@@ -52,13 +52,17 @@ def project_views(points, mats, image_size) -> list[np.ndarray]:
     """
     pts = np.asarray(points, float)
     w, h = image_size
-    proj = np.einsum("kij,nj->kni", mats[:, :, :3], pts) + mats[:, None, :, 3]
+    k = len(mats)
+    # one (3k, 3) x (3, n) product for all views, then the perspective division per view;
+    # in-place updates avoid fresh large temporaries (page faults dominate otherwise)
+    proj = mats[:, :, :3].reshape(3 * k, 3) @ np.ascontiguousarray(pts.T)
+    proj += mats[:, :, 3].reshape(3 * k, 1)
     out = []
-    for q in proj:
-        z = q[:, 2]
-        front = z > 1e-6
-        uv = q[front, :2] / z[front, None]
-        inside = ((uv[:, 0] >= -0.5) & (uv[:, 0] <= w - 0.5) & (uv[:, 1] >= -0.5)
-                  & (uv[:, 1] <= h - 0.5))
-        out.append(uv[inside])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for i in range(k):
+            u, v, z = proj[3 * i], proj[3 * i + 1], proj[3 * i + 2]
+            np.divide(u, z, out=u)
+            np.divide(v, z, out=v)
+            inside = (z > 1e-6) & (u >= -0.5) & (u <= w - 0.5) & (v >= -0.5) & (v <= h - 0.5)
+            out.append(np.column_stack([u[inside], v[inside]]))
     return out
