@@ -285,13 +285,17 @@ def approach_summary(df: pd.DataFrame) -> dict:
 # --------------------------------------------------------------------------- PnP (H-M1)
 
 def trial(config: HumanoidConfig, seed: int) -> list[dict]:
-    """One draw of pixel noise per noise level; PnP at the start pose of scenario 1."""
+    """PnP at the start pose of scenario 1 at each noise level of ``config.sigmas``.
+
+    The levels share one draw of standard-normal pixel noise (scaled by sigma) and one RANSAC
+    seed, so the rows of a trial differ only by the noise level (common random numbers).
+    """
     w = room(config.world)
     pose = start_pose(w)
-    rng = np.random.default_rng(seed)
     rows = []
     for s in config.sigmas:
-        loc = localize(w, w.map_points, pose, config.camera, rng, sigma_px=s)
+        loc = localize(w, w.map_points, pose, config.camera, np.random.default_rng(seed),
+                       sigma_px=s)
         pos, head = pose_error(loc.pose, pose) if not loc.lost else (np.nan, np.nan)
         rows.append({"sigma_px": s, "lost": loc.lost, "n_visible": loc.n_visible,
                      "n_inliers": loc.n_inliers, "pos_err_m": pos, "head_err_deg":

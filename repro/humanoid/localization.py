@@ -28,7 +28,7 @@ from repro.sensors.projection import project_points
 
 LOST_MIN_POINTS = 20
 PIXEL_SIGMA = 1.0  # px: FAST corners at full resolution (our choice)
-RANSAC_REPROJ_PX = 4.0  # px: RANSAC inlier threshold (4 sigma of the pixel noise)
+RANSAC_REPROJ_PX = 4.0  # px: least RANSAC inlier threshold; localize uses max(4 px, 4 sigma)
 
 
 @dataclass(frozen=True)
@@ -138,7 +138,9 @@ def localize(world, points, pose, camera: HumanoidCamera, rng: np.random.Generat
         return Localization(True, f"{len(idx)} visible points < {min_points}", len(idx), 0,
                             nan_pose, float("nan"), float("nan"))
     seed = int(rng.integers(2 ** 31)) if rng is not None else 0
-    sol = solve_pnp(np.asarray(points, float)[idx], obs, camera.K, seed=seed)
+    # the robot knows its feature noise: inliers within 4 sigma (99.97% of true matches)
+    sol = solve_pnp(np.asarray(points, float)[idx], obs, camera.K, seed=seed,
+                    reproj_px=max(RANSAC_REPROJ_PX, 4.0 * sigma_px))
     if not sol.ok:
         return Localization(True, "PnP found no solution", len(idx), 0, nan_pose,
                             float("nan"), float("nan"))

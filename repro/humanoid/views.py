@@ -53,16 +53,17 @@ def project_views(points, mats, image_size) -> list[np.ndarray]:
     pts = np.asarray(points, float)
     w, h = image_size
     k = len(mats)
-    # one (3k, 3) x (3, n) product for all views, then the perspective division per view;
-    # in-place updates avoid fresh large temporaries (page faults dominate otherwise)
+    # one (3k, 3) x (3, n) product for all views, then the perspective division of all views
+    # at once; in-place updates avoid fresh large temporaries (page faults dominate otherwise)
     proj = mats[:, :, :3].reshape(3 * k, 3) @ np.ascontiguousarray(pts.T)
     proj += mats[:, :, 3].reshape(3 * k, 1)
-    out = []
+    u, v, z = proj[0::3], proj[1::3], proj[2::3]  # (k, n) each
     with np.errstate(divide="ignore", invalid="ignore"):
-        for i in range(k):
-            u, v, z = proj[3 * i], proj[3 * i + 1], proj[3 * i + 2]
-            np.divide(u, z, out=u)
-            np.divide(v, z, out=v)
-            inside = (z > 1e-6) & (u >= -0.5) & (u <= w - 0.5) & (v >= -0.5) & (v <= h - 0.5)
-            out.append(np.column_stack([u[inside], v[inside]]))
-    return out
+        np.divide(u, z, out=u)
+        np.divide(v, z, out=v)
+        inside = z > 1e-6
+        inside &= u >= -0.5
+        inside &= u <= w - 0.5
+        inside &= v >= -0.5
+        inside &= v <= h - 0.5
+    return [np.column_stack([u[i, inside[i]], v[i, inside[i]]]) for i in range(k)]

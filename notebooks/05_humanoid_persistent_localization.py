@@ -1,0 +1,594 @@
+# ---
+# jupyter:
+#   jupytext:
+#     formats: ipynb,py:percent
+#     text_representation:
+#       extension: .py
+#       format_name: percent
+#   kernelspec:
+#     display_name: Python 3 (ipykernel)
+#     language: python
+#     name: python3
+# ---
+
+# %% [markdown]
+# # 05 · Persistent visual localization of a humanoid robot (Martínez, Castelán, Arechavaleta)
+#
+# A small humanoid (NAO) localizes itself with one camera: it matches 3-D map points to image
+# features and solves the perspective-n-point (PnP) problem. That only works while enough map
+# points stay in view, and a walking robot drifts (foot slippage) until they do not: it
+# "gets lost". The paper makes localization *persistent* by choosing where to walk:
+#
+# 1. from the 3-D map points in front of the camera it computes three **promising
+#    directions** (sec. 4): the principal direction of the points on the walking plane, and
+#    the principal directions of the points left and right of it;
+# 2. for each direction it synthesises the **view** the robot would have after walking a
+#    horizon along it (sec. 5, eq 4);
+# 3. it scores each view by three **visibility criteria**, eccentricity, dispersion and
+#    population (eqs 5-6), combined into a **goodness** f = C w (eq 7), and walks the best
+#    direction.
+#
+# This notebook is part 1: the perception half. It builds the method from the paper's
+# equations, checks it against a per-point reference and reproduces the items of the paper's
+# sections 4-5:
+#
+# | item | what |
+# |---|---|
+# | H-M1 | localization by PnP from noisy projections of the visible map points; the lost rule |
+# | H-F2 | promising directions in two scenarios (Fig. 2) |
+# | H-F3 | choosing the weights: a camera approaching a point cloud (Fig. 3) |
+# | H-T1 | Table 1: goodness recomputed from the paper's printed criteria, then our scenarios |
+# | H-F4 | the three predicted views per scenario (Fig. 4) |
+#
+# Part 2 (walking pattern generator, Algorithm 1, Figs. 1 and 7) follows below the items.
+
+# %%
+# %matplotlib inline
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from repro.bench import table as bench_table
+from repro.benchmarks import humanoid as bench_humanoid
+from repro.claims import render_rows, write_claims
+from repro.experiments import humanoid as H
+from repro.humanoid.directions import promising_directions, walking_plane
+from repro.humanoid.evaluate import SIDES
+from repro.humanoid.localization import LOST_MIN_POINTS, PIXEL_SIGMA, observe
+from repro.plotting import humanoid as HP
+from repro.plotting.common import savefig
+from repro.reference import check, record
+from repro.runner import scaled
+from repro.sensors import Camera
+
+plt.rcParams["figure.dpi"] = 80
+cfg = H.default_config()
+cam = cfg.camera
+cfg
+
+# %% [markdown]
+# ## The robot's camera
+#
+# **Reconstruction:** the paper names the robot (NAO) but gives no camera parameters. We use
+# the manufacturer's figures for the NAO H25 v4 head (Aldebaran documentation, "Video
+# camera"): sensor MT9M114, 60.9° horizontal and 47.6° vertical field of view, streamed at
+# 640 x 480, the resolution PTAM works at. Table 1 supports this size: its eccentricities
+# reach 245 px, more than the 200 px half-diagonal of a 320 x 240 image. The eye height is
+# that of the top camera: 45.19 + 102.9 + 100 + 85 + 126.5 + 63.64 mm = 0.52 m with straight
+# legs (Aldebaran "Links" tables: foot, tibia, thigh, hip offset, neck offset, camera offset);
+# NAO walks with bent knees, so we take 0.50 m. The head is locked to the body (sec. 3) and
+# we neglect the top camera's 1.2° downward tilt: the optical axis is horizontal.
+
+# %%
+print(f"image {cam.width} x {cam.height} px, horizontal FOV {cam.hfov_deg} deg, vertical FOV "
+      f"{cam.vfov_deg:.1f} deg, eye height {cam.eye_height} m")
+print("K =\n", cam.K.round(2))
+
+# %% [markdown]
+# ## The world: two clusters of map points (Fig. 6)
+#
+# Sec. 7: "the setting has been designed to have two main clusters of points in order to test
+# the algorithm in the presence of a bias"; the robot is moved "4 m away from the wall,
+# approximately in the middle of the two point clusters". `data/worlds/humanoid_room.json`
+# is our version: an 8 x 6 m room whose far wall, 4 m ahead of the robot, carries two
+# textured posters with a cabinet (left) and a box (right) in front of them. The map points
+# (`world.map_points`, generated on those surfaces from the world's seed) stand for the
+# features PTAM maps there: 60 on the left cluster, 45 on the right.
+#
+# **Scenario 2** (Fig. 2b) adds "100 random points synthetically generated towards the right
+# side of the map". **Reconstruction:** the paper does not say where; we draw them uniformly
+# in the box x in [5, 7.8] m, y in [2.5, 5.5] m, z in [0.05, 1.5] m, to the right of and
+# ahead of the robot (`meta.scenario2` of the world file, its own seed).
+#
+# Left: the room from above. Right: the robot's camera image at the start (rendered by the
+# ray-casting camera of `repro.sensors`) with the visible map points reprojected as white
+# crosses, as in Fig. 6(c).
+
+# %%
+world = H.room(cfg.world)
+pose0 = H.start_pose(world)
+pts1, pts2 = H.scenario_points(world, 1), H.scenario_points(world, 2)
+image = Camera(width=cam.width, height=cam.height, fov_deg=cam.hfov_deg).render(
+    world, pose0, eye_height=cam.eye_height)
+idx0, uv0 = observe(world, pts1, pose0, cam, None, sigma_px=0.0)
+fig = HP.plot_setting(world, pose0, pts2[len(pts1):], image, uv0, 1.0)
+savefig(fig, "H-world_setting", dpi=80)
+plt.show()
+print(f"scenario 1: {len(pts1)} map points, scenario 2: {len(pts2)}; visible from the start: "
+      f"{len(idx0)}")
+
+# %% [markdown]
+# ## H-M1 · Localization by PnP, and when the robot is lost
+#
+# The paper localizes with PTAM: 3-D map points reprojected into the image are matched to
+# FAST corners and the camera pose follows from the 2-D/3-D correspondences (PnP, secs. 2-3).
+# In simulation the matches are known, so `repro/humanoid/localization.py` does:
+#
+# * **visible points**: `repro.sensors.project_points` keeps the map points in front of the
+#   camera, inside the image and not hidden by a wall (line-of-sight test against the world);
+# * **observations**: their projections plus Gaussian pixel noise;
+# * **pose**: `cv2.solvePnPRansac` (EPnP on minimal samples) followed
+#   by a Levenberg-Marquardt refinement on the inliers; the camera centre is $-R^T t$.
+#
+# **Reconstruction:** the noise, $\sigma$ = 1 px, is our choice for FAST corners at full
+# resolution; the RANSAC inlier threshold is 4 $\sigma$ (at least 4 px). The robot is **lost** when fewer than 20 map points are visible, when PnP
+# finds no solution, or when fewer than 20 observations are RANSAC inliers. 20 is PTAM's
+# minimum number of features for its coarse tracking stage (`Tracker.CoarseMin`); PTAM's own
+# loss test (found-to-attempted ratio below 0.13) has no analogue when every visible point is
+# matched. The rule uses only what the robot observes, never the true pose.
+#
+# Below: noise-free projections (the pose must come back exactly) and the error at five noise
+# levels, 100 noise draws each, from the start pose.
+
+# %%
+n_pnp = scaled(100)
+pnp = H.pnp_noise_sweep(cfg, n_pnp, root_seed=0)
+summary_pnp = pnp.groupby("sigma_px")[["pos_err_m", "head_err_deg", "height_err_m",
+                                       "n_inliers", "lost"]].median()
+print(f"lost threshold: {LOST_MIN_POINTS} points; pixel noise in the experiments: "
+      f"{PIXEL_SIGMA} px")
+print(summary_pnp.round(4).to_string())
+fig = HP.plot_pnp_errors(pnp)
+savefig(fig, "H-M1_pnp_errors", dpi=80)
+plt.show()
+
+# %%
+m1 = {"pos_err_noisefree_m": float(pnp.loc[pnp.sigma_px == 0, "pos_err_m"].max()),
+      "median_pos_err_1px_m": float(summary_pnp.loc[1.0, "pos_err_m"]),
+      "median_head_err_1px_deg": float(summary_pnp.loc[1.0, "head_err_deg"]),
+      "median_pos_err_4px_m": float(summary_pnp.loc[4.0, "pos_err_m"]),
+      "lost_fraction_4px": float(pnp.loc[pnp.sigma_px == 4, "lost"].mean()),
+      "n_visible_start": int(pnp["n_visible"].iloc[0]), "n_trials": n_pnp,
+      "sigma_px": PIXEL_SIGMA, "min_points": LOST_MIN_POINTS}
+check("H-M1/pos_err_noisefree_m", m1["pos_err_noisefree_m"])
+check("H-M1/median_pos_err_1px_m", m1["median_pos_err_1px_m"])
+record("H-M1", m1)
+
+# %% [markdown]
+# With the 58 points visible 4 m away, 1 px of noise moves the estimate by less than a
+# centimetre (median), mostly sideways together with a small heading error: through a
+# 61° field of view a small turn and a sideways shift look alike. The five noise levels
+# share one noise draw scaled by sigma, so the error grows linearly with it; the RANSAC
+# threshold (4 sigma, at least 4 px) keeps every correct match, and nothing is lost at these
+# noise levels. The tests (`tests/humanoid/test_localization.py`) add random poses, gross
+# outliers and the lost cases.
+
+# %% [markdown]
+# ## The method, part 1: promising directions (sec. 4)
+#
+# Let $\mathbf X = [\mathbf x_i, \mathbf z_i]$ be the $n \times 2$ matrix of the map points in
+# camera coordinates projected on the walking ($xz$) plane, only those in front of the camera
+# ($z > 0$). Then
+#
+# $$\mathbf X^T \mathbf X = \mathbf P \boldsymbol\Lambda \mathbf P^T, \qquad (1)$$
+#
+# $\theta_m$ is the angle of the leading eigenvector $\mathbf p$, the points are rotated into
+# the eigenbasis, $\mathbf X' = \mathbf P^T \mathbf X^T$, and split by the sign of the second
+# rotated coordinate,
+#
+# $$t_i = \begin{cases} 0 & x'_{(i,2)} \le 0 \\ 1 & \text{otherwise,}\end{cases} \qquad (2)$$
+#
+# $$\mathbf X'_l = \operatorname{diag}(\mathbf t)\, \mathbf X'^T, \qquad
+#   \mathbf X'_r = \operatorname{diag}(\neg\mathbf t)\, \mathbf X'^T; \qquad (3)$$
+#
+# the zero rows are dropped, the halves are rotated back and decomposed like eq 1; their
+# leading eigenvectors give $\theta_l$ and $\theta_r$. Angles are measured from the camera's
+# $x$ axis (right) towards $z$: 90° is straight ahead, larger angles are to the left
+# (sec. 6 turns them into $\theta_d = \pi/2 - \theta$).
+#
+# **Transcription check.** Eqs 1-3 cite no source; we checked them against the linear algebra
+# they describe:
+#
+# * the text prints $\theta_m = \tan^{-1}(p(2)/p(1))$, which loses the quadrant (a direction
+#   to the front-left comes out negative) and depends on the arbitrary sign of an
+#   eigenvector. We orient the eigenvector forward ($z > 0$) and use `atan2`;
+# * it prints $\mathbf X' = \mathbf P \mathbf X^T$ and the way back
+#   $\mathbf X_l = \mathbf P^T (\mathbf X'_l)^T$. With the eigenvectors as the *columns* of
+#   $\mathbf P$ (as defined), rotating into the eigenbasis is $\mathbf P^T \mathbf X^T$ and
+#   back is $\mathbf P \mathbf X'$; the printed pair is that rotation's inverse unless
+#   $\mathbf P$ happens to be symmetric. We use the correct form; the minor eigenvector is
+#   the leading one turned by +90°, so $t_i = 1$ means "left of the principal direction";
+# * eq 3 as printed reads $(\mathbf I \mathbf t)\mathbf X'^T$ and
+#   $(\mathbf I - \mathbf t)\mathbf X'^T$ while the text explains a logical-not symbol that is
+#   missing: the masks are $\operatorname{diag}(\mathbf t)$ and
+#   $\operatorname{diag}(\neg\mathbf t)$ ($\mathbf I - \mathbf t$, a matrix minus a vector,
+#   is not defined);
+# * the abstract speaks of "covariance matrices", but eq 1 decomposes $\mathbf X^T\mathbf X$
+#   without centring. We follow eq 1: about the camera, the leading eigenvector points *at*
+#   the mass of points, which is what a walking direction needs. The centred covariance
+#   gives a direction along the wall (shown below), useless for walking.
+#
+# `repro/humanoid/directions.py` implements this; `repro/humanoid/literal.py` does the same
+# point by point (explicit sums, the closed-form 2 x 2 eigenproblem), and the tests check that
+# the two agree, that a mirror-symmetric cloud has its mirror axis as $\theta_m$ and mirrored
+# side directions, and (hypothesis) that rotating a cloud rotates all three directions by the
+# same angle.
+
+# %%
+X0, _ = walking_plane(pts1, pose0, cam.eye_height)
+d0 = promising_directions(X0)
+dc = promising_directions(X0 - X0.mean(axis=0))
+print(f"eq 1 (about the camera): theta_l, theta_m, theta_r = "
+      f"{np.degrees(d0.thetas).round(1)} deg")
+print(f"centred covariance instead: theta_m = {np.degrees(dc.theta_m):.1f} deg "
+      "(parallel to the wall)")
+
+# %% [markdown]
+# ## H-F2 · Promising directions in two scenarios (Fig. 2)
+#
+# Fig. 2 shows the map in camera coordinates for two situations, "the robot at the beginning
+# of the march and the robot after having approximately walked 1 m", in scenario 1 (the map)
+# and scenario 2 (100 random points added to the right), with the three directions dashed.
+# The paper: in scenario 1 "the three promising directions lead to walking orientations
+# towards the most concentrated number of 3-D points"; in scenario 2 "the richness in 3-D
+# information determines new orientations". Our second situation is 1 m straight ahead of
+# the start.
+#
+# The rule (stated before the run, `data/reference/H.json`): reproduced if in scenario 1
+# $\theta_l$ points into the left cluster and $\theta_r$ into the right one (its angle within
+# the angular extent of the cluster's points) in both situations, and in scenario 2
+# $\theta_m$ and $\theta_r$ both turn to the right (smaller angle) in both situations; partly
+# if one of the two holds.
+
+# %%
+dirs = H.directions_in_scenarios(cfg)
+print(dirs.round(1).to_string(index=False))
+panels = []
+for sit, pose in H.situations(cfg, world).items():
+    for sc, pts in ((1, pts1), (2, pts2)):
+        X, _ = walking_plane(pts, pose, cam.eye_height)
+        panels.append((f"scenario {sc}, {'start' if sit == 'start' else 'after 1 m'}", X,
+                       promising_directions(X)))
+fig = HP.plot_directions(panels)
+savefig(fig, "H-F2_directions", dpi=80)
+plt.show()
+
+# %%
+f2 = {}
+for sit in ("start", "walked"):
+    for sc in (1, 2):
+        row = dirs[(dirs.situation == sit) & (dirs.scenario == sc)].iloc[0]
+        for k in ("l", "m", "r"):
+            f2[f"s{sc}_{sit}_{k}"] = float(row[f"theta_{k}_deg"])
+s1 = dirs[dirs.scenario == 1]
+f2["clusters_hit"] = int(s1["l_in_left"].sum() + s1["r_in_right"].sum())
+f2["right_shift"] = int(sum(f2[f"s2_{s}_m"] < f2[f"s1_{s}_m"] and f2[f"s2_{s}_r"] < f2[f"s1_{s}_r"]
+                            for s in ("start", "walked")))
+print(f2)
+for key in ("s1_start_l", "s1_start_m", "s1_start_r", "s2_start_m", "s2_start_r"):
+    check(f"H-F2/{key}", f2[key])
+record("H-F2", f2)
+
+# %% [markdown]
+# In scenario 1 the middle direction points between the clusters, at the blank wall, and
+# the two side directions at the clusters themselves: the principal direction alone is not
+# the place to go, which is the paper's reason for evaluating three candidates (sec. 4,
+# "the principal direction cannot simply be considered the most suitable"). Scenario 2's
+# points pull the middle and right directions to the right. The cluster test is partly by
+# construction (we built a two-cluster room); the rotation to the right is the method's
+# response to the added points.
+
+# %% [markdown]
+# ## The method, part 2: synthetic views and visibility criteria (sec. 5)
+#
+# For each direction the camera is moved a horizon $h$ along it and turned to face it ("the
+# views the robot would have faced if it had translated 1 m", sec. 5.2; $h$ = 1 m); the map
+# points are projected by
+#
+# $$\mathbf P_{cam} = \mathbf K\,[{}^c\mathbf R_w \mid {}^c\mathbf t_w], \qquad (4)$$
+#
+# and only points inside the image count. Over those points, with $(\bar u, \bar v)$ their
+# mean and $\mathbf U$ the $n \times 2$ matrix of the points centred on it:
+#
+# $$e = \sqrt{(u_c - \bar u)^2 + (v_c - \bar v)^2}, \qquad (5)$$
+#
+# $$d = \frac{\pi \sqrt{\det(\mathbf U^T \mathbf U)}}{4 u_c v_c}, \qquad (6)$$
+#
+# $p$ = the number of points, and the goodness of the three directions is
+#
+# $$\begin{bmatrix} f_l \\ f_m \\ f_r \end{bmatrix} =
+#   \begin{bmatrix} e_l & d_l & p_l \\ e_m & d_m & p_m \\ e_r & d_r & p_r \end{bmatrix}
+#   \begin{bmatrix} w_e \\ w_d \\ w_p \end{bmatrix}, \qquad (7)$$
+#
+# with the columns of $\mathbf C$ normalised to unit length and $\mathbf w = (0.5, 0.4,
+# 0.1)$ (sec. 5.1); the direction with the largest $f$ wins.
+#
+# **Transcription check.** Eq 4 is Hartley and Zisserman's $\mathbf P = \mathbf K[\mathbf R
+# \mid \mathbf t]$, $\mathbf x_{cam} = \mathbf R \mathbf X_w + \mathbf t$; the text's
+# "expressed from the camera axis to the world axis" describes the same world-to-camera
+# matrix. Eqs 5-7 cite no source. Two readings to note, both kept as printed:
+#
+# * $\mathbf U^T\mathbf U$ in eq 6 is a scatter matrix, not a covariance (no $1/n$), so $d$
+#   grows with the number of points and exceeds 1 for a few dozen spread points. The paper's
+#   numbers agree: Table 1 has $d$ up to 2.93 and Fig. 4's ellipses are "bigger than the
+#   image". The ellipse we draw has semi-axes $\sqrt{\lambda_{1,2}}$ of $\mathbf U^T\mathbf
+#   U$, the area in eq 6's numerator;
+# * eq 7 *rewards* eccentricity although sec. 5 describes it as the displacement of the
+#   points from the image centre. The printed Table 1 follows only with $+w_e$ (H-T1 below),
+#   so the paper used it this way, and so do we.
+#
+# **Reconstruction:** $(u_c, v_c)$ is the image centre; in OpenCV pixel coordinates (pixel
+# centres at integers) that is $((W-1)/2, (H-1)/2)$, and $4 u_c v_c$ is the image area $W H$.
+# A view without points has $e = d = p = 0$. A determinant below $10^{-10} s_{uu} s_{vv}$
+# (collinear points up to rounding) is taken as 0 so that rounding noise is not blown up to
+# a unit column by eq 7. No occlusion test in the synthetic views, as in the paper.
+
+# %% [markdown]
+# ## H-F3 · Choosing the weights: approaching a point cloud (Fig. 3)
+#
+# Sec. 5.1: a virtual camera "is located at 2 m apart from the object and is moved in a
+# forward direction every 1 cm until the camera is at a distance of 20 cm from the object's
+# centroid" (180 poses); the criteria are computed on every view. The paper observes that
+# the population "does not appear to vary ... and starts decreasing once the dispersion
+# criterion has reached its maximum value", that eccentricity "presents a rather continuous
+# descent in comparison with dispersion, while its peak value is also reached sooner", and
+# shows the views at maximum dispersion, at maximum eccentricity and where the two curves
+# cross.
+#
+# **Reconstruction:** the paper's object cloud (reconstructed by Martínez et al. 2014) is not
+# available. `data/worlds/humanoid_object.json` has an object on the floor, 0.5 m wide,
+# 0.3 m deep and 0.6 m tall, with 230 points on the faces a robot walking towards it sees
+# (front and sides). The camera is the robot's (eye height 0.50 m, horizontal axis: "the
+# robot's virtual camera", Fig. 3 caption) and walks straight at the cloud's centroid; the
+# distance is measured on the floor. 180 poses from 2.00 m to 0.21 m (2 m to 0.2 m in 1 cm
+# steps would be 181). "Normalised" is eq 7's normalisation: each criterion's column over
+# the 180 views scaled to unit length; (c) multiplies by the weights.
+#
+# The rule: reproduced if $e$ peaks at a larger distance than $d$, $p$ at the $d$ peak is at
+# least 90% of its maximum, and $p$ at the last pose is at most 80% of $p$ at the $d$ peak;
+# partly if the first or the other two hold.
+
+# %%
+app, cloud, app_views = H.approach(cfg)
+f3 = H.approach_summary(app)
+obj_poses = np.column_stack([np.full(len(app), cloud[:, 0].mean()),
+                             cloud[:, 1].mean() - app["distance_m"], np.full(len(app), 0)])
+fig = HP.plot_weights(app, f3, cloud, app_views, obj_poses, cam.image_size, cam.eye_height)
+savefig(fig, "H-F3_weights", dpi=80)
+plt.show()
+print({k: round(v, 3) for k, v in f3.items()})
+
+# %%
+check("H-F3/dist_e_peak", f3["dist_e_peak"])
+check("H-F3/dist_d_peak", f3["dist_d_peak"])
+check("H-F3/dist_crossing", f3["dist_crossing"])
+record("H-F3", f3)
+
+# %% [markdown]
+# As the camera approaches, the object grows in the image and sinks below its centre (the
+# cloud's centroid is about 0.2 m below the eye): eccentricity and dispersion both rise.
+# From about 1.1 m the bottom of the object leaves the image; eccentricity peaks soon after
+# and then falls, because the visible part is the upper, more central one, while dispersion
+# goes on growing with the object's width until the object fills the image, at under
+# half a metre. So eccentricity peaks first, as in the
+# paper, but our population does not wait for the dispersion peak: it falls as soon as the
+# object's bottom edge is cut, long before dispersion peaks. With the camera at the robot's
+# eye height and the object on the floor, the lower image border cuts the cloud first; a
+# cloud centred on the optical axis would be cut on all sides at once, later, nearer the
+# dispersion peak. We do not know the paper's geometry and did not tune ours to match it.
+# The three views still show the paper's argument: the view of maximum dispersion has lost
+# almost half of its points, population alone would prefer the far views, and eccentricity
+# and dispersion together favour a middle distance, hence the weights 0.5, 0.4, 0.1.
+
+# %% [markdown]
+# ## H-T1 · Table 1, recomputed from its own numbers
+#
+# Table 1 prints, for the three predicted views of each scenario, $e$, $d$, $p$ and the
+# goodness $f$. Since $f$ follows from $e$, $d$, $p$ by eq 7 within each scenario, we first
+# recompute it from the *printed* criteria with the paper's rule: unit-length columns per
+# scenario, $\mathbf w = (0.5, 0.4, 0.1)$. These printed inputs are the paper's data, used
+# only as the input of this recomputation.
+#
+# A printed value "follows" when it equals the recomputed one rounded to two decimals, or,
+# more leniently, when some inputs within their printing precision give it ($e$ ± 0.5 px,
+# $d$ ± 0.005, $p$ exact; $f$ ± 0.005). $f_i$ increases with its own row's criteria and
+# decreases with the other rows' (they enlarge the column norms), so its range over the
+# rounding box is reached at two corners, computed exactly. This is a **method check** of
+# the paper's arithmetic, not a result about the world: its row in the reproduction table
+# has verdict n/a and reports the numbers.
+
+# %%
+t1 = H.recompute_table1(cfg.weights)
+show = t1[["scenario", "direction", "e", "d", "p", "f_printed", "f_recomputed", "f_min",
+           "f_max", "follows_rounded", "follows_within_rounding"]]
+print(show.round(4).to_string(index=False))
+for sc in (1, 2):
+    r = t1[t1.scenario == sc].iloc[0]
+    print(f"scenario {sc}: winner printed {r.winner_printed}, recomputed {r.winner_recomputed}")
+print("single printed inputs that, changed alone, would make scenario 2 follow:",
+      H.single_entry_fixes(2, cfg.weights) or "none")
+
+# %% [markdown]
+# Number by number (printed vs recomputed from the printed $e$, $d$, $p$):
+#
+# * scenario 1: left 0.51 vs 0.507, middle 0.76 vs 0.763, right 0.38 vs 0.385: all three
+#   follow;
+# * scenario 2: right 0.62 vs 0.620 follows; **left 0.69 vs 0.661** and **middle 0.39 vs
+#   0.405** do not, not even with every input moved within its printing precision (left can
+#   reach at most 0.663, middle no less than 0.403);
+# * the winners do not change: middle in scenario 1, left in scenario 2 (0.661 against
+#   0.620 for the right);
+# * no single printed input of scenario 2, changed alone, makes all three of its printed
+#   goodness values follow, so the discrepancy is not one misprinted criterion.
+#
+# The cells above print these numbers from the computation; the sentences here repeat them
+# for reading and the reproduction-table row is rendered from the recorded values.
+
+# %%
+tr = {f"t1_s{r.scenario}_{r.direction[0]}": float(r.f_recomputed) for r in t1.itertuples()}
+bad = t1[~t1["follows_within_rounding"]]
+tr.update({
+    "n_recomputed": len(t1), "n_follow": int(t1["follows_within_rounding"].sum()),
+    "n_follow_rounded": int(t1["follows_rounded"].sum()),
+    "not_following": "; ".join(f"S{r.scenario} {r.direction} printed {r.f_printed:.2f}, "
+                               f"recomputed {r.f_recomputed:.3f} (range {r.f_min:.3f}-"
+                               f"{r.f_max:.3f})" for r in bad.itertuples()),
+    "winners_same": bool((t1["winner_printed"] == t1["winner_recomputed"]).all()),
+    "t1_s1_winner": t1[t1.scenario == 1]["winner_recomputed"].iloc[0],
+    "t1_s2_winner": t1[t1.scenario == 2]["winner_recomputed"].iloc[0],
+    "n_single_entry_fixes_s2": len(H.single_entry_fixes(2, cfg.weights)),
+})
+for key in ("t1_s1_l", "t1_s1_m", "t1_s1_r", "t1_s2_l", "t1_s2_m", "t1_s2_r"):
+    check(f"H-T1/{key}", tr[key])
+check("H-T1/n_follow", tr["n_follow"])
+record("H-T1", tr)
+
+# %% [markdown]
+# ### The same table on our scenarios
+#
+# Now eqs 4-7 on our two scenarios, from the start pose, horizon 1 m. The paper: "Scenario 1
+# has little trouble to determine the middle orientation as the best fit", while in
+# scenario 2 a side direction wins ("the left orientation is chosen as the best over a
+# (nearly as good) right orientation"). Which side wins depends on where the added points
+# lie, so the rule is: reproduced if scenario 1 picks the middle and scenario 2 does not;
+# partly if one of the two.
+
+# %%
+evals = H.evaluate_scenarios(cfg, "start")
+ours_rows = []
+for sc, ev in evals.items():
+    for k, side in enumerate(SIDES):
+        ours_rows.append({"scenario": sc, "direction": side, "e": ev.C[k, 0], "d": ev.C[k, 1],
+                          "p": ev.C[k, 2], "goodness": ev.f[k],
+                          "best": "*" if ev.best == k else ""})
+ours = pd.DataFrame(ours_rows)
+print(ours.round(2).to_string(index=False))
+fig = HP.plot_table1(t1, {sc: ev.f for sc, ev in evals.items()})
+savefig(fig, "H-T1_goodness", dpi=80)
+plt.show()
+
+# %%
+t1s = {"s1_best": SIDES[evals[1].best], "s2_best": SIDES[evals[2].best]}
+for sc, ev in evals.items():
+    for k, side in enumerate(SIDES):
+        for j, crit in enumerate("edp"):
+            t1s[f"s{sc}_{crit}_{side[0]}"] = float(ev.C[k, j])
+        t1s[f"s{sc}_f_{side[0]}"] = float(ev.f[k])
+for key in ("s1_f_l", "s1_f_m", "s1_f_r", "s2_f_l", "s2_f_m", "s2_f_r"):
+    check(f"H-T1-sim/{key}", t1s[key])
+record("H-T1-sim", t1s)
+
+# %% [markdown]
+# In scenario 1 the middle view sees the inner edge of the left cluster off to one side: few
+# points (33) but a large eccentricity (250 px), and because eq 7 rewards eccentricity the
+# middle direction wins, as in the paper, though for a reason one would not wish for. The
+# side views look straight at a cluster (small eccentricity, more points, the left one the
+# largest dispersion). In scenario 2 the right view has the added points spread over the
+# image: the largest dispersion and population, and it wins narrowly over the middle.
+
+# %% [markdown]
+# ## H-F4 · The predicted views (Fig. 4)
+#
+# The views behind the table: rows left, middle, right; columns scenario 1 and 2; the dashed
+# red line is the eccentricity (image centre to the mean point), the blue ellipse the
+# dispersion (semi-axes the square roots of the eigenvalues of $\mathbf U^T \mathbf U$,
+# clipped at the image border). The paper: "the ellipse only appears partially because, for
+# the cases shown in the figure, it is bigger than the image size". The rule: reproduced if
+# the ellipse's area exceeds the image's ($d > 1$) in all six views; partly in at least half.
+
+# %%
+fig = HP.plot_predicted_views({f"scenario {sc}": ev for sc, ev in evals.items()},
+                              cam.image_size)
+savefig(fig, "H-F4_predicted_views", dpi=80)
+plt.show()
+d_all = np.concatenate([ev.C[:, 1] for ev in evals.values()])
+f4 = {"n_views": int(np.isfinite(d_all).sum()), "n_views_d_gt1": int((d_all > 1).sum()),
+      "d_min": float(np.nanmin(d_all)), "d_max": float(np.nanmax(d_all))}
+print(f4)
+
+# %%
+check("H-F4/n_views_d_gt1", f4["n_views_d_gt1"])
+record("H-F4", f4)
+
+# %% [markdown]
+# ## Performance: directions and three views with 10,000 map points
+#
+# Algorithm 1 runs lines 5-8 (directions, three synthetic views, goodness) at every step.
+# `repro/benchmarks/humanoid.py` times `evaluate_pose` (vectorised numpy: one matrix product
+# projects the points into all three views) against the per-point Python version of
+# `repro/humanoid/literal.py`, which the tests show equal to it, in the same run; target
+# 2 ms for 10,000 points (also `python -m repro bench humanoid`). Timings depend on the
+# machine and its load: printed here, not part of the checked output.
+
+# %%
+bench_rows = bench_humanoid.run(quick=True)
+print(bench_table(bench_rows))
+
+# %% [markdown]
+# ## Part 2 · Walking pattern generator and Algorithm 1 (H-F1, H-F7, H-C1)
+#
+# *To be added:* the cart-table ZMP preview control and the velocity-reference QP with
+# automatic footsteps (sec. 6.1), the target-driven loop of Algorithm 1 (sec. 6.2), the
+# open-loop straight walks with foot slippage of Fig. 1 (H-F1), and target reaching and
+# circle tracking against a centroid-driven controller (Fig. 7, H-F7, H-C1). They build on
+# `repro.humanoid.evaluate.evaluate_pose` and `repro.humanoid.localization.localize` above.
+
+# %% [markdown]
+# ## Reproduction table
+#
+# Each row below is rendered from a rule written in `data/reference/H.json` before the runs
+# and the results recorded above (`results/H-*.json`); no verdict is typed. The rules:
+#
+# * **H-M1** (method check, n/a): noise-free PnP returns the pose to 1e-6 m and 1 px noise
+#   gives a median position error below 5 cm; otherwise the row refuses to render.
+# * **H-F2** (result): reproduced if both side directions point into their clusters in
+#   scenario 1 in both situations and scenario 2 turns $\theta_m$ and $\theta_r$ right in
+#   both; partly if one of the two.
+# * **H-F3** (result): reproduced if eccentricity peaks farther than dispersion, the
+#   population at the dispersion peak is >= 90% of its maximum and the population at the
+#   last pose <= 80% of that; partly if the first or the other two.
+# * **H-T1** (method check, n/a): the paper's goodness recomputed from its printed criteria;
+#   the row states how many printed values follow, which do not and whether the winner
+#   changes.
+# * **H-T1-sim** (result): reproduced if scenario 1 picks the middle and scenario 2 does
+#   not; partly if one of the two.
+# * **H-F4** (result): reproduced if $d > 1$ in all six predicted views; partly in at least
+#   half.
+
+# %%
+write_claims("H")
+rows_h = render_rows("H")
+rows_h[["item", "paper", "ours", "verdict"]]
+
+# %%
+rows_h[["item", "criterion", "explanation"]]
+
+# %%
+# NBVAL_CHECK_OUTPUT
+summary = {
+    "H-M1 noise-free position error < 1e-6 m": m1["pos_err_noisefree_m"] < 1e-6,
+    "H-M1 median position error, 1 px (cm)": round(100 * m1["median_pos_err_1px_m"], 1),
+    "H-F2 scenario 1 start l/m/r (deg)": [round(f2[f"s1_start_{k}"]) for k in "lmr"],
+    "H-F2 scenario 2 start l/m/r (deg)": [round(f2[f"s2_start_{k}"]) for k in "lmr"],
+    "H-F3 e peak / d peak / crossing (m)": [round(f3[k], 2) for k in
+                                            ("dist_e_peak", "dist_d_peak", "dist_crossing")],
+    "H-T1 recomputed S1 l/m/r": [round(tr[f"t1_s1_{k}"], 3) for k in "lmr"],
+    "H-T1 recomputed S2 l/m/r": [round(tr[f"t1_s2_{k}"], 3) for k in "lmr"],
+    "H-T1 printed values that follow (of 6)": tr["n_follow"],
+    "H-T1-sim ours S1 f l/m/r": [round(t1s[f"s1_f_{k}"], 2) for k in "lmr"],
+    "H-T1-sim ours S2 f l/m/r": [round(t1s[f"s2_f_{k}"], 2) for k in "lmr"],
+    "H-F4 views with d > 1": f"{f4['n_views_d_gt1']}/{f4['n_views']}",
+    "verdicts": dict(zip(rows_h["item"], rows_h["verdict"], strict=True)),
+}
+for key, value in summary.items():
+    print(f"{key:42s} {value}")
