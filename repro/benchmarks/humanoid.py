@@ -3,10 +3,14 @@ lines 5-8) for one camera pose.
 
 Target (DESIGN.md): <= 2 ms with 10,000 map points. Baseline measured in the same run: the
 per-point Python version of the same computation (:mod:`repro.humanoid.literal`), which the
-tests show equal to the vectorised one.
+tests show equal to the vectorised one. Besides wall time (``repro.bench.per_call``) the
+10,000-point case is also timed in process CPU time, which a loaded shared machine inflates
+less (time spent waiting for a core is not counted).
 """
 
 from __future__ import annotations
+
+import time
 
 import numpy as np
 
@@ -24,6 +28,15 @@ def map_points(n: int, seed: int = 0) -> np.ndarray:
     return np.column_stack([rng.uniform(0, 8, n), rng.uniform(2.5, 6, n), rng.uniform(0, 2, n)])
 
 
+def cpu_per_call(fn, n: int) -> float:
+    """Process CPU seconds per call of ``fn`` over ``n`` calls (after one warm-up call)."""
+    fn()
+    t0 = time.process_time()
+    for _ in range(n):
+        fn()
+    return (time.process_time() - t0) / n
+
+
 def run(quick: bool = False) -> list[BenchRow]:
     rows = []
     for n in (100, 10_000):
@@ -35,4 +48,10 @@ def run(quick: bool = False) -> list[BenchRow]:
         rows.append(BenchRow(f"directions + 3 views, {n:,} map points", t_fast,
                              "per-point Python loops", t_lit,
                              target_s=2e-3 if n == 10_000 else None))
+    pts = map_points(10_000)
+    rows.append(BenchRow("directions + 3 views, 10,000 map points (CPU time)",
+                         cpu_per_call(lambda: evaluate_pose(pts, POSE, NAO, 1.0), 300),
+                         "per-point Python loops (CPU time)",
+                         cpu_per_call(lambda: evaluate_pose_literal(pts, POSE, NAO, 1.0), 2),
+                         target_s=2e-3))
     return rows

@@ -78,9 +78,19 @@ def dispersion(uv, image_size) -> float:
 
 
 def view_criteria(uv, image_size) -> np.ndarray:
-    """(e, d, p) of one view."""
+    """(e, d, p) of one view (eqs 5, 6 and the count), in one pass over the points."""
     uv = _uv(uv)
-    return np.array([eccentricity(uv, image_size), dispersion(uv, image_size), len(uv)], float)
+    n = len(uv)
+    if n == 0:
+        return np.zeros(3)
+    mean = uv.mean(axis=0)
+    e = float(np.hypot(*(image_centre(image_size) - mean)))
+    if n < 2:
+        return np.array([e, 0.0, 1.0])
+    U = uv - mean
+    w, h = image_size
+    d = float(np.pi * np.sqrt(scatter_det(U.T @ U)) / (w * h))
+    return np.array([e, d, float(n)])
 
 
 def normalise_columns(C) -> np.ndarray:

@@ -82,15 +82,13 @@ def walking_plane(points, pose, eye_height: float) -> tuple[np.ndarray, np.ndarr
     return X, np.flatnonzero(front)
 
 
-def leading_direction(x: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Eigen-decomposition of ``X^T X`` (eq 1) for ``X = [x, z]``: the leading eigenvector
-    oriented forward (z >= 0).
+def leading_direction(xx: float, xz: float, zz: float) -> tuple[np.ndarray, np.ndarray]:
+    """Eigen-decomposition of ``X^T X = [[xx, xz], [xz, zz]]`` (eq 1; the sums of x^2, x z
+    and z^2 over the points): the leading eigenvector oriented forward (z >= 0).
 
     Returns ``(P, eigenvalues)`` with P's columns the leading eigenvector and its left normal.
     """
-    xz = float(x @ z)
-    M = np.array([[float(x @ x), xz], [xz, float(z @ z)]])
-    vals, vecs = np.linalg.eigh(M)
+    vals, vecs = np.linalg.eigh(np.array([[xx, xz], [xz, zz]], float))
     lead = vecs[:, 1]
     if lead[1] < 0 or (lead[1] == 0 and lead[0] < 0):
         lead = -lead
@@ -122,13 +120,18 @@ def promising_directions(X) -> Directions:
     if not np.all(np.isfinite(X)):
         raise ValueError("X: points contain NaN or infinite coordinates")
     x, z = X[:, 0], X[:, 1]
-    P, vals = leading_direction(x, z)
+    xx, xz, zz = x * x, x * z, z * z
+    P, vals = leading_direction(xx.sum(), xz.sum(), zz.sum())
     t = x * P[0, 1] + z * P[1, 1] > 0  # eq 2 on the second row of X' = P^T X^T
+    n_left = int(np.count_nonzero(t))
     sides = []
-    for mask in (t, ~t):  # eq 3 with diag(t) and diag(not t); zero rows dropped
-        # rotating the kept rows back (P X'^T) returns the original points of that half
-        xh, zh = x[mask], z[mask]
-        sides.append(_angle(leading_direction(xh, zh)[0]) if len(xh) else float("nan"))
+    # eq 3 with diag(t) and diag(not t): the moments of each half are masked sums (rotating
+    # the kept rows back with P returns the original points of that half)
+    for mask, count in ((t.astype(float), n_left), ((~t).astype(float), len(x) - n_left)):
+        if count:
+            sides.append(_angle(leading_direction(xx @ mask, xz @ mask, zz @ mask)[0]))
+        else:
+            sides.append(float("nan"))
     return Directions(theta_l=sides[0], theta_m=_angle(P), theta_r=sides[1], P=P,
                       eigenvalues=vals, left=t)
 

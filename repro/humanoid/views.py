@@ -66,4 +66,5 @@ def project_views(points, mats, image_size) -> list[np.ndarray]:
         inside &= u <= w - 0.5
         inside &= v >= -0.5
         inside &= v <= h - 0.5
-    return [np.column_stack([u[i, inside[i]], v[i, inside[i]]]) for i in range(k)]
+    return [np.column_stack([np.compress(inside[i], u[i]), np.compress(inside[i], v[i])])
+            for i in range(k)]
