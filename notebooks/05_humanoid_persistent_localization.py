@@ -127,15 +127,16 @@ print(f"scenario 1: {len(pts1)} map points, scenario 2: {len(pts2)}; visible fro
 # * **visible points**: `repro.sensors.project_points` keeps the map points in front of the
 #   camera, inside the image and not hidden by a wall (line-of-sight test against the world);
 # * **observations**: their projections plus Gaussian pixel noise;
-# * **pose**: `cv2.solvePnPRansac` (EPnP on minimal samples) followed
-#   by a Levenberg-Marquardt refinement on the inliers; the camera centre is $-R^T t$.
+# * **pose**: `cv2.solvePnPRansac` (EPnP on minimal samples) followed by a
+#   Levenberg-Marquardt refinement on the inliers; the camera centre is $-R^T t$.
 #
 # **Reconstruction:** the noise, $\sigma$ = 1 px, is our choice for FAST corners at full
-# resolution; the RANSAC inlier threshold is 4 $\sigma$ (at least 4 px). The robot is **lost** when fewer than 20 map points are visible, when PnP
-# finds no solution, or when fewer than 20 observations are RANSAC inliers. 20 is PTAM's
-# minimum number of features for its coarse tracking stage (`Tracker.CoarseMin`); PTAM's own
-# loss test (found-to-attempted ratio below 0.13) has no analogue when every visible point is
-# matched. The rule uses only what the robot observes, never the true pose.
+# resolution; the RANSAC inlier threshold is 4 $\sigma$ (at least 4 px). The robot is
+# **lost** when fewer than 20 map points are visible, when PnP finds no solution, or when
+# fewer than 20 observations are RANSAC inliers. 20 is PTAM's minimum number of features
+# for its coarse tracking stage (`Tracker.CoarseMin`); PTAM's own loss test (a
+# found-to-attempted ratio below 0.13) has no analogue when every visible point is matched.
+# The rule uses only what the robot observes, never the true pose.
 #
 # Below: noise-free projections (the pose must come back exactly) and the error at five noise
 # levels, 100 noise draws each, from the start pose.
@@ -208,6 +209,8 @@ record("H-M1", m1)
 #   back is $\mathbf P \mathbf X'$; the printed pair is that rotation's inverse unless
 #   $\mathbf P$ happens to be symmetric. We use the correct form; the minor eigenvector is
 #   the leading one turned by +90°, so $t_i = 1$ means "left of the principal direction";
+#   a point on the principal axis up to rounding ($|x'_{(i,2)}| \le 10^{-12} \lVert
+#   \mathbf x_i \rVert$) counts as $x'_{(i,2)} = 0$, i.e. right, as eq 2 has it;
 # * eq 3 as printed reads $(\mathbf I \mathbf t)\mathbf X'^T$ and
 #   $(\mathbf I - \mathbf t)\mathbf X'^T$ while the text explains a logical-not symbol that is
 #   missing: the masks are $\operatorname{diag}(\mathbf t)$ and

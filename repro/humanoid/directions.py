@@ -30,6 +30,8 @@ import numpy as np
 
 from repro.sensors.projection import camera_extrinsics
 
+ON_AXIS_RTOL = 1e-12
+
 
 @dataclass(frozen=True)
 class Directions:
@@ -122,7 +124,10 @@ def promising_directions(X) -> Directions:
     x, z = X[:, 0], X[:, 1]
     xx, xz, zz = x * x, x * z, z * z
     P, vals = leading_direction(xx.sum(), xz.sum(), zz.sum())
-    t = x * P[0, 1] + z * P[1, 1] > 0  # eq 2 on the second row of X' = P^T X^T
+    # eq 2 on the second row of X' = P^T X^T; a point on the principal axis up to rounding
+    # (|x'_2| <= 1e-12 |x|) counts as x'_2 = 0, i.e. right
+    side = x * P[0, 1] + z * P[1, 1]
+    t = (side > 0) & (side * side > ON_AXIS_RTOL ** 2 * (xx + zz))
     n_left = int(np.count_nonzero(t))
     sides = []
     # eq 3 with diag(t) and diag(not t): the moments of each half are masked sums (rotating

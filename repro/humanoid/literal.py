@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 from repro.humanoid.criteria import COLLINEAR_RTOL, WEIGHTS
+from repro.humanoid.directions import ON_AXIS_RTOL
 
 
 def _extrinsics(pose, eye_height):
@@ -60,7 +61,9 @@ def directions_literal(points, pose, eye_height):
     normal = (-lead[1], lead[0])
     left, right = [], []
     for x, z in X:
-        (left if normal[0] * x + normal[1] * z > 0 else right).append((x, z))
+        off = normal[0] * x + normal[1] * z  # second rotated coordinate, eq 2
+        on_left = off > ON_AXIS_RTOL * math.hypot(x, z)
+        (left if on_left else right).append((x, z))
     out = []
     for half in (left, right):
         if half:

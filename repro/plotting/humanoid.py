@@ -80,7 +80,7 @@ def plot_directions(panels):
     return fig
 
 
-def draw_view(ax, uv, image_size, title="", *, whole_ellipse=False):
+def draw_view(ax, uv, image_size, title="", *, whole_ellipse=False, ellipse=True):
     """One synthetic view: reprojected points, the eccentricity line (image centre to the mean
     point) and the dispersion ellipse of eq 6 (semi-axes sqrt of the eigenvalues of U^T U).
 
@@ -97,7 +97,7 @@ def draw_view(ax, uv, image_size, title="", *, whole_ellipse=False):
         c = image_centre(image_size)
         ax.plot([c[0], centre[0]], [c[1], centre[1]], "--", color="tab:red", lw=1.2)
         ax.plot(*c, "+", color="tab:red", ms=8)
-        if axes[0] > 0:
+        if ellipse and axes[0] > 0:
             e = Ellipse(centre, 2 * axes[0], 2 * axes[1], angle=np.degrees(ang), fill=False,
                         color="tab:blue", lw=1.2)
             ax.add_patch(e)
@@ -160,8 +160,10 @@ def plot_weights(df, summary, pts, views, poses, image_size, eye_height):
         ax.set_xlabel("distance to the centroid (m)")
         ax.set_title(title, fontsize=9)
         ax.grid(alpha=0.3)
-        for key, ls in (("dist_d_peak", ":"), ("dist_e_peak", "--"), ("dist_crossing", "-.")):
-            ax.axvline(summary[key], color="0.5", ls=ls, lw=0.8)
+        for key, ls, label in (("dist_d_peak", ":", "max dispersion"),
+                               ("dist_e_peak", "--", "max eccentricity"),
+                               ("dist_crossing", "-.", "crossing")):
+            ax.axvline(summary[key], color="0.5", ls=ls, lw=0.8, label=label)
         ax.legend(fontsize=7)
     for k, (key, title) in enumerate((("i_d_peak", "(d) maximum dispersion"),
                                       ("i_e_peak", "(e) maximum eccentricity"),
@@ -170,7 +172,7 @@ def plot_weights(df, summary, pts, views, poses, image_size, eye_height):
         i = summary[key]
         row = df.iloc[i]
         draw_view(ax, views[i], image_size, f"{title}: {row['distance_m']:.2f} m, e "
-                  f"{row['e']:.0f} px, d {row['d']:.2f}, p {row['p']:.0f}")
+                  f"{row['e']:.0f} px, d {row['d']:.2f}, p {row['p']:.0f}", ellipse=False)
     fig.tight_layout()
     return fig
 

@@ -73,3 +73,14 @@ def test_camera_figures():
     assert NAO.vfov_deg == pytest.approx(47.6, abs=0.1)  # the NAO v4 vertical FOV
     with pytest.raises(ValueError, match="hfov_deg"):
         HumanoidCamera(hfov_deg=200)
+
+
+def test_a_missing_side_direction_gets_no_view_and_is_never_chosen():
+    # points on one ray from the camera: no point is left of the principal direction
+    pose = np.array([0.0, 0.0, np.pi / 2])
+    s = np.linspace(2.0, 5.0, 12)
+    pts = np.column_stack([0.3 * s, s, np.full(12, 0.5)])
+    ev = evaluate_pose(pts, pose, NAO, horizon=0.5)
+    assert np.isnan(ev.directions.theta_l) and np.isnan(ev.f[0])
+    assert np.all(np.isnan(ev.C[0])) and len(ev.views[0]) == 0
+    assert ev.best in (1, 2) and np.isfinite(ev.best_heading)
