@@ -56,7 +56,7 @@ lab: $(STAMP)
 ## lock: rewrite environment.lock from pyproject.toml (every package pinned with hashes)
 lock:
 	@test -x $(BIN)/uv || { $(PYTHON) -m venv $(VENV) && $(BIN)/pip install --quiet uv; }
-	$(BIN)/uv pip compile pyproject.toml --extra dev --generate-hashes --python-version 3.11 \
+	$(BIN)/uv pip compile pyproject.toml --all-extras --generate-hashes --python-version 3.11 \
 	  --no-header --quiet -o environment.lock
 
 clean:
