@@ -68,7 +68,13 @@ def _bench(args) -> int:
 
 
 def _run(args) -> int:
-    from repro.runner import run_trials
+    from repro.runner import (
+        ResultsFileError,
+        ResultsLockedError,
+        SchedulerError,
+        SweepError,
+        run_trials,
+    )
 
     try:
         mod = importlib.import_module(f"repro.experiments.{args.experiment}")
@@ -81,8 +87,17 @@ def _run(args) -> int:
         raise CLIError(f"experiment {args.experiment!r} has no function {trial_name!r}")
     config_factory = getattr(mod, "default_config", None)
     config = config_factory() if config_factory else None
-    df = run_trials(getattr(mod, trial_name), config, args.seeds, root_seed=args.root_seed,
-                    workers=args.workers, scheduler=args.scheduler, out=args.out)
+    try:
+        df = run_trials(getattr(mod, trial_name), config, args.seeds, root_seed=args.root_seed,
+                        workers=args.workers, scheduler=args.scheduler, out=args.out,
+                        lock_timeout=args.lock_timeout)
+    except (ResultsFileError, ResultsLockedError, SchedulerError, ValueError, TypeError) as exc:
+        raise CLIError(str(exc)) from None
+    except SweepError as exc:
+        if len(exc.results):
+            print(exc.results.describe().T.to_string())
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
     print(df.describe().T.to_string() if len(df) else "no results")
     return 0
 
@@ -115,8 +130,14 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--seeds", type=int, default=10)
     r.add_argument("--root-seed", type=int, default=0)
     r.add_argument("--workers", type=int, default=None)
-    r.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://...)")
-    r.add_argument("--out", type=Path, default=None, help="CSV file; resumes if present")
+    r.add_argument("--scheduler", default=None,
+                   help="Dask scheduler: tcp://host:port, 'local' (a 2-process LocalCluster) "
+                        "or 'processes' (default: $REPRO_SCHEDULER, else local processes)")
+    r.add_argument("--out", type=Path, default=None,
+                   help="results file (.csv, typed and checksummed); other sweeps' rows in it "
+                        "are kept and finished trials of this one are not run again")
+    r.add_argument("--lock-timeout", type=float, default=600.0,
+                   help="seconds to wait for another sweep writing --out (default 600)")
     r.set_defaults(func=_run)
     f = sub.add_parser("figures", help="list the figures")
     f.set_defaults(func=_figures)

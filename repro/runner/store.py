@@ -1,0 +1,462 @@
+"""The results file of a sweep: a CSV that says what it holds and proves it is whole.
+
+Layout (version 1), UTF-8 text::
+
+    #repro-results v1 {"columns": [{"name": "trial_fn", "type": "str"}, ...]}
+    trial_fn,config_hash,root_seed,trial,seed,trial_row,trial_rows,x,k,row_crc
+    tests.t.noisy,9f2c...,0,0,1234567,0,1,2.0417,1,5d0c2a1e
+    ...
+    #end {"rows": 6, "sha256": "..."}
+
+* The first line names the format and gives every column a type: ``int``, ``float``,
+  ``bool``, ``str``, or ``any`` (mixed types, each cell tagged ``i:``, ``f:``, ``b:``, ``s:``).
+* Key columns first: the trial function, the config hash, the root seed, the trial index and
+  its seed (see :mod:`repro.runner.keys`), then the row's place in its trial (``trial_row`` of
+  ``trial_rows``; a trial that returned no rows leaves one marker row with ``trial_rows`` 0).
+* Cells: ints in decimal; floats by ``repr`` (shortest text that reads back to the same
+  double), a NaN with other bits than Python's as ``nan:0x<64 bits>``; bools ``true`` /
+  ``false``; strings as they are. ``\\N`` is None and ``\\A`` a column the row does not have;
+  a string that starts with a backslash gets one more, so ``"NA"``, ``"None"``, ``"nan"``,
+  ``""`` and ``"\\N"`` are all read back as the strings they were.
+* Columns after the key: the union over all rows, in order of first appearance (rows of
+  each sweep by trial). A row's values and types come back exactly, its columns in this order.
+* ``row_crc``: CRC-32 of the row's cells. The last line counts the rows and holds the SHA-256
+  of every byte before it, so a file cut short, edited or damaged is refused, never misread.
+
+The file is always rewritten whole through a temporary file and a rename, under an exclusive
+``fcntl`` lock on ``.<name>.lock`` beside it (the lock :func:`repro.reference.update_claims`
+uses), so a reader sees the old file or the new one and two sweeps never interleave.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import json
+import math
+import os
+import re
+import struct
+import sys
+import time
+import zlib
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+MAGIC = "#repro-results v1 "
+END = "#end "
+KEY_COLUMNS = ("trial_fn", "config_hash", "root_seed", "trial", "seed")
+ROW_COLUMNS = ("trial_row", "trial_rows")
+CRC_COLUMN = "row_crc"
+RESERVED = frozenset(KEY_COLUMNS + ROW_COLUMNS + (CRC_COLUMN,))
+_FIXED_TYPES = {"trial_fn": "str", "config_hash": "str", "root_seed": "int", "trial": "int",
+                "seed": "int", "trial_row": "int", "trial_rows": "int"}
+TYPES = ("int", "float", "bool", "str", "any")
+_TAG = {"int": "i", "float": "f", "bool": "b", "str": "s"}
+_UNTAG = {v: k for k, v in _TAG.items()}
+NULL, ABSENT = "\\N", "\\A"
+_CANON_NAN = struct.pack("<d", float("nan"))
+_INT = re.compile(r"-?(0|[1-9][0-9]*)\Z")
+_UTF8 = ("utf-8", "surrogatepass")
+
+
+class ResultsFileError(ValueError):
+    """A results file that cannot be read as one (one line, naming the file)."""
+
+
+class ResultsLockedError(RuntimeError):
+    """Another sweep held the lock on a results file for longer than the timeout."""
+
+
+@dataclass(frozen=True)
+class SweepKey:
+    """What a sweep is: trial function, config hash and root seed (the trial index and seed
+    complete the key of each row)."""
+
+    trial_fn: str
+    config_hash: str
+    root_seed: int
+
+
+# ------------------------------------------------------------------------------ cell values
+def storable(value: Any, column: str) -> Any:
+    """``value`` as the Python scalar it is stored as, or TypeError naming ``column``.
+
+    None, bool, int, float and str are kept; numpy bools, integers, floats up to 64 bits and
+    strings become the Python type (exactly: every float32 is a float64). Anything else
+    (arrays, lists, objects, float128, IntEnum) cannot be written to a results file.
+    """
+    t = type(value)
+    if value is None or t in (bool, int, float, str):
+        return value
+    if isinstance(value, np.bool_ | np.integer | np.str_) or (
+            isinstance(value, np.floating) and value.itemsize <= 8):
+        return value.item()
+    raise TypeError(f"column {column!r}: a {t.__name__} cannot be stored in a results file "
+                    f"(only None, bool, int, float and str; numpy scalars are converted)")
+
+
+def _kind(v: Any) -> str | None:
+    return None if v is None else {bool: "bool", int: "int", float: "float", str: "str"}[type(v)]
+
+
+def _enc_float(x: float) -> str:
+    if x != x:
+        b = struct.pack("<d", x)
+        return "nan" if b == _CANON_NAN else f"nan:0x{struct.unpack('<Q', b)[0]:016x}"
+    return repr(x)
+
+
+def _enc_value(v: Any, kind: str) -> str:
+    if kind == "int":
+        return str(v)
+    if kind == "float":
+        return _enc_float(v)
+    if kind == "bool":
+        return "true" if v else "false"
+    return "\\" + v if v.startswith("\\") else v
+
+
+def encode_cell(v: Any, col_type: str, absent: bool = False) -> str:
+    """Text of one cell in a column of type ``col_type``."""
+    if absent:
+        return ABSENT
+    if v is None:
+        return NULL
+    k = _kind(v)
+    if col_type == "any":
+        return f"{_TAG[k]}:{_enc_value(v, k)}"
+    if k != col_type:
+        raise TypeError(f"a {k} in a {col_type} column")
+    return _enc_value(v, k)
+
+
+class _BadCell(ValueError):
+    pass
+
+
+def _dec_value(s: str, kind: str) -> Any:
+    if kind == "int":
+        if not _INT.match(s):
+            raise _BadCell(f"{s!r} is not an int")
+        return int(s)
+    if kind == "float":
+        if s.startswith("nan:0x") and len(s) == 22:
+            try:
+                x = struct.unpack("<d", struct.pack("<Q", int(s[6:], 16)))[0]
+            except ValueError:
+                raise _BadCell(f"{s!r} is not a float") from None
+            if math.isnan(x):
+                return x
+            raise _BadCell(f"{s!r} is not a NaN")
+        try:
+            x = float(s)
+        except ValueError:
+            raise _BadCell(f"{s!r} is not a float") from None
+        if _enc_float(x) != s:
+            raise _BadCell(f"{s!r} is not a float as this format writes them")
+        return x
+    if kind == "bool":
+        if s not in ("true", "false"):
+            raise _BadCell(f"{s!r} is not true or false")
+        return s == "true"
+    if s.startswith("\\"):
+        if not s.startswith("\\\\"):
+            raise _BadCell(f"{s!r}: unknown escape")
+        return s[1:]
+    return s
+
+
+_MISSING = object()
+
+
+def decode_cell(s: str, col_type: str) -> Any:
+    """Value of one cell (``_MISSING`` for an absent column); ValueError if malformed."""
+    if s == ABSENT:
+        return _MISSING
+    if s == NULL:
+        return None
+    if col_type == "any":
+        tag, sep, rest = s.partition(":")
+        if not sep or tag not in _UNTAG:
+            raise _BadCell(f"{s!r} has no type tag")
+        return _dec_value(rest, _UNTAG[tag])
+    return _dec_value(s, col_type)
+
+
+def _crc(cells: list[str]) -> str:
+    return f"{zlib.crc32(json.dumps(cells).encode(*_UTF8)):08x}"
+
+
+# ------------------------------------------------------------------------------ the store
+@dataclass
+class _Entry:
+    """One finished trial: its seed, its rows, and what they need of the schema."""
+
+    seed: int
+    rows: list[dict]
+    columns: tuple[str, ...] = ()
+    kinds: dict[str, set] = field(default_factory=dict)
+    lines: tuple | None = None  # (schema, encoded lines) cache
+
+    def __post_init__(self):
+        cols: dict[str, None] = {}
+        for r in self.rows:
+            for c, v in r.items():
+                cols.setdefault(c)
+                k = _kind(v)
+                if k is not None:
+                    self.kinds.setdefault(c, set()).add(k)
+        self.columns = tuple(cols)
+
+
+class ResultsStore:
+    """Rows of every key in a results file, by ``(key, trial index)``, in memory."""
+
+    def __init__(self) -> None:
+        self._entries: dict[tuple[SweepKey, int], _Entry] = {}
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def put(self, key: SweepKey, index: int, seed: int, rows: list[dict]) -> None:
+        """Record the result rows of trial ``index`` (rows of stored scalars, no key columns)."""
+        self._entries[(key, index)] = _Entry(seed, rows)
+
+    def finished(self, key: SweepKey) -> dict[int, tuple[int, list[dict]]]:
+        """``{trial index: (seed, rows)}`` of ``key``."""
+        return {i: (e.seed, e.rows) for (k, i), e in self._entries.items() if k == key}
+
+    def keys(self) -> list[SweepKey]:
+        return list(dict.fromkeys(k for k, _ in self._entries))
+
+    def _ordered(self) -> list[tuple[SweepKey, int, _Entry]]:
+        order = {k: n for n, k in enumerate(self.keys())}
+        items = sorted(self._entries.items(), key=lambda kv: (order[kv[0][0]], kv[0][1]))
+        return [(k, i, e) for (k, i), e in items]
+
+    def schema(self) -> list[tuple[str, str]]:
+        """``[(column, type)]``: key columns, then result columns by first appearance."""
+        cols: dict[str, set] = {}
+        for _, _, e in self._ordered():
+            for c in e.columns:
+                cols.setdefault(c, set()).update(e.kinds.get(c, ()))
+        res = [(c, next(iter(k)) if len(k) == 1 else "any") for c, k in cols.items()]
+        return ([(c, _FIXED_TYPES[c]) for c in KEY_COLUMNS + ROW_COLUMNS] + res
+                + [(CRC_COLUMN, "crc32")])
+
+    def to_text(self) -> str:
+        schema = self.schema()
+        sig = tuple(schema)
+        res = schema[len(KEY_COLUMNS) + len(ROW_COLUMNS):-1]
+        buf = io.StringIO()
+        buf.write(MAGIC + json.dumps({"columns": [{"name": c, "type": t} for c, t in schema]},
+                                     ensure_ascii=False) + "\n")
+        _writerow(buf, [c for c, _ in schema])
+        n = 0
+        for key, index, e in self._ordered():
+            if e.lines is None or e.lines[0] != sig:
+                e.lines = (sig, _encode_entry(key, index, e, res))
+            buf.write(e.lines[1])
+            n += max(len(e.rows), 1)
+        body = buf.getvalue()
+        digest = hashlib.sha256(body.encode(*_UTF8)).hexdigest()
+        return body + END + json.dumps({"rows": n, "sha256": digest}) + "\n"
+
+    def write(self, path: str | Path) -> None:
+        """Write the whole file atomically (temporary file, fsync, rename)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+        data = self.to_text().encode(*_UTF8)
+        with open(tmp, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+
+    @classmethod
+    def read(cls, path: str | Path) -> ResultsStore:
+        """Parse and verify a results file; :class:`ResultsFileError` (one line) if it is not
+        a complete, unchanged file of this format."""
+        return _parse(Path(path))
+
+
+def _writerow(buf: io.StringIO, cells: list[str]) -> None:
+    # csv quotes a field holding "\n" but not one holding a lone "\r" when lines end in "\n"
+    quoting = csv.QUOTE_ALL if any("\r" in c for c in cells) else csv.QUOTE_MINIMAL
+    csv.writer(buf, lineterminator="\n", quoting=quoting).writerow(cells)
+
+
+def _encode_entry(key: SweepKey, index: int, e: _Entry, res: list[tuple[str, str]]) -> str:
+    buf = io.StringIO()
+    head = [_enc_value(key.trial_fn, "str"), _enc_value(key.config_hash, "str"),
+            str(key.root_seed), str(index), str(e.seed)]
+    rows = e.rows if e.rows else [None]
+    for j, r in enumerate(rows):
+        cells = head + ([NULL, "0"] if r is None else [str(j), str(len(rows))])
+        for c, t in res:
+            cells.append(ABSENT if r is None or c not in r else encode_cell(r[c], t))
+        _writerow(buf, cells + [_crc(cells)])
+    return buf.getvalue()
+
+
+# ------------------------------------------------------------------------------ reading
+def _parse(path: Path) -> ResultsStore:
+    def bad(msg: str) -> ResultsFileError:
+        return ResultsFileError(f"{path}: {msg}")
+
+    try:
+        data = path.read_bytes()
+    except IsADirectoryError:
+        raise bad("is a directory, not a results file") from None
+    except OSError as exc:
+        raise bad(f"cannot read it ({exc.strerror or exc})") from None
+    if not data:
+        raise bad("empty file, not a repro results file (delete it to start the sweep anew)")
+    if not data.startswith(MAGIC.encode()):
+        what = "binary data" if b"\0" in data[:4096] else "no '#repro-results v1' first line"
+        raise bad(f"not a repro results file ({what}); it is left as it is: move it away or "
+                  f"choose another out")
+    try:
+        text = data.decode(*_UTF8)
+    except UnicodeDecodeError as exc:
+        raise bad(f"not UTF-8 text at byte {exc.start}: damaged") from None
+    cut = text.rfind("\n" + END)
+    if cut < 0 or not text.endswith("\n"):
+        raise bad("truncated: no complete '#end' line (the file was cut short)")
+    body, end = text[:cut + 1], text[cut + 1 + len(END):-1]
+    try:
+        footer = json.loads(end)
+        n_rows, digest = int(footer["rows"]), str(footer["sha256"])
+    except (ValueError, KeyError, TypeError):
+        raise bad("malformed '#end' line") from None
+    if hashlib.sha256(body.encode(*_UTF8)).hexdigest() != digest:
+        raise bad("checksum mismatch: the file was changed or damaged after it was written")
+    first, _, rest = body.partition("\n")
+    try:
+        schema = [(c["name"], c["type"]) for c in json.loads(first[len(MAGIC):])["columns"]]
+    except (ValueError, KeyError, TypeError):
+        raise bad("malformed header line") from None
+    names = [c for c, _ in schema]
+    fixed = list(KEY_COLUMNS + ROW_COLUMNS)
+    if (names[:len(fixed)] != fixed or names[-1:] != [CRC_COLUMN] or len(set(names)) != len(names)
+            or any(t != _FIXED_TYPES[c] for c, t in schema[:len(fixed)])
+            or any(t not in TYPES for _, t in schema[len(fixed):-1])):
+        raise bad("header does not describe a results table of this format")
+    try:
+        table = list(csv.reader(io.StringIO(rest), strict=True))
+    except csv.Error as exc:
+        raise bad(f"malformed CSV ({exc})") from None
+    if not table or table[0] != names:
+        raise bad("column names do not match the header")
+    if len(table) - 1 != n_rows:
+        raise bad(f"holds {len(table) - 1} rows, its end line says {n_rows}")
+    groups: dict[tuple[SweepKey, int], list] = {}
+    types = [t for _, t in schema]
+    for n, cells in enumerate(table[1:], start=1):
+        if len(cells) != len(names):
+            raise bad(f"data row {n} has {len(cells)} fields, the header {len(names)} (ragged)")
+        if _crc(cells[:-1]) != cells[-1]:
+            raise bad(f"data row {n} fails its checksum")
+        try:
+            vals = [decode_cell(s, t) for s, t in zip(cells[:-1], types[:-1], strict=True)]
+        except _BadCell as exc:
+            raise bad(f"data row {n}: {exc}") from None
+        fn, ch, root, index, seed, j, k = vals[:len(fixed)]
+        if not (isinstance(fn, str) and isinstance(ch, str) and all(
+                isinstance(x, int) and x >= 0 for x in (root, index, seed, k))
+                and (j is None if k == 0 else isinstance(j, int))):
+            raise bad(f"data row {n}: malformed key")
+        row = {c: v for c, v in zip(names[len(fixed):-1], vals[len(fixed):], strict=True)
+               if v is not _MISSING}
+        groups.setdefault((SweepKey(fn, ch, root), index), []).append((seed, j, k, row))
+    from repro.runner.sweep import trial_seeds
+
+    top: dict[int, int] = {}
+    for key, index in groups:
+        top[key.root_seed] = max(top.get(key.root_seed, 0), index + 1)
+    seeds = {root: trial_seeds(n, root) for root, n in top.items()}
+    store = ResultsStore()
+    for (key, index), rows in groups.items():
+        k = rows[0][2]
+        expect = [(None, 0)] if k == 0 else [(j, k) for j in range(k)]
+        if [(j, kk) for _, j, kk, _ in rows] != expect or len({s for s, *_ in rows}) != 1:
+            raise bad(f"trial {index} of {key.trial_fn} (config {key.config_hash}, root seed "
+                      f"{key.root_seed}): rows incomplete, repeated or out of order")
+        if rows[0][0] != seeds[key.root_seed][index]:
+            raise bad(f"trial {index} of {key.trial_fn}: seed {rows[0][0]} is not the one root "
+                      f"seed {key.root_seed} gives")
+        store.put(key, index, rows[0][0], [] if k == 0 else [r for *_, r in rows])
+    return store
+
+
+def read_results(path: str | Path) -> pd.DataFrame:
+    """Every row of a results file with its key columns (all sweeps in it), as a DataFrame."""
+    store = ResultsStore.read(path)
+    rows = [{"trial_fn": k.trial_fn, "config_hash": k.config_hash, "root_seed": k.root_seed,
+             "trial": i, "seed": e.seed, **r}
+            for k, i, e in store._ordered() for r in e.rows]
+    return pd.DataFrame(rows)
+
+
+# ------------------------------------------------------------------------------ the lock
+def lock_path(path: str | Path) -> Path:
+    path = Path(path)
+    return path.with_name(f".{path.name}.lock")
+
+
+@contextmanager
+def locked(path: str | Path, timeout: float, announce: bool = True) -> Iterator[None]:
+    """Hold an exclusive ``fcntl.flock`` on ``.<name>.lock`` beside ``path``.
+
+    If another process holds it, wait up to ``timeout`` seconds (saying so once on stderr when
+    ``announce``), then raise :class:`ResultsLockedError` naming the file and the holder's pid.
+    """
+    import fcntl
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd = os.open(lock_path(path), os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        deadline = time.monotonic() + timeout
+        told = False
+        while True:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "?"
+                if time.monotonic() >= deadline:
+                    raise ResultsLockedError(
+                        f"{path}: another sweep (pid {holder}) is writing this file; gave up "
+                        f"after waiting {timeout:g} s (lock_timeout)") from None
+                if announce and not told:
+                    print(f"{path}: waiting for the sweep of pid {holder} to finish "
+                          f"(up to {timeout:g} s)", file=sys.stderr)
+                    told = True
+                time.sleep(min(0.1, max(deadline - time.monotonic(), 0.0)))
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        yield
+    finally:
+        os.close(fd)
+
+
+def write_csv_atomic(df: pd.DataFrame, path: str | Path) -> None:
+    """Write a plain CSV of ``df`` through a temporary file and a rename (never half-written).
+
+    For tables other than sweep results; sweeps use :class:`ResultsStore`.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    df.to_csv(tmp, index=False)
+    os.replace(tmp, path)
