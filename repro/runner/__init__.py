@@ -9,7 +9,9 @@ With ``out=`` the results go to a typed, checksummed CSV (:mod:`repro.runner.sto
 rows are keyed by (trial function, config hash, root seed, trial, seed): a rerun keeps the rows
 of other sweeps in the file and runs only the trials of its own key that are missing; the file
 is rewritten atomically after every finished trial under an exclusive lock, so an interrupted
-sweep loses no finished trial, repeats none, and two sweeps on one file never mix.
+sweep loses no finished trial, repeats none, and two sweeps on one file never mix: the second
+waits for the first (up to ``lock_timeout``, default 10 minutes, then one line of error) and
+then runs only what is still missing.
 
 A trial that raises is recorded and the others go on; the sweep then raises one
 :class:`SweepError` listing the failed trials. Trials run in this process, in local worker

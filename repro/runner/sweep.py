@@ -202,8 +202,11 @@ def run_trials(trial: Callable[[Any, int], dict | list[dict]], config: Any, n_se
     scheduler : Dask scheduler address (``tcp://host:8786``), ``"local"`` (a LocalCluster of
         2 processes x 1 thread) or ``"processes"``; None reads ``$REPRO_SCHEDULER``.
     desc : progress bar label (default: the trial's name).
-    lock_timeout : seconds to wait while another sweep holds ``out``'s lock before raising
-        :class:`repro.runner.store.ResultsLockedError`.
+    lock_timeout : a sweep holds an exclusive lock on ``out`` from reading it to its last
+        write; a second sweep on the same file waits for it (saying so on stderr when
+        ``progress``), then reads what the first wrote and runs only what is still missing
+        (nothing, for the same key). After ``lock_timeout`` seconds of waiting it raises
+        :class:`repro.runner.store.ResultsLockedError` (one line, naming the holder's pid).
 
     Returns
     -------

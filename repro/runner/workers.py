@@ -125,7 +125,7 @@ def client(address: str):
             with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}):
                 cluster = distributed.LocalCluster(
                     n_workers=LOCAL_WORKERS, threads_per_worker=LOCAL_THREADS, processes=True,
-                    dashboard_address=None, silence_logs=logging.ERROR)
+                    dashboard_address=":0", silence_logs=logging.ERROR)
             _CLUSTERS[address] = cluster
             c = distributed.Client(cluster, set_as_default=False)
         else:
