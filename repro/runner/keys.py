@@ -1,4 +1,4 @@
-"""The key of a sweep: which trial function, which config, which root seed.
+"""The key of a sweep: which trial function, which config, which root seed (and the seeds).
 
 Every row of a results file carries ``(trial_fn, config_hash, root_seed, trial, seed)``; the
 first three are computed here. ``config_hash`` is a SHA-256 over a canonical text of the
@@ -14,6 +14,7 @@ import enum
 import functools
 import hashlib
 import math
+import operator
 import types
 from pathlib import PurePath
 from typing import Any
@@ -22,6 +23,25 @@ import numpy as np
 
 #: hex digits kept of the SHA-256 of a config (64 bits).
 HASH_DIGITS = 16
+
+
+def _count(value: Any, name: str, minimum: int) -> int:
+    if isinstance(value, bool):
+        raise TypeError(f"{name} must be an integer, got {value!r}")
+    try:
+        n = operator.index(value)
+    except TypeError:
+        raise TypeError(f"{name} must be an integer, got {type(value).__name__}") from None
+    if n < minimum:
+        raise ValueError(f"{name} must be >= {minimum}, got {n}")
+    return n
+
+
+def trial_seeds(n_seeds: int, root_seed: int = 0) -> list[int]:
+    """Independent integer seeds for ``n_seeds`` trials from one root seed."""
+    n_seeds = _count(n_seeds, "n_seeds", 0)
+    children = np.random.SeedSequence(_count(root_seed, "root_seed", 0)).spawn(n_seeds)
+    return [int(c.generate_state(1)[0]) for c in children]
 
 
 def trial_name(trial: Any) -> str:

@@ -50,6 +50,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from repro.runner.keys import trial_seeds
+
 MAGIC = "#repro-results v1 "
 END = "#end "
 KEY_COLUMNS = ("trial_fn", "config_hash", "root_seed", "trial", "seed")
@@ -227,8 +229,15 @@ class ResultsStore:
         return len(self._entries)
 
     def put(self, key: SweepKey, index: int, seed: int, rows: list[dict]) -> None:
-        """Record the result rows of trial ``index`` (rows of stored scalars, no key columns)."""
-        self._entries[(key, index)] = _Entry(seed, rows)
+        """Record the result rows of trial ``index`` (dicts of storable scalars whose column
+        names are strings other than the key columns)."""
+        for r in rows:
+            bad = [c for c in r if not isinstance(c, str) or c in RESERVED]
+            if bad:
+                raise ValueError(f"trial {index}: column name {bad[0]!r} is not a string or is "
+                                 f"reserved for the key")
+        self._entries[(key, index)] = _Entry(seed, [{c: storable(v, c) for c, v in r.items()}
+                                                    for r in rows])
 
     def finished(self, key: SweepKey) -> dict[int, tuple[int, list[dict]]]:
         """``{trial index: (seed, rows)}`` of ``key``."""
@@ -378,8 +387,6 @@ def _parse(path: Path) -> ResultsStore:
         row = {c: v for c, v in zip(names[len(fixed):-1], vals[len(fixed):], strict=True)
                if v is not _MISSING}
         groups.setdefault((SweepKey(fn, ch, root), index), []).append((seed, j, k, row))
-    from repro.runner.sweep import trial_seeds
-
     top: dict[int, int] = {}
     for key, index in groups:
         top[key.root_seed] = max(top.get(key.root_seed, 0), index + 1)

@@ -6,7 +6,6 @@ import asyncio
 import concurrent.futures as cf
 import functools
 import math
-import operator
 import os
 import traceback
 import uuid
@@ -16,12 +15,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
 from repro.runner import workers as W
-from repro.runner.keys import config_hash, trial_name
+from repro.runner.keys import _count, config_hash, trial_name, trial_seeds
 from repro.runner.store import RESERVED, ResultsStore, SweepKey, locked, storable
 
 #: default seconds a sweep waits for another sweep on the same ``out`` to finish.
@@ -38,25 +36,6 @@ def scaled(n: int) -> int:
     if k < 1:
         raise ValueError(f"REPRO_SCALE must be a whole number >= 1, got {raw!r}")
     return n * k
-
-
-def _count(value: Any, name: str, minimum: int) -> int:
-    if isinstance(value, bool):
-        raise TypeError(f"{name} must be an integer, got {value!r}")
-    try:
-        n = operator.index(value)
-    except TypeError:
-        raise TypeError(f"{name} must be an integer, got {type(value).__name__}") from None
-    if n < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {n}")
-    return n
-
-
-def trial_seeds(n_seeds: int, root_seed: int = 0) -> list[int]:
-    """Independent integer seeds for ``n_seeds`` trials from one root seed."""
-    n_seeds = _count(n_seeds, "n_seeds", 0)
-    children = np.random.SeedSequence(_count(root_seed, "root_seed", 0)).spawn(n_seeds)
-    return [int(c.generate_state(1)[0]) for c in children]
 
 
 class TrialResultError(TypeError):
