@@ -16,6 +16,7 @@ from repro.runner import (
     run_grid,
     run_trials,
     scaled,
+    trial_name,
     trial_seeds,
 )
 
@@ -253,3 +254,15 @@ def test_bad_arguments_are_one_line(kwargs, exc, match):
     with pytest.raises(exc, match=match) as info:
         run_trials(counting_trial, {}, n, progress=False, **args)
     assert "\n" not in str(info.value)
+
+
+def test_partial_trials_are_keyed_by_their_arguments(tmp_path):
+    import functools
+
+    out = tmp_path / "p.csv"
+    a = functools.partial(failing_trial)
+    b = functools.partial(counting_trial, {"mu": 3})
+    assert trial_name(a) == f"partial({__name__}.failing_trial, tuple[], dict{{}})"
+    run_trials(functools.partial(two_row_trial), None, 2, workers=1, out=out, progress=False)
+    run_trials(lambda c, s: b(s), None, 2, workers=1, out=out, progress=False)
+    assert read_results(out)["trial_fn"].nunique() == 2
