@@ -69,9 +69,11 @@ nbtest: $(PKG)
 	REPRO_OUTPUT_DIR=$$out REPRO_PROGRESS=plain $(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile \
 	  --nbval-lax --nbval-current-env notebooks; rc=$$?; rm -rf $$out; exit $$rc
 
-## bench: benchmarks as ratios against a baseline in the same run (python -m repro bench)
+## bench: benchmarks as ratios against a baseline in the same run; keeps the latest run in
+## results/bench.json and prints each ratio's change against the stored one
 bench: $(PKG)
-	$(BIN)/python -m repro bench
+	@out=$${REPRO_OUTPUT_DIR:-.}/results/bench.json; \
+	$(BIN)/python -m repro bench --compare $$out --json $$out
 
 ## lab: JupyterLab on notebooks/
 lab: $(PKG)

@@ -72,11 +72,29 @@ def _claims(args) -> int:
 def _bench(args) -> int:
     from repro import bench
 
+    stored = None
+    if args.compare is not None and args.compare.exists():
+        try:  # read before the run: --compare and --json may name the same file
+            stored = bench.read_json(args.compare)
+        except ValueError as exc:
+            raise CLIError(str(exc)) from None
     try:
         rows = bench.run(args.names or None)
     except ValueError as exc:
         raise CLIError(str(exc)) from None
     print(bench.table(rows))
+    if args.json is not None:
+        print(f"wrote {bench.write_json(rows, args.json)}")
+    if args.compare is not None:
+        if stored is None:
+            print(f"no stored run at {args.compare}: nothing to compare")
+        else:
+            changes = bench.compare(bench.rows_to_dicts(rows), stored["rows"])
+            print(f"\nratios against the stored run of {stored.get('created', '?')}:")
+            print(bench.comparison_table(changes))
+            fell = [c["name"] for c in changes if c["flag"]]
+            print(f"{len(fell)} ratio(s) fell by more than 30%" + (": " + "; ".join(fell)
+                                                                   if fell else ""))
     return 0
 
 
@@ -139,6 +157,11 @@ def build_parser() -> argparse.ArgumentParser:
     c.set_defaults(func=_claims)
     b = sub.add_parser("bench", help="run benchmarks (all, or the modules named)")
     b.add_argument("names", nargs="*")
+    b.add_argument("--json", type=Path, default=None, metavar="PATH",
+                   help="write every row and the machine's description to PATH (atomically)")
+    b.add_argument("--compare", type=Path, default=None, metavar="PATH",
+                   help="print each ratio's change against the run stored in PATH and flag "
+                        "those that fell by more than 30%%")
     b.set_defaults(func=_bench)
     r = sub.add_parser("run", help="run an experiment's trials over seeds")
     r.add_argument("experiment")

@@ -5,6 +5,14 @@ velocity points at its current goal at its preferred speed; exponential repulsio
 nearby people and from wall segments is added; the result is capped at 1.3 x the preferred
 speed. pymunk then resolves any remaining contact. A tiny seeded jitter breaks symmetric
 deadlocks, so the same seed gives the same crowd.
+
+Two implementations of one step compute the same velocities:
+
+* :func:`crowd_velocities_reference` -- a Python loop over people (the readable reference);
+* :func:`crowd_velocities` -- arrays: the person pairs within the 2 m cut-off come from a
+  :class:`scipy.spatial.cKDTree`, the person-wall pairs from one (n, W) array, and the forces
+  are summed per person with :func:`numpy.bincount` in the reference's order (neighbours by
+  increasing index), so both give the same floating-point numbers (tested bit for bit).
 """
 
 from __future__ import annotations
@@ -13,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pymunk
+from scipy.spatial import cKDTree
 
 GOAL_TOLERANCE = 0.3  # m: a goal counts as reached within this distance
 PEOPLE_RANGE = 0.5  # m: decay length of person-person repulsion
@@ -20,6 +29,8 @@ WALL_RANGE = 0.25  # m: decay length of wall repulsion
 PEOPLE_STRENGTH = 1.5
 WALL_STRENGTH = 2.0
 JITTER = 0.02  # m/s
+PEOPLE_CUTOFF = 2.0  # m: people farther apart than this do not repel
+WALL_CUTOFF = 1.0  # m: walls farther than this do not repel
 
 
 @dataclass
@@ -58,9 +69,9 @@ def _closest_on_segments(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndar
     return a + t[:, None] * ab
 
 
-def crowd_velocities(people: list[Person], segments, rng: np.random.Generator,
-                     dt: float) -> np.ndarray:
-    """Velocities (n, 2) for all people for the next step.
+def crowd_velocities_reference(people: list[Person], segments, rng: np.random.Generator,
+                               dt: float) -> np.ndarray:
+    """Velocities (n, 2) for all people for the next step (loop over people; the reference).
 
     Parameters
     ----------
@@ -92,7 +103,7 @@ def crowd_velocities(people: list[Person], segments, rng: np.random.Generator,
         d = pos[i] - np.delete(pos, i, axis=0)
         if len(d):
             r = np.linalg.norm(d, axis=1)
-            near = r < 2.0
+            near = r < PEOPLE_CUTOFF
             if near.any():
                 gap = r[near] - p.radius - 0.25
                 v += (PEOPLE_STRENGTH * np.exp(-gap / PEOPLE_RANGE)[:, None]
@@ -101,7 +112,7 @@ def crowd_velocities(people: list[Person], segments, rng: np.random.Generator,
             q = _closest_on_segments(np.broadcast_to(pos[i], wa.shape), wa, wb)
             d = pos[i] - q
             r = np.linalg.norm(d, axis=1)
-            near = r < 1.0
+            near = r < WALL_CUTOFF
             if near.any():
                 gap = r[near] - p.radius
                 v += (WALL_STRENGTH * np.exp(-gap / WALL_RANGE)[:, None]
@@ -110,4 +121,111 @@ def crowd_velocities(people: list[Person], segments, rng: np.random.Generator,
         s = np.linalg.norm(v)
         cap = 1.3 * p.speed
         out[i] = v * (cap / s) if s > cap else v
+    return out
+
+
+def _norm_rows(v: np.ndarray) -> np.ndarray:
+    """||v_i|| for rows v (n, 2), with the same floating-point operations as
+    ``np.linalg.norm`` of one 2-vector, ``sqrt(v . v)``: the batched matrix product calls the
+    same dot kernel (which may fuse multiply-adds, unlike ``sqrt(x * x + y * y)``)."""
+    return np.sqrt(np.matmul(v[:, None, :], v[:, :, None]).reshape(len(v)))
+
+
+def _add_rows(v: np.ndarray, idx: np.ndarray, f: np.ndarray) -> None:
+    """v[i] += sum of the rows f[k] with idx[k] = i, summed in the order of k (as the
+    reference sums its neighbours), for the i that receive at least one row."""
+    n = len(v)
+    if not len(idx):
+        return
+    sx = np.bincount(idx, weights=f[:, 0], minlength=n)
+    sy = np.bincount(idx, weights=f[:, 1], minlength=n)
+    hit = np.bincount(idx, minlength=n) > 0
+    v[hit, 0] += sx[hit]
+    v[hit, 1] += sy[hit]
+
+
+def crowd_velocities(people: list[Person], segments, rng: np.random.Generator,
+                     dt: float) -> np.ndarray:
+    """Velocities (n, 2) for all people for the next step, computed with arrays.
+
+    The same model and floating-point operations as :func:`crowd_velocities_reference`
+    (desired velocity towards the goal, exponential repulsion from people within
+    ``PEOPLE_CUTOFF`` and from walls within ``WALL_CUTOFF``, jitter, speed cap), with the
+    person pairs found by a k-d tree: cost O(n log n + pairs) instead of O(n^2) Python work.
+
+    Parameters
+    ----------
+    people : the persons; their goal index advances when a goal is reached.
+    segments : :class:`repro.world.build.SegmentSet` of walls to avoid (physical kinds only).
+    rng : seeded generator for the symmetry-breaking jitter (one (n, 2) draw, as the reference).
+    dt : time step (unused by the force model, kept for models that integrate forces).
+    """
+    n = len(people)
+    pos = np.array([p.body.position for p in people], float).reshape(n, 2)
+    out = np.zeros((n, 2))
+    walls = [i for i, k in enumerate(segments.kind) if k in ("wall", "door")]
+    wa, wb = segments.a[walls], segments.b[walls]
+    jitter = rng.normal(0.0, JITTER, (n, 2))
+    active = []
+    for i, p in enumerate(people):
+        if p.override is not None:
+            out[i] = p.override
+        elif not (p.standing or not p.goals):
+            active.append(i)
+    act = np.array(active, dtype=np.intp)
+    if not len(act):
+        return out
+    radius = np.array([people[i].radius for i in act])
+    speed = np.array([people[i].speed for i in act])
+    goal = np.array([people[i].goals[people[i].goal_index] for i in act], float).reshape(-1, 2)
+    to_goal = goal - pos[act]
+    dist = _norm_rows(to_goal)
+    reached = np.flatnonzero(dist < GOAL_TOLERANCE)
+    for k in reached:
+        p = people[act[k]]
+        p.goal_index = (p.goal_index + 1) % len(p.goals)
+        goal[k] = p.goal
+    if len(reached):
+        to_goal[reached] = goal[reached] - pos[act[reached]]
+        dist[reached] = _norm_rows(to_goal[reached])
+    v = speed[:, None] * to_goal / np.maximum(dist, 1e-9)[:, None]
+    # people: ordered pairs (receiver k in act, source j != act[k]) within the cut-off
+    if n > 1:
+        # the tree's radius is slightly generous; the reference's strict test is applied below
+        pairs = cKDTree(pos).query_pairs(PEOPLE_CUTOFF * (1 + 1e-9) + 1e-12,
+                                         output_type="ndarray")
+        slot = np.full(n, -1, dtype=np.intp)  # person index -> row in ``act``
+        slot[act] = np.arange(len(act))
+        recv = np.concatenate([pairs[:, 0], pairs[:, 1]])
+        src = np.concatenate([pairs[:, 1], pairs[:, 0]])
+        keep = slot[recv] >= 0
+        recv, src = recv[keep], src[keep]
+        order = np.lexsort((src, recv))  # by receiver, then source: the reference's order
+        recv, src = recv[order], src[order]
+        d = pos[recv] - pos[src]
+        r = np.linalg.norm(d, axis=1)
+        near = r < PEOPLE_CUTOFF
+        rk, d, r = slot[recv[near]], d[near], r[near]
+        gap = r - radius[rk] - 0.25
+        f = (PEOPLE_STRENGTH * np.exp(-gap / PEOPLE_RANGE)[:, None] * d
+             / np.maximum(r, 1e-9)[:, None])
+        _add_rows(v, rk, f)
+    if len(wa):
+        nw = len(wa)
+        pa = np.repeat(pos[act], nw, axis=0)
+        a, b = np.tile(wa, (len(act), 1)), np.tile(wb, (len(act), 1))
+        d = pa - _closest_on_segments(pa, a, b)
+        r = np.linalg.norm(d, axis=1)
+        near = np.flatnonzero(r < WALL_CUTOFF)
+        rk = near // nw
+        gap = r[near] - radius[rk]
+        f = (WALL_STRENGTH * np.exp(-gap / WALL_RANGE)[:, None] * d[near]
+             / np.maximum(r[near], 1e-9)[:, None])
+        _add_rows(v, rk, f)
+    v += jitter[act]
+    s = _norm_rows(v)
+    cap = 1.3 * speed
+    over = s > cap
+    v[over] *= (cap[over] / s[over])[:, None]
+    out[act] = v
     return out
