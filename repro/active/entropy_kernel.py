@@ -141,13 +141,24 @@ def _grid_kernel(a, b, w, logw, p_uy, k_of_um, g_of_u, nbr_p, nbr_slot, lam, ms,
                 for u in range(nu):
                     if g_of_u[u] != gg or p_uy[u, y] <= 0.0:
                         continue
-                    kk = k_of_um[u, ms[y, 0]]
                     for i in range(c):
-                        g[i] = b[kk, lo + i] * v[0, i]
-                    for s in range(1, cnt[y]):
+                        g[i] = 0.0
+                    s = 0
+                    while s + 4 <= cnt[y]:  # four terms per pass: fewer loads and stores of g
+                        k0 = k_of_um[u, ms[y, s]]
+                        k1 = k_of_um[u, ms[y, s + 1]]
+                        k2 = k_of_um[u, ms[y, s + 2]]
+                        k3 = k_of_um[u, ms[y, s + 3]]
+                        for i in range(c):
+                            g[i] += ((b[k0, lo + i] * v[s, i] + b[k1, lo + i] * v[s + 1, i])
+                                     + (b[k2, lo + i] * v[s + 2, i]
+                                        + b[k3, lo + i] * v[s + 3, i]))
+                        s += 4
+                    while s < cnt[y]:
                         kk = k_of_um[u, ms[y, s]]
                         for i in range(c):
                             g[i] += b[kk, lo + i] * v[s, i]
+                        s += 1
                     _log_block(g, lg, ebuf, mbits, c)
                     s1, s0 = _row_terms(g, lg, w, logw, lo, c)
                     t1[u, y] += s1
@@ -187,28 +198,16 @@ def _general_kernel(phi, w, logw, p_uy, nbrs, lam, block):
     return t1, t0
 
 
-def _grid_tables(model: EntropyModel, x: np.ndarray, shifts: np.ndarray):
-    """The factor tables and neighbour structure of :func:`_grid_kernel`."""
+def _neighbour_orientations(model: EntropyModel):
+    """Position index, orientation slot (N, J) of each neighbour, and the distinct neighbour
+    orientations ms[y, :cnt[y]] of each training image y; cached on the model."""
     sen = model.sensor
-    sig = sen.pose_sigma
-    ori, pos = model.grid_orientations, model.grid_positions
-    n_ori = len(ori)
-    pos_shift, g_of_u = np.unique(shifts[:, :2], axis=0, return_inverse=True)
-    xy = x[None, :, :2] + pos_shift[:, None, :]  # (G, I, 2)
-    dx = (xy[:, None, :, 0] - pos[None, :, None, 0]) / sig[0]  # (G, P, I)
-    dy = (xy[:, None, :, 1] - pos[None, :, None, 1]) / sig[1]
-    a = sen.peak_density * np.exp(-0.5 * (dx * dx + dy * dy))
-    off = wrap_angle(shifts[:, 2, None] - ori[None, :])  # (U, O)
-    # offsets equal up to rounding (< 1e-12 sigma apart) share one factor (relative change of
-    # phi < 1e-12 |z|, far below the 1e-9 agreement with the literal evaluation)
-    q = max(1e-12 * float(sig[2]), 1e-15)
-    _, first, k_of_um = np.unique(np.rint(off / q).astype(np.int64), return_index=True,
-                                  return_inverse=True)
-    do = wrap_angle(x[None, :, 2] + off.ravel()[first][:, None]) / sig[2]  # (K, I)
-    b = np.exp(-0.5 * do * do)
+    cache = getattr(model, "_kernel_cache", None)
+    if cache is not None and cache[0] is sen.train_neighbours:
+        return cache[1]
+    n_ori = len(model.grid_orientations)
     nbrs = sen.train_neighbours
     nbr_m = nbrs % n_ori
-    # distinct neighbour orientations of each y (ms[y, :cnt[y]]) and the slot of each j
     order = np.argsort(nbr_m, axis=1, kind="stable")
     srt = np.take_along_axis(nbr_m, order, axis=1)
     new = np.ones(srt.shape, dtype=bool)
@@ -218,12 +217,51 @@ def _grid_tables(model: EntropyModel, x: np.ndarray, shifts: np.ndarray):
     np.put_along_axis(slot, order, slot_sorted, axis=1)
     cnt = new.sum(axis=1)
     ms = np.zeros(srt.shape, dtype=np.int64)
-    rows = np.nonzero(new)[0]
-    ms[rows, slot_sorted[new]] = srt[new]
-    return (np.ascontiguousarray(a), np.ascontiguousarray(b),
-            k_of_um.reshape(off.shape).astype(np.int64), g_of_u.ravel().astype(np.int64),
-            (nbrs // n_ori).astype(np.int64), slot.astype(np.int64),
-            np.ascontiguousarray(ms[:, :max(1, cnt.max())]), cnt.astype(np.int64))
+    ms[np.nonzero(new)[0], slot_sorted[new]] = srt[new]
+    out = ((nbrs // n_ori).astype(np.int64), slot.astype(np.int64),
+           np.ascontiguousarray(ms[:, :max(1, cnt.max())]), cnt.astype(np.int64),
+           np.ascontiguousarray(sen.train_lambdas, dtype=np.float64))
+    model._kernel_cache = (sen.train_neighbours, out, {})
+    return out
+
+
+def _shift_keys(model: EntropyModel, shifts: np.ndarray):
+    """Distinct position shifts (G, 2) with the group of each action, and the distinct
+    orientation offsets s_u - theta_m (K,) with the key of each (u, m); cached per shifts."""
+    _neighbour_orientations(model)
+    plans = model._kernel_cache[2]
+    key = shifts.tobytes()
+    if key in plans:
+        return plans[key]
+    pos_shift, g_of_u = np.unique(shifts[:, :2], axis=0, return_inverse=True)
+    off = wrap_angle(shifts[:, 2, None] - model.grid_orientations[None, :])  # (U, O)
+    # offsets equal up to rounding (< 1e-12 sigma apart) share one factor (relative change of
+    # phi < 1e-12 |z|, far below the 1e-9 agreement with the literal evaluation)
+    q = max(1e-12 * float(model.sensor.pose_sigma[2]), 1e-15)
+    _, first, k_of_um = np.unique(np.rint(off / q).astype(np.int64), return_index=True,
+                                  return_inverse=True)
+    out = (pos_shift, g_of_u.ravel().astype(np.int64), off.ravel()[first],
+           k_of_um.reshape(off.shape).astype(np.int64))
+    if len(plans) >= 64:
+        plans.clear()
+    plans[key] = out
+    return out
+
+
+def _grid_tables(model: EntropyModel, x: np.ndarray, shifts: np.ndarray):
+    """The factor tables and neighbour structure of :func:`_grid_kernel`."""
+    sen = model.sensor
+    sig = sen.pose_sigma
+    pos = model.grid_positions
+    pos_shift, g_of_u, offsets, k_of_um = _shift_keys(model, shifts)
+    xy = x[None, :, :2] + pos_shift[:, None, :]  # (G, I, 2)
+    dx = (xy[:, None, :, 0] - pos[None, :, None, 0]) / sig[0]  # (G, P, I)
+    dy = (xy[:, None, :, 1] - pos[None, :, None, 1]) / sig[1]
+    a = sen.peak_density * np.exp(-0.5 * (dx * dx + dy * dy))
+    do = wrap_angle(x[None, :, 2] + offsets[:, None]) / sig[2]  # (K, I)
+    b = np.exp(-0.5 * do * do)
+    nbr_p, slot, ms, cnt, lam = _neighbour_orientations(model)
+    return a, b, k_of_um, g_of_u, nbr_p, slot, ms, cnt, lam
 
 
 def evaluate(model: EntropyModel, particles, weights, shifts, *,
@@ -259,15 +297,82 @@ def evaluate(model: EntropyModel, particles, weights, shifts, *,
     p_uy = np.bincount(flat, weights=np.tile(w, nu), minlength=nu * n).reshape(nu, n)
     logw = np.log(w)
     block = min(BLOCK, len(w))
-    lam = np.ascontiguousarray(sen.train_lambdas, dtype=np.float64)
     if model.is_grid and shifts.shape[1] == 3 and not force_general:
-        a, b, k_of_um, g_of_u, nbr_p, slot, ms, cnt = _grid_tables(model, x, shifts)
+        a, b, k_of_um, g_of_u, nbr_p, slot, ms, cnt, lam = _grid_tables(model, x, shifts)
         t1, t0 = _grid_kernel(a, b, w, logw, p_uy, k_of_um, g_of_u, nbr_p, slot, lam, ms, cnt,
                               block)
     else:
         phi = np.ascontiguousarray(model.phi_to_training(xs))  # (U, N, I)
+        lam = np.ascontiguousarray(sen.train_lambdas, dtype=np.float64)
         t1, t0 = _general_kernel(phi, w, logw, p_uy,
                                  sen.train_neighbours.astype(np.int64), lam, block)
     mask = p_uy > 0
     logp = np.log(np.where(mask, p_uy, 1.0))
     return -np.where(mask, t1 - logp * t0, 0.0).sum(axis=1)
+
+
+def operation_counts(model: EntropyModel, particles, weights, shifts) -> dict[str, int]:
+    """Work of :func:`evaluate` on a product grid: logarithms and multiply-adds.
+
+    ``logs`` = sum over (u, y in Y_u) of I (one log G per particle and row); ``fma`` = the
+    multiply-adds of G (|M_y| per row and particle) plus those building V (J per training
+    image, particle and position shift); ``rows`` = the number of (u, y) pairs.
+    """
+    x, w = _clean_weights(particles, weights)
+    shifts = np.atleast_2d(np.asarray(shifts, dtype=np.float64))
+    if not (model.is_grid and shifts.shape[1] == 3):
+        raise ValueError("operation_counts needs a product-grid model and (U, 3) shifts")
+    sen = model.sensor
+    nu, n, ni = shifts.shape[0], sen.n_train, len(w)
+    k = model.snap(shift_poses(x, shifts, sen.periodic))
+    present = np.zeros((nu, n), dtype=bool)
+    present[np.repeat(np.arange(nu), ni), k.ravel()] = True
+    _, g_of_u, _, _ = _shift_keys(model, shifts)
+    cnt = _neighbour_orientations(model)[3]
+    n_groups = int(g_of_u.max()) + 1
+    rows = int(present.sum())
+    return {"rows": rows, "logs": rows * ni,
+            "fma": int((present * cnt[None, :]).sum()) * ni + n_groups * n * sen.n_neighbours * ni}
+
+
+@njit(cache=True, fastmath={"contract"}, error_model="numpy")
+def _fma_block(g, b, v, repeats):
+    """repeats x (g += b * v) over one block: the multiply-add of the kernel's inner loop."""
+    for _ in range(repeats):
+        for i in range(g.shape[0]):
+            g[i] += b[i] * v[i]
+
+
+def throughput(repeats: int = 4000) -> dict[str, float]:
+    """Seconds per operation of this machine for the kernel's two operations, in cache:
+    ``log`` (the kernel's vectorised logarithm), ``fma`` (its multiply-add loop) and
+    ``numpy_log`` (numpy's logarithm, for comparison).  Best of 5."""
+    import time
+
+    rng = np.random.default_rng(0)
+    g = rng.random(BLOCK) + 0.5
+    out, e, mb = np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK, np.int64)
+    b, v = rng.random(BLOCK), rng.random(BLOCK) * 1e-9
+    res = {}
+
+    def best(fn):
+        fn()
+        times = []
+        for _ in range(5):
+            t0 = time.perf_counter()
+            fn()
+            times.append(time.perf_counter() - t0)
+        return min(times) / (repeats * BLOCK)
+
+    def logs():
+        for _ in range(repeats):
+            _log_block(g, out, e, mb, BLOCK)
+
+    def np_logs():
+        for _ in range(repeats // 10):
+            np.log(g, out=out)
+
+    res["log"] = best(logs)
+    res["fma"] = best(lambda: _fma_block(out, b, v, repeats))
+    res["numpy_log"] = best(np_logs) * 10
+    return res

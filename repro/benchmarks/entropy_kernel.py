@@ -1,0 +1,59 @@
+"""Benchmark P-C2 (exact): the compiled H(u) kernel against the vectorised numpy evaluation
+and the literal Fig. 1 (Porta et al. 2003, sec. V), in one run, and the arithmetic limit.
+
+Same inputs as :mod:`repro.benchmarks.entropy` (22 pan actions, 352 training points on the
+paper's 2 x 8 x 22 grid, J = 10, particles uniform over the configuration space).
+
+Arithmetic limit: :func:`repro.active.entropy_kernel.operation_counts` counts the logarithms
+and multiply-adds the kernel must do; :func:`~repro.active.entropy_kernel.throughput` measures
+this machine's time per operation for them (in cache, same run); their product is the time
+below which the kernel cannot go without doing less work.  The ratio of that row is
+kernel time / limit: how far the kernel is from it.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from repro.active.entropy import entropy_fast, entropy_fig1_literal, select_action
+from repro.active.entropy_kernel import evaluate, operation_counts, throughput
+from repro.bench import BenchRow, per_call
+from repro.benchmarks.entropy import paper_problem
+
+
+def run(quick: bool = False) -> list[BenchRow]:
+    """Kernel and numpy exact H(u) at 150 and 5000 particles; literal at 150; limits."""
+    rows = []
+    rep = 3 if quick else 7
+    small = paper_problem(150)
+    evaluate(*small)  # compile or load the cached kernel
+    t0 = time.perf_counter()
+    h_lit = entropy_fig1_literal(*small)
+    t_lit = time.perf_counter() - t0
+    h_k = evaluate(*small)
+    same = bool(np.allclose(h_k, h_lit, rtol=1e-9, atol=1e-9)
+                and select_action(h_k) == select_action(h_lit))
+    thr = throughput()
+    lit = "literal Fig. 1, 150 particles"
+    for n, target, prob in ((150, 1e-3, small), (5000, 50e-3, paper_problem(5000, seed=1))):
+        t_k = min(per_call(lambda p=prob: evaluate(*p), min_time=0.1, repeats=1)
+                  for _ in range(rep))
+        t_np = min(per_call(lambda p=prob: entropy_fast(*p), min_time=0.1, repeats=1)
+                   for _ in range(rep))
+        ops = operation_counts(*prob)
+        limit = ops["logs"] * thr["log"] + ops["fma"] * thr["fma"]
+        name = f"H(u) exact, compiled kernel, 22 actions, {n} particles"
+        note = (f"same H and choice as literal: {same}" if n == 150 else
+                f"max |H - numpy exact| = {np.abs(evaluate(*prob) - entropy_fast(*prob)).max():.1e}")
+        rows.append(BenchRow(name, t_k, f"H(u) exact, numpy (entropy_fast), {n} particles", t_np,
+                             target_s=target, note=note))
+        if n == 150:
+            rows.append(BenchRow(name, t_k, lit, t_lit, target_s=target))
+        rows.append(BenchRow(
+            f"H(u) arithmetic limit, {n} particles: {ops['logs']:.3g} logs x "
+            f"{thr['log'] * 1e9:.2f} ns + {ops['fma']:.3g} mult-adds x {thr['fma'] * 1e9:.2f} ns",
+            limit, name, t_k,
+            note=f"ratio = kernel / limit; numpy log {thr['numpy_log'] * 1e9:.2f} ns"))
+    return rows
