@@ -238,6 +238,42 @@ slip_mean_y = float(ends["noise + slip to the right"][:, 1].mean())
 plain_mean_y = float(ends["odometry noise"][:, 1].mean())
 
 # %% [markdown]
+# ## W-F7 · Crowd cost growth
+#
+# The people are steered by a light social-force model (`repro.world.crowd`): each person
+# heads for its goal and is pushed away by everyone within 2 m and by walls within 1 m. The
+# reference implementation loops over people in Python; the one the worlds use computes the
+# same step with arrays, finding the pairs within the cut-off with a k-d tree, and sums each
+# person's forces in the reference's order, so both give the same numbers bit for bit (checked
+# below over 40 steps of a 200-person hall, and in the unit tests). Below: time per steering
+# step in a hall whose area grows with the crowd (4 m² per person), from 10 to 2,000 people.
+# Timings depend on the machine and its load and are not part of the checks.
+
+# %%
+from repro.benchmarks.crowd import crowd_world, growth_timings  # noqa: E402
+from repro.plotting.crowd import plot_crowd_growth  # noqa: E402
+from repro.world.crowd import crowd_velocities, crowd_velocities_reference  # noqa: E402
+
+
+def steered_positions(steer, n_people=200, steps=40):
+    w = crowd_world(n_people, seed=5)
+    segs = w.segments()
+    for _ in range(steps):
+        for p, v in zip(w.people, steer(w.people, segs, w.rng, w.dt), strict=True):
+            p.body.velocity = (float(v[0]), float(v[1]))
+        w.space.step(w.dt)
+    return np.array([p.body.position for p in w.people])
+
+
+crowd_arrays_identical = bool(np.array_equal(steered_positions(crowd_velocities),
+                                             steered_positions(crowd_velocities_reference)))
+growth = growth_timings(min_time=0.05, reference_max=200)
+for n, tv, tr in zip(growth["n"], growth["vectorised"], growth["reference"], strict=True):
+    print(f"{n:5d} people: arrays {tv * 1e3:7.2f} ms" + ("" if np.isnan(tr) else
+                                                         f", reference {tr * 1e3:7.2f} ms"))
+savefig(plot_crowd_growth(growth), "W-F7_crowd_cost_growth")
+
+# %% [markdown]
 # ## Checks
 #
 # The values below are regression guards from `data/reference/W.json`: they fail the notebook
@@ -253,6 +289,7 @@ summary = {
     "other_seed_max_diff_m": other_seed_max_diff,
     "slip_mean_lateral_m": slip_mean_y,
     "no_slip_mean_lateral_m": plain_mean_y,
+    "crowd_arrays_identical": crowd_arrays_identical,
 }
 check("W-F2/scan_mean_range_m", summary["station_scan_mean_range_m"])
 check("W-F3/corridor_mean_intensity", summary["corridor_render_mean_intensity"])

@@ -45,8 +45,9 @@ def run(quick: bool = False) -> list[BenchRow]:
         ops = operation_counts(*prob)
         limit = ops["logs"] * thr["log"] + ops["fma"] * thr["fma"]
         name = f"H(u) exact, compiled kernel, 22 actions, {n} particles"
+        diff = np.abs(evaluate(*prob) - entropy_fast(*prob)).max()
         note = (f"same H and choice as literal: {same}" if n == 150 else
-                f"max |H - numpy exact| = {np.abs(evaluate(*prob) - entropy_fast(*prob)).max():.1e}")
+                f"max |H - numpy exact| = {diff:.1e}")
         rows.append(BenchRow(name, t_k, f"H(u) exact, numpy (entropy_fast), {n} particles", t_np,
                              target_s=target, note=note))
         if n == 150:
