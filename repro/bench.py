@@ -60,19 +60,23 @@ class BenchRow:
 
 
 def per_call(fn: Callable[[], object], *, min_time: float = 0.2, repeats: int = 5,
-             max_calls: int = 100_000) -> float:
-    """Median over ``repeats`` of the mean time per call, each repeat lasting >= ``min_time``."""
+             max_calls: int = 100_000, clock: Callable[[], float] = time.perf_counter) -> float:
+    """Median over ``repeats`` of the mean time per call, each repeat lasting >= ``min_time``.
+
+    ``clock``: wall time by default; ``time.process_time`` gives the process's CPU time (all
+    its threads), which other load on a shared machine inflates much less.
+    """
     fn()  # warm-up
-    t0 = time.perf_counter()
+    t0 = clock()
     fn()
-    one = max(time.perf_counter() - t0, 1e-7)
+    one = max(clock() - t0, 1e-7)
     n = int(min(max_calls, max(1, min_time / one)))
     samples = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = clock()
         for _ in range(n):
             fn()
-        samples.append((time.perf_counter() - t0) / n)
+        samples.append((clock() - t0) / n)
     return statistics.median(samples)
 
 

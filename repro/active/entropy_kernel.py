@@ -99,6 +99,13 @@ def _row_terms(g, lg, w, logw, lo, c):
     return s1, s0
 
 
+@njit(cache=True)
+def _buffers(nu, n, block):
+    """Sums (U, N) x 2 and the per-block work arrays of the kernels."""
+    return (np.zeros((nu, n)), np.zeros((nu, n)), np.empty(block), np.empty(block),
+            np.empty(block), np.empty(block, np.int64))
+
+
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
 def _grid_kernel(a, b, w, logw, p_uy, k_of_um, g_of_u, nbr_p, nbr_slot, lam, ms, cnt, block):
     """sum_i pi_i G (log G + log pi_i) and sum_i pi_i G for every (u, y) with p(y|u) > 0.
@@ -111,13 +118,8 @@ def _grid_kernel(a, b, w, logw, p_uy, k_of_um, g_of_u, nbr_p, nbr_slot, lam, ms,
     nu, n = p_uy.shape
     ni = w.shape[0]
     jn = nbr_p.shape[1]
-    t1 = np.zeros((nu, n))
-    t0 = np.zeros((nu, n))
+    t1, t0, g, lg, ebuf, mbits = _buffers(nu, n, block)
     v = np.empty((ms.shape[1], block))
-    g = np.empty(block)
-    lg = np.empty(block)
-    ebuf = np.empty(block)
-    mbits = np.empty(block, np.int64)
     for lo in range(0, ni, block):
         c = min(ni, lo + block) - lo
         for gg in range(a.shape[0]):
@@ -172,12 +174,7 @@ def _general_kernel(phi, w, logw, p_uy, nbrs, lam, block):
     nu, n = p_uy.shape
     ni = w.shape[0]
     jn = nbrs.shape[1]
-    t1 = np.zeros((nu, n))
-    t0 = np.zeros((nu, n))
-    g = np.empty(block)
-    lg = np.empty(block)
-    ebuf = np.empty(block)
-    mbits = np.empty(block, np.int64)
+    t1, t0, g, lg, ebuf, mbits = _buffers(nu, n, block)
     for lo in range(0, ni, block):
         c = min(ni, lo + block) - lo
         for u in range(nu):
@@ -270,13 +267,9 @@ def evaluate(model: EntropyModel, particles, weights, shifts, *,
 
     Parameters
     ----------
-    model : EntropyModel
-    particles : array_like, shape (I, D)
-        Particle states x_t^i.
-    weights : array_like, shape (I,)
-        Weights pi_t^i (normalised here; zero-weight particles dropped).
-    shifts : array_like, shape (U, D)
-        Noise-free displacement of each candidate action (pan: (0, 0, delta_theta)).
+    model, particles, weights, shifts
+        As :func:`repro.active.entropy.entropy_fig1_literal` (weights normalised, zero-weight
+        particles dropped; shifts (U, D) noise-free action displacements).
     force_general : bool
         Use the tabulated-phi kernel even on a product grid (for testing both paths).
 
@@ -343,12 +336,14 @@ def _fma_block(g, b, v, repeats):
             g[i] += b[i] * v[i]
 
 
-def throughput(repeats: int = 4000) -> dict[str, float]:
+def throughput(repeats: int = 4000, clock=None) -> dict[str, float]:
     """Seconds per operation of this machine for the kernel's two operations, in cache:
     ``log`` (the kernel's vectorised logarithm), ``fma`` (its multiply-add loop) and
-    ``numpy_log`` (numpy's logarithm, for comparison).  Best of 5."""
+    ``numpy_log`` (numpy's logarithm, for comparison).  Best of 5; ``clock`` defaults to
+    ``time.perf_counter`` (wall time)."""
     import time
 
+    clock = time.perf_counter if clock is None else clock
     rng = np.random.default_rng(0)
     g = rng.random(BLOCK) + 0.5
     out, e, mb = np.empty(BLOCK), np.empty(BLOCK), np.empty(BLOCK, np.int64)
@@ -359,9 +354,9 @@ def throughput(repeats: int = 4000) -> dict[str, float]:
         fn()
         times = []
         for _ in range(5):
-            t0 = time.perf_counter()
+            t0 = clock()
             fn()
-            times.append(time.perf_counter() - t0)
+            times.append(clock() - t0)
         return min(times) / (repeats * BLOCK)
 
     def logs():

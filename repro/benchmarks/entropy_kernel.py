@@ -8,7 +8,9 @@ Arithmetic limit: :func:`repro.active.entropy_kernel.operation_counts` counts th
 and multiply-adds the kernel must do; :func:`~repro.active.entropy_kernel.throughput` measures
 this machine's time per operation for them (in cache, same run); their product is the time
 below which the kernel cannot go without doing less work.  The ratio of that row is
-kernel time / limit: how far the kernel is from it.
+kernel time / limit: how far the kernel is from it.  Everything is measured twice: in wall
+time and in process CPU time (all threads; numpy's BLAS may use two), which the load of a
+shared machine inflates much less.
 """
 
 from __future__ import annotations
@@ -35,26 +37,29 @@ def run(quick: bool = False) -> list[BenchRow]:
     h_k = evaluate(*small)
     same = bool(np.allclose(h_k, h_lit, rtol=1e-9, atol=1e-9)
                 and select_action(h_k) == select_action(h_lit))
-    thr = throughput()
     lit = "literal Fig. 1, 150 particles"
-    for n, target, prob in ((150, 1e-3, small), (5000, 50e-3, paper_problem(5000, seed=1))):
-        t_k = min(per_call(lambda p=prob: evaluate(*p), min_time=0.1, repeats=1)
-                  for _ in range(rep))
-        t_np = min(per_call(lambda p=prob: entropy_fast(*p), min_time=0.1, repeats=1)
-                   for _ in range(rep))
-        ops = operation_counts(*prob)
-        limit = ops["logs"] * thr["log"] + ops["fma"] * thr["fma"]
-        name = f"H(u) exact, compiled kernel, 22 actions, {n} particles"
-        diff = np.abs(evaluate(*prob) - entropy_fast(*prob)).max()
-        note = (f"same H and choice as literal: {same}" if n == 150 else
-                f"max |H - numpy exact| = {diff:.1e}")
-        rows.append(BenchRow(name, t_k, f"H(u) exact, numpy (entropy_fast), {n} particles", t_np,
-                             target_s=target, note=note))
-        if n == 150:
-            rows.append(BenchRow(name, t_k, lit, t_lit, target_s=target))
-        rows.append(BenchRow(
-            f"H(u) arithmetic limit, {n} particles: {ops['logs']:.3g} logs x "
-            f"{thr['log'] * 1e9:.2f} ns + {ops['fma']:.3g} mult-adds x {thr['fma'] * 1e9:.2f} ns",
-            limit, name, t_k,
-            note=f"ratio = kernel / limit; numpy log {thr['numpy_log'] * 1e9:.2f} ns"))
+    big = paper_problem(5000, seed=1)
+    for clock, tag in ((time.perf_counter, ""), (time.process_time, " (CPU time)")):
+        thr = throughput(clock=clock)
+        for n, target, prob in ((150, 1e-3, small), (5000, 50e-3, big)):
+            t_k = min(per_call(lambda p=prob: evaluate(*p), min_time=0.1, repeats=1,
+                               clock=clock) for _ in range(rep))
+            t_np = min(per_call(lambda p=prob: entropy_fast(*p), min_time=0.1, repeats=1,
+                                clock=clock) for _ in range(rep))
+            ops = operation_counts(*prob)
+            limit = ops["logs"] * thr["log"] + ops["fma"] * thr["fma"]
+            name = f"H(u) exact, compiled kernel, 22 actions, {n} particles{tag}"
+            diff = np.abs(evaluate(*prob) - entropy_fast(*prob)).max()
+            note = (f"same H and choice as literal: {same}" if n == 150 else
+                    f"max |H - numpy exact| = {diff:.1e}")
+            rows.append(BenchRow(name, t_k,
+                                 f"H(u) exact, numpy (entropy_fast), {n} particles{tag}", t_np,
+                                 target_s=target, note=note))
+            if n == 150 and not tag:
+                rows.append(BenchRow(name, t_k, lit, t_lit, target_s=target))
+            rows.append(BenchRow(
+                f"H(u) arithmetic limit, {n} particles{tag}: {ops['logs']:.3g} logs x "
+                f"{thr['log'] * 1e9:.2f} ns + {ops['fma']:.3g} mult-adds x "
+                f"{thr['fma'] * 1e9:.2f} ns", limit, name, t_k,
+                note=f"ratio = kernel / limit; numpy log {thr['numpy_log'] * 1e9:.2f} ns"))
     return rows

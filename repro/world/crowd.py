@@ -69,6 +69,15 @@ def _closest_on_segments(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndar
     return a + t[:, None] * ab
 
 
+def _step_inputs(people: list[Person], segments, rng: np.random.Generator):
+    """Count, positions (n, 2), zero output, wall ends (W, 2) x 2 and the jitter draw."""
+    n = len(people)
+    pos = np.array([p.body.position for p in people], float).reshape(n, 2)
+    walls = [i for i, k in enumerate(segments.kind) if k in ("wall", "door")]
+    jitter = rng.normal(0.0, JITTER, (n, 2))
+    return n, pos, np.zeros((n, 2)), segments.a[walls], segments.b[walls], jitter
+
+
 def crowd_velocities_reference(people: list[Person], segments, rng: np.random.Generator,
                                dt: float) -> np.ndarray:
     """Velocities (n, 2) for all people for the next step (loop over people; the reference).
@@ -80,12 +89,7 @@ def crowd_velocities_reference(people: list[Person], segments, rng: np.random.Ge
     rng : seeded generator for the symmetry-breaking jitter.
     dt : time step (unused by the force model, kept for models that integrate forces).
     """
-    n = len(people)
-    pos = np.array([p.body.position for p in people], float).reshape(n, 2)
-    out = np.zeros((n, 2))
-    walls = [i for i, k in enumerate(segments.kind) if k in ("wall", "door")]
-    wa, wb = segments.a[walls], segments.b[walls]
-    jitter = rng.normal(0.0, JITTER, (n, 2))
+    n, pos, out, wa, wb, jitter = _step_inputs(people, segments, rng)
     for i, p in enumerate(people):
         if p.override is not None:
             out[i] = p.override
@@ -153,19 +157,10 @@ def crowd_velocities(people: list[Person], segments, rng: np.random.Generator,
     ``PEOPLE_CUTOFF`` and from walls within ``WALL_CUTOFF``, jitter, speed cap), with the
     person pairs found by a k-d tree: cost O(n log n + pairs) instead of O(n^2) Python work.
 
-    Parameters
-    ----------
-    people : the persons; their goal index advances when a goal is reached.
-    segments : :class:`repro.world.build.SegmentSet` of walls to avoid (physical kinds only).
-    rng : seeded generator for the symmetry-breaking jitter (one (n, 2) draw, as the reference).
-    dt : time step (unused by the force model, kept for models that integrate forces).
+    Parameters are those of :func:`crowd_velocities_reference`; ``rng`` is drawn from once,
+    (n, 2) normals, as there.
     """
-    n = len(people)
-    pos = np.array([p.body.position for p in people], float).reshape(n, 2)
-    out = np.zeros((n, 2))
-    walls = [i for i, k in enumerate(segments.kind) if k in ("wall", "door")]
-    wa, wb = segments.a[walls], segments.b[walls]
-    jitter = rng.normal(0.0, JITTER, (n, 2))
+    n, pos, out, wa, wb, jitter = _step_inputs(people, segments, rng)
     active = []
     for i, p in enumerate(people):
         if p.override is not None:

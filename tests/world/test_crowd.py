@@ -35,13 +35,16 @@ def test_array_steering_equals_reference_bit_for_bit(n, seed, area):
     assert any(g != 0 for g in ref[-1][2]) or n < 30  # goals were reached on the way
 
 
-def test_station_world_unchanged_bit_for_bit(worlds_dir):
-    # the station scene of the tracking notebook, stepped by World.step (the array version)
-    w = load_world(worlds_dir / "station.json", seed=3)
-    ref = load_world(worlds_dir / "station.json", seed=3)
+@pytest.mark.parametrize("name", ["station", "kluge_station", "corridor"])
+def test_world_files_unchanged_bit_for_bit(worlds_dir, name):
+    # the notebooks' scenes, stepped by World.step (the array version) against the reference
+    w = load_world(worlds_dir / f"{name}.json", seed=3)
+    ref = load_world(worlds_dir / f"{name}.json", seed=3)
     out = _run(ref, crowd_velocities_reference, 80)
+    assert w.people
     w.step(80)
-    assert np.array_equal(np.array([p.body.position for p in w.people]), out[-1][1])
+    assert np.array_equal(np.array([p.body.position for p in w.people]).reshape(-1, 2),
+                          out[-1][1].reshape(-1, 2))
 
 
 def test_standing_override_and_pairs_at_the_cutoff():
