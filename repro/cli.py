@@ -1,4 +1,4 @@
-"""Command line: ``python -m repro {world, claims, bench, run, figures}``.
+"""Command line: ``repro {world, claims, bench, run, figures}`` (or ``python -m repro``).
 
 Errors in user input (a malformed world file, an unknown benchmark, a bad flag) print one
 line on stderr and exit with status 2.
@@ -18,18 +18,51 @@ class CLIError(Exception):
     pass
 
 
-def _world(args) -> int:
-    from repro.world import WorldSpecError, load_world
+def _plural(n: int, one: str, many: str | None = None) -> str:
+    return f"{n} {one if n == 1 else (many or one + 's')}"
 
+
+MAX_WARNINGS = 20  # per file; the rest are counted
+
+
+def _world_summary(w) -> str:
+    parts = [_plural(len(w.segments()), "surface"), _plural(len(w.doors), "door"),
+             _plural(len(w.lights), "light"), _plural(len(w.objects), "object"),
+             _plural(len(w.people), "person", "people"),
+             _plural(len(w.map_points), "map point"), _plural(len(w.circles()), "cylinder")]
+    return f"world {w.name!r}: {', '.join(parts)}, dt = {w.dt:.4g} s"
+
+
+def _world_check_one(path: Path) -> bool:
+    """Check one file: print ``path: ok: ...`` (stdout) or its one error line (stderr)."""
+    from repro.world import World, WorldSpecError
+    from repro.world.lint import suspicious
+    from repro.world.spec import load_spec, one_line
+
+    src = one_line(str(path))
     try:
-        w = load_world(args.file)
+        spec = load_spec(path)
+        world = World(spec)
     except WorldSpecError as exc:
-        raise CLIError(str(exc)) from None
-    seg, cir = w.segments(), w.circles()
-    print(f"{args.file}: ok: world {w.name!r}, {len(seg)} surfaces, {len(w.doors)} doors, "
-          f"{len(w.lights)} lights, {len(w.objects)} objects, {len(w.people)} people, "
-          f"{len(w.map_points)} map points, {len(cir)} cylinders, dt = {w.dt} s")
-    return 0
+        print(exc, file=sys.stderr)
+        return False
+    warnings = suspicious(spec)
+    print(f"{src}: ok: {_world_summary(world)}"
+          + (f" ({_plural(len(warnings), 'warning')})" if warnings else ""))
+    for field, problem in warnings[:MAX_WARNINGS]:
+        print(one_line(f"{src}: {field}: warning: {problem}"), file=sys.stderr)
+    if len(warnings) > MAX_WARNINGS:
+        print(f"{src}: ...: warning: {_plural(len(warnings) - MAX_WARNINGS, 'more warning')} "
+              "not shown", file=sys.stderr)
+    return True
+
+
+def _world(args) -> int:
+    for stream in (sys.stdout, sys.stderr):  # names may hold any printable character
+        if hasattr(stream, "reconfigure"):
+            stream.reconfigure(errors="backslashreplace")
+    ok = [_world_check_one(path) for path in args.files]
+    return 0 if all(ok) else 2
 
 
 def _claims(args) -> int:
@@ -96,12 +129,22 @@ def _figures(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m repro", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(
+        prog="repro", description="Command line of the repro companion (also run as "
+        "python -m repro): world files, the reproduction table, benchmarks, experiments "
+        "and figures.")
     sub = p.add_subparsers(dest="command", required=True)
-    w = sub.add_parser("world", help="world spec tools")
+    w = sub.add_parser("world", help="world spec tools",
+                       description="Tools for world spec files (data/worlds/*.json).")
     wsub = w.add_subparsers(dest="world_command", required=True)
-    wc = wsub.add_parser("check", help="validate a world file and summarise it")
-    wc.add_argument("file", type=Path)
+    wc = wsub.add_parser(
+        "check", help="validate world files and summarise them",
+        description="Validate each world file and print one line per file: 'FILE: ok: "
+        "summary' on stdout, or its error 'FILE: FIELD: PROBLEM' on stderr. Valid but "
+        "suspicious worlds (no walls, a robot start or a person outside every room, a goal "
+        "a person cannot walk to, a poster off the walls) get warning lines on stderr and "
+        "still pass. Exit status 2 if any file failed, else 0.")
+    wc.add_argument("files", type=Path, nargs="+", metavar="FILE", help="a world spec (JSON)")
     wc.set_defaults(func=_world)
     c = sub.add_parser("claims", help="print the reproduction table as Markdown")
     c.add_argument("--readme", action="store_true", help="write it into README.md")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -10,7 +11,15 @@ import numpy as np
 import pymunk
 
 from repro.world.crowd import Person, crowd_velocities
-from repro.world.spec import WorldSpecError, load_spec, validate_spec
+from repro.world.spec import (
+    COORD_MAX,
+    HEIGHT_MAX,
+    RADIUS_MAX,
+    SPEED_MAX,
+    WorldSpecError,
+    load_spec,
+    validate_spec,
+)
 
 DOOR_FRAME = 0.06  # m; the frame posts stay visible when a door is open
 
@@ -66,13 +75,49 @@ def _box_corners(center, size, angle) -> np.ndarray:
     return local @ np.array([[c, s], [-s, c]]) + np.asarray(center)
 
 
+def _check_person(start, goals, radius, speed, standing, height, name) -> None:
+    """One-line ValueError for an argument of :meth:`World.add_person` out of bounds."""
+    def point(value, arg):
+        try:
+            p = np.asarray(value, dtype=float) if not isinstance(value, str | bytes) else None
+        except (TypeError, ValueError):
+            p = None
+        if p is None or p.shape != (2,) or not np.all(np.isfinite(p)) or np.any(
+                np.abs(p) > COORD_MAX):
+            raise ValueError(f"add_person: {arg}: expected (x, y), finite, "
+                             f"|v| <= {COORD_MAX:g} m, got {value!r}")
+
+    point(start, "start")
+    for j, g in enumerate(goals):
+        point(g, f"goals[{j}]")
+    for arg, value, lo, hi in (("radius", radius, 0.0, RADIUS_MAX),
+                               ("speed", speed, 0.0, SPEED_MAX),
+                               ("height", height, 0.0, HEIGHT_MAX)):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real) or not (
+                lo <= value <= hi) or (arg != "speed" and value == 0):
+            raise ValueError(f"add_person: {arg}: expected a number in "
+                             f"{'[' if arg == 'speed' else '('}{lo:g}, {hi:g}], got {value!r}")
+    if not isinstance(standing, bool | np.bool_):
+        raise ValueError(f"add_person: standing: expected True or False, got {standing!r}")
+    if not isinstance(name, str) or not name.isprintable():
+        raise ValueError(f"add_person: name: expected a printable string, got {name!r}")
+
+
 class World:
     """A 2-D pymunk world with vertical extent for rendering.
 
-    Static geometry (walls, closed doors, posters, boxes) is kept both as pymunk shapes (for
-    physics and for :func:`repro.sensors.raycast.cast_rays_pymunk`) and as numpy arrays for the
-    vectorised sensors. People are dynamic pymunk circles driven by :mod:`repro.world.crowd`.
-    The world advances only through :meth:`step`, at the fixed time step ``dt``.
+    Static geometry (walls, closed doors, boxes) is kept both as pymunk shapes (for physics
+    and for :func:`repro.sensors.raycast.cast_rays_pymunk`) and as numpy arrays for the
+    vectorised sensors; posters and door frames are drawn only (no pymunk shape). People are
+    dynamic pymunk circles driven by :mod:`repro.world.crowd`. The world advances only through
+    :meth:`step`, at the fixed time step ``dt``.
+
+    The pymunk space is filled lazily: shapes and bodies are created at once, but adding them
+    to (and removing them from) :attr:`space` is queued and replayed, in the same order, the
+    first time the space is used (a physics step, a pymunk ray query, or any access to
+    ``world.space``). Loading or checking a world with many walls therefore does not pay for
+    pymunk's spatial index, and a world that is stepped gets exactly the sequence of
+    ``Space.add``/``Space.remove`` calls it would have had without the queue.
     """
 
     def __init__(self, spec: dict, seed: int | None = None):
@@ -86,12 +131,13 @@ class World:
         self.rng = np.random.default_rng(spec["seed"] if seed is None else seed)
         self.time = 0.0
         self.steps = 0
-        self.space = pymunk.Space()
-        self.space.gravity = (0.0, 0.0)
-        self.space.damping = 1.0
+        self._space = pymunk.Space()
+        self._space.gravity = (0.0, 0.0)
+        self._space.damping = 1.0
+        self._pending: list[tuple[bool, tuple]] | None = []  # (add?, objects), in call order
         self._static_rows: list[dict] = []
         self._circle_rows: list[dict] = []
-        body = self.space.static_body
+        body = self._space.static_body
         for w in spec["walls"]:
             self._add_static_segment(w, body)
         for p in spec["posters"]:
@@ -112,11 +158,36 @@ class World:
         self.map_points = self._make_map_points(spec["map_points"])
         self._segments_cache: SegmentSet | None = None
 
+    # ----------------------------------------------------------------- pymunk space
+    @property
+    def space(self) -> pymunk.Space:
+        """The pymunk space; queued additions and removals are applied on first access."""
+        if self._pending is not None:
+            pending, self._pending = self._pending, None
+            for add, objs in pending:
+                if add:
+                    self._space.add(*objs)
+                else:
+                    self._space.remove(*objs)
+        return self._space
+
+    def _space_add(self, *objs) -> None:
+        if self._pending is None:
+            self._space.add(*objs)
+        else:
+            self._pending.append((True, objs))
+
+    def _space_remove(self, *objs) -> None:
+        if self._pending is None:
+            self._space.remove(*objs)
+        else:
+            self._pending.append((False, objs))
+
     # ----------------------------------------------------------------- construction
     def _add_static_segment(self, w: dict, body) -> None:
         shape = pymunk.Segment(body, tuple(w["a"]), tuple(w["b"]), 0.0)
         shape.friction = 0.5
-        self.space.add(shape)
+        self._space_add(shape)
         self._static_rows.append(dict(w, physical=True))
 
     def _add_door(self, d: dict, body) -> None:
@@ -125,7 +196,7 @@ class World:
         shape = pymunk.Segment(body, tuple(a), tuple(b), 0.0)
         door = Door(d["name"], a, b, tuple(d["color"]), d["open"], d["height"], shape)
         if not door.is_open:
-            self.space.add(shape)
+            self._space_add(shape)
         self.doors.append(door)
         # frame posts, always present, in the door colour
         for p0, p1 in ((a, a + u * DOOR_FRAME), (b - u * DOOR_FRAME, b)):
@@ -139,13 +210,13 @@ class World:
         """Add a desk object, table, pillar or box (spec ``objects`` entry) to the world."""
         if o["name"] in self.objects:
             raise WorldSpecError(f"<world>: objects.{o['name']}: duplicate object name")
-        body = self.space.static_body
+        body = self._space.static_body
         if o["shape"] == "circle":
             shape = pymunk.Circle(body, o["radius"], tuple(o["center"]))
         else:
             corners = _box_corners(o["center"], o["size"], o["angle"])
             shape = pymunk.Poly(body, [tuple(p) for p in corners])
-        self.space.add(shape)
+        self._space_add(shape)
         self.objects[o["name"]] = dict(o, body_shape=shape)
         self._segments_cache = None
 
@@ -157,7 +228,7 @@ class World:
         if not o["movable"]:
             self.objects[name] = o
             raise ValueError(f"object {name!r} is not movable (set \"movable\": true in the spec)")
-        self.space.remove(o["body_shape"])
+        self._space_remove(o["body_shape"])
         o = {k: v for k, v in o.items() if k != "body_shape"}
         o["center"] = [float(center[0]), float(center[1])]
         if angle is not None:
@@ -167,16 +238,21 @@ class World:
     def add_person(self, start, goals=(), *, radius: float = 0.25, speed: float = 1.2,
                    name: str | None = None, standing: bool = False, color=(60, 60, 140),
                    height: float = 1.75) -> Person:
-        """Add a pedestrian: a dynamic pymunk circle walking through ``goals`` in turn."""
+        """Add a pedestrian: a dynamic pymunk circle walking through ``goals`` in turn.
+
+        The arguments obey the bounds of a spec's ``people`` entries (see
+        :mod:`repro.world.spec`); the name must differ from every person's and object's.
+        """
         name = name or f"person{len(self.people)}"
-        if any(p.name == name for p in self.people):
-            raise ValueError(f"duplicate person name {name!r}")
+        _check_person(start, goals, radius, speed, standing, height, name)
+        if any(p.name == name for p in self.people) or name in self.objects:
+            raise ValueError(f"add_person: name: duplicate name {name!r}")
         body = pymunk.Body(mass=70.0, moment=float("inf"))
         body.position = (float(start[0]), float(start[1]))
         shape = pymunk.Circle(body, radius)
         shape.friction = 0.0
         shape.elasticity = 0.0
-        self.space.add(body, shape)
+        self._space_add(body, shape)
         person = Person(name=name, body=body, shape=shape, radius=radius, speed=speed,
                         goals=[np.asarray(g, float) for g in goals], standing=standing,
                         color=tuple(int(c) for c in color), height=height)
@@ -185,7 +261,7 @@ class World:
 
     def remove_person(self, name: str) -> None:
         person = self.person(name)
-        self.space.remove(person.body, person.shape)
+        self._space_remove(person.body, person.shape)
         self.people.remove(person)
 
     def person(self, name: str) -> Person:
@@ -195,7 +271,8 @@ class World:
         raise KeyError(f"no person named {name!r}")
 
     def _make_map_points(self, entries: list[dict]) -> np.ndarray:
-        rows = {r["name"]: r for r in self._static_rows}
+        # only walls carry map points (names are unique, see repro.world.spec)
+        rows = {r["name"]: r for r in self._static_rows if r["physical"] and r["kind"] == "wall"}
         pts = []
         for m in entries:
             if "points" in m:
@@ -218,9 +295,9 @@ class World:
         if door.is_open == is_open:
             return
         if is_open:
-            self.space.remove(door.shape)
+            self._space_remove(door.shape)
         else:
-            self.space.add(door.shape)
+            self._space_add(door.shape)
         door.is_open = is_open
         self._segments_cache = None
 
