@@ -1,7 +1,15 @@
 """Command line: one clear error line and exit status 2 for bad input."""
 
+import argparse
+import contextlib
+import io
+import json
 import subprocess
 import sys
+
+import pytest
+
+from repro.cli import build_parser, main
 
 
 def _run(*args):
@@ -28,3 +36,115 @@ def test_bench_sensors_prints_table():
     r = _run("bench", "sensors")
     assert r.returncode == 0
     assert "laser scan, 361 beams" in r.stdout and "x |" in r.stdout
+
+
+# ---------------------------------------------------------------- repro world check
+def _check(*files):
+    """``main(["world", "check", ...])`` in-process: (exit status, stdout, stderr)."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        rc = main(["world", "check", *map(str, files)])
+    return rc, out.getvalue(), err.getvalue()
+
+
+def test_world_check_several_files_one_line_each(tmp_path, worlds_dir):
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"doors": [{"a": [0, 0], "b": [1, 0], "open": "no"}]}))
+    broken = tmp_path / "broken.json"
+    broken.write_bytes(b"\xff\xfe{")
+    good = sorted(worlds_dir.glob("*.json"))
+    rc, out, err = _check(good[0], bad, good[1], broken, tmp_path / "missing.json")
+    assert rc == 2
+    assert out.splitlines() == [ln for ln in out.splitlines() if ": ok: world " in ln]
+    assert [ln.split(": ok:")[0] for ln in out.splitlines()] == [str(good[0]), str(good[1])]
+    assert err.splitlines() == [
+        f"{bad}: doors[0].open: expected true or false, got string \"no\"",
+        f"{broken}: <file>: not UTF-8 text (byte 0xff at line 1 column 1)",
+        f"{tmp_path / 'missing.json'}: <file>: cannot read (No such file or directory)",
+    ]
+
+
+def test_world_check_all_shipped_worlds_pass(worlds_dir):
+    files = sorted(worlds_dir.glob("*.json"))
+    rc, out, err = _check(*files)
+    assert rc == 0 and err == "" and len(out.splitlines()) == len(files)
+
+
+def test_world_check_subprocess_has_no_traceback(tmp_path):
+    deep = tmp_path / "deep.json"
+    deep.write_text("[" * 200_000)
+    r = subprocess.run([sys.executable, "-m", "repro", "world", "check", str(deep)],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr == f"{deep}: <json>: nested too deeply for the JSON parser\n"
+
+
+def test_world_check_counts_are_pluralised(tmp_path):
+    one = tmp_path / "one.json"
+    one.write_text(json.dumps({
+        "polylines": [{"points": [[0, 0], [4, 0], [4, 4], [0, 4]], "closed": True}],
+        "doors": [{"a": [1, 0], "b": [2, 0]}], "lights": [[1, 1]],
+        "objects": [{"center": [3, 3], "shape": "circle", "radius": 0.2}],
+        "people": [{"start": [1, 2]}], "map_points": [{"points": [[0, 1, 1]]}]}))
+    rc, out, err = _check(one)
+    assert rc == 0 and err == ""
+    assert ("world 'one': 7 surfaces, 1 door, 1 light, 1 object, 1 person, 1 map point, "
+            "2 cylinders, dt = 0.05 s") in out
+    assert "1 doors" not in out and "1 people" not in out
+
+
+def test_world_check_warns_but_passes(tmp_path):
+    empty = tmp_path / "empty.json"
+    empty.write_text("{}")
+    outside = tmp_path / "outside.json"
+    outside.write_text(json.dumps({
+        "polylines": [{"points": [[0, 0], [4, 0], [4, 4], [0, 4]], "closed": True}],
+        "people": [{"name": "p", "start": [1, 1], "goals": [[9, 1]]}],
+        "meta": {"robot_start": [-3, 2, 0]}}))
+    rc, out, err = _check(empty, outside)
+    assert rc == 0
+    assert f"{empty}: ok: " in out and "(1 warning)" in out and "(3 warnings)" in out
+    lines = err.splitlines()
+    assert lines[0] == (f"{empty}: walls: warning: no walls: nothing bounds the world, people "
+                        "and rays leave it")
+    assert lines[1].startswith(f"{outside}: meta.robot_start: warning: the robot start (-3, 2) "
+                               "is outside every room")
+    assert lines[2].startswith(f"{outside}: people[0].goals[0]: warning: the goal (9, 1) is "
+                               "outside every room")
+    assert lines[3].startswith(f"{outside}: people[0].goals[0]: warning: unreachable: ")
+    assert len(lines) == 4
+
+
+def test_world_check_caps_the_warnings(tmp_path):
+    many = tmp_path / "many.json"
+    many.write_text(json.dumps({"walls": [{"a": [0, 0], "b": [1, 0]}],
+                                "people": [{"start": [i, 5]} for i in range(31)]}))
+    rc, out, err = _check(many)
+    assert rc == 0 and "(31 warnings)" in out
+    lines = err.splitlines()
+    assert len(lines) == 21 and lines[-1] == f"{many}: ...: warning: 11 more warnings not shown"
+
+
+def test_world_check_needs_a_file():
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), pytest.raises(SystemExit) as exc:
+        main(["world", "check"])
+    assert exc.value.code == 2 and "usage: repro world check" in err.getvalue()
+
+
+def test_help_has_program_name_and_no_markup():
+    parser = build_parser()
+    assert parser.prog == "repro"
+    texts = [parser.format_help()]
+    stack = [parser]
+    while stack:
+        p = stack.pop()
+        for action in p._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for sub in action.choices.values():
+                    texts.append(sub.format_help())
+                    stack.append(sub)
+    assert len(texts) >= 7
+    for text in texts:
+        assert "`" not in text and "``" not in text and ":func:" not in text, text
+        assert text.startswith("usage: repro")

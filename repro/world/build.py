@@ -17,6 +17,7 @@ from repro.world.spec import (
     RADIUS_MAX,
     SPEED_MAX,
     WorldSpecError,
+    gc_paused,
     load_spec,
     validate_spec,
 )
@@ -121,6 +122,10 @@ class World:
     """
 
     def __init__(self, spec: dict, seed: int | None = None):
+        with gc_paused():
+            self._build(spec, seed)
+
+    def _build(self, spec: dict, seed: int | None) -> None:
         self.spec = spec
         self.name = spec["name"]
         self.dt = spec["dt"]

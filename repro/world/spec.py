@@ -37,9 +37,9 @@ and ``standing`` are JSON ``true``/``false`` (``"no"``, ``0`` and ``null`` are e
 ``seed`` and ``count`` are whole numbers. Colours are three whole numbers in 0..255. Unknown
 fields are errors (``meta`` is the free-form place for anything else).
 
-Names are strings of 1 to 100 printable characters, unique across walls (including the pieces
-``<name>.<j>`` of polylines), doors, posters, objects and people, and also across the names of
-the surfaces the builder derives from them (a door's frame posts ``<door>.frame``, a box's faces
+Names are strings of 1 to 100 printable characters, unique across walls, polylines (and their
+pieces ``<name>.<j>``), doors, posters, objects and people, and also across the names of the
+surfaces the builder derives from them (a door's frame posts ``<door>.frame``, a box's faces
 ``<object>.0`` .. ``<object>.3``).
 
 Kinds. A wall (or polyline) has kind ``"wall"``; a poster ``"poster"``; an object one of
@@ -69,6 +69,8 @@ Bounds (metres, seconds, radians):
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import json
 import math
 import numbers
@@ -114,6 +116,23 @@ class WorldSpecError(ValueError):
     """A world specification is malformed; the message is one line: ``file: field: problem``."""
 
 
+@contextlib.contextmanager
+def gc_paused():
+    """Pause Python's cyclic garbage collector while a large world is read or built.
+
+    Bulk loading allocates hundreds of thousands of objects that all stay alive; every
+    collection the allocations trigger walks them again, which was half the time of loading
+    a world with 100,000 walls. Only the timing changes, never a result.
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 # ------------------------------------------------------------------------------ messages
 def one_line(text: str) -> str:
     """``text`` with every non-printable character (newlines, surrogates ...) escaped."""
@@ -146,7 +165,10 @@ def show(value: Any, limit: int = 60) -> str:
     if value is None:
         return "null"
     if isinstance(value, numbers.Integral) and int(value).bit_length() > 200:
-        return f"an integer of about {int(int(value).bit_length() * 0.30103) + 1} digits"
+        try:
+            return f"an integer of {len(str(abs(int(value))))} digits"
+        except ValueError:  # beyond Python's int-string conversion limit
+            return f"an integer of about {int(int(value).bit_length() * 0.30103) + 1} digits"
     if isinstance(value, float):
         text = repr(value)
     elif isinstance(value, list | tuple) and len(value) > 8:
@@ -184,9 +206,12 @@ class _Checker:
 
     def number(self, value: Any, field: str, lo: float | None = None, hi: float | None = None,
                *, lo_open: bool = False) -> float:
-        if isinstance(value, bool) or not isinstance(value, numbers.Real):
-            self.fail(field, f"expected a number, got {_what(value)}")
-        if isinstance(value, numbers.Integral):
+        kind = type(value)
+        if kind is not float and kind is not int:  # (exact types first: ABC checks are slow)
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                self.fail(field, f"expected a number, got {_what(value)}")
+            value = int(value) if isinstance(value, numbers.Integral) else float(value)
+        if type(value) is int:
             if abs(value) > 2**53:  # too large for the checks below (and for a float)
                 self.fail(field, f"must be in [{lo:g}, {hi:g}], got {show(value)}")
         elif not math.isfinite(value):
@@ -219,25 +244,39 @@ class _Checker:
                              f"got {show(value)}")
         return value
 
-    def register(self, name: str, field: str, owner: str, given: bool = True) -> None:
-        """Claim ``name`` for ``owner``; names are unique across all kinds of item."""
+    def register(self, name: str, field: str, owner: str, given: bool = True,
+                 derived: str = "") -> None:
+        """Claim ``name`` for ``owner``; names are unique across all kinds of item.
+
+        ``derived`` describes a name the builder makes from the entry's (e.g. "of its face").
+        """
         prev = self.names.get(name)
         if prev is not None:
-            self.fail(field, f"duplicate name {show(name)} (already used by {prev})"
+            self.fail(field, f"duplicate name {show(name)}{' ' + derived if derived else ''} "
+                             f"(already used by {prev})"
                              + ("" if given else "; this entry has it by default, name it"))
         self.names[name] = owner
 
     def point(self, value: Any, field: str, dim: int = 2) -> list[float]:
-        if not isinstance(value, list | tuple) or len(value) != dim:
+        if (type(value) is not list and not isinstance(value, list | tuple)) or len(value) != dim:
             self.fail(field, f"expected a list of {dim} numbers, got {_what(value)}")
-        return [self.number(v, f"{field}[{i}]", -COORD_MAX, COORD_MAX)
-                for i, v in enumerate(value)]
+        out = []
+        for v in value:  # fast path for plain numbers in range (NaN fails the comparison)
+            if (type(v) is float or type(v) is int) and -COORD_MAX <= v <= COORD_MAX:
+                out.append(float(v))
+            else:
+                return [self.number(v, f"{field}[{i}]", -COORD_MAX, COORD_MAX)
+                        for i, v in enumerate(value)]
+        return out
 
     def color(self, value: Any, field: str) -> list[int]:
         if not isinstance(value, list | tuple) or len(value) != 3:
             self.fail(field, f"expected [r, g, b] with whole numbers 0..255, got {_what(value)}")
         out = []
         for i, v in enumerate(value):
+            if type(v) is int and 0 <= v <= 255:
+                out.append(v)
+                continue
             if (isinstance(v, bool) or not isinstance(v, numbers.Real)
                     or not (isinstance(v, numbers.Integral) or math.isfinite(v))
                     or not 0 <= v <= 255 or v != int(v)):
@@ -347,11 +386,13 @@ def _walls(c: _Checker, raw: dict, defaults: dict) -> list[dict]:
         if closed:
             pts.append(pts[0])
         base = c.name(pl.get("name", f"poly{i}"), f"{field}.name")
+        c.register(base, f"{field}.name", field, "name" in pl)
         props = _surface(c, pl, field, defaults)
         for j in range(len(pts) - 1):
             c.segment(pts[j], pts[j + 1], f"{field}.points[{(j + 1) % (len(pts) - closed)}]")
             name = f"{base}.{j}"
-            c.register(name, f"{field}.name", f"{field} (its piece {name})", "name" in pl)
+            c.register(name, f"{field}.name", f"{field} (its piece {name})", "name" in pl,
+                       "of a piece of the polyline")
             walls.append({"a": pts[j], "b": pts[j + 1], "name": name, **props})
     return walls
 
@@ -365,7 +406,8 @@ def _doors(c: _Checker, raw: dict, wall_height: float) -> list[dict]:
         c.segment(a, b, field)
         name = c.name(d.get("name", f"door{i}"), f"{field}.name")
         c.register(name, f"{field}.name", field, "name" in d)
-        c.register(f"{name}.frame", f"{field}.name", f"{field} (its frame {name}.frame)")
+        c.register(f"{name}.frame", f"{field}.name", f"{field} (its frame {name}.frame)",
+                   derived="of the door's frame posts")
         doors.append({
             "name": name, "a": a, "b": b, "open": c.boolean(d.get("open", False), f"{field}.open"),
             "color": c.color(d.get("color", [150, 75, 30]), f"{field}.color"),
@@ -432,7 +474,8 @@ def _objects(c: _Checker, raw: dict) -> list[dict]:
             obj["size"] = [c.number(v, f"{field}.size[{j}]", 0.0, SIZE_MAX, lo_open=True)
                            for j, v in enumerate(size)]
             for j in range(4):
-                c.register(f"{name}.{j}", f"{field}.name", f"{field} (its face {name}.{j})")
+                c.register(f"{name}.{j}", f"{field}.name", f"{field} (its face {name}.{j})",
+                           derived="of a face of the box")
         else:
             if "radius" not in o:
                 c.fail(f"{field}.radius", "a circle needs a radius")
@@ -537,7 +580,8 @@ def _meta(c: _Checker, meta: Any) -> dict:
     while stack:
         value, field, depth = stack.pop()
         if depth > META_DEPTH_MAX:
-            c.fail(field, f"nested more than {META_DEPTH_MAX} levels deep")
+            c.fail("meta", f"nested more than {META_DEPTH_MAX} levels deep "
+                           f"(at {field[:60]}...)")
         if isinstance(value, dict):
             for k, v in value.items():
                 if not isinstance(k, str):
@@ -566,6 +610,11 @@ def validate_spec(raw: Any, source: str = "<spec>") -> dict:
     WorldSpecError
         One line ``source: field: problem`` for the first problem found.
     """
+    with gc_paused():
+        return _validate(raw, source)
+
+
+def _validate(raw: Any, source: str) -> dict:
     c = _Checker(one_line(str(source)))
     if not isinstance(raw, dict):
         c.fail("<top>", f"expected a JSON object, got {_what(raw)}")
@@ -650,25 +699,30 @@ def read_spec_file(path: str | Path) -> Any:
     """Read and parse a spec file (not yet validated); one-line errors for every failure."""
     path = Path(path)
     src = one_line(str(path))
+    problem = None
     try:
         st = path.stat()
         if stat.S_ISDIR(st.st_mode):
-            raise WorldSpecError(f"{src}: <file>: cannot read (it is a directory)")
-        if not stat.S_ISREG(st.st_mode):
-            raise WorldSpecError(f"{src}: <file>: cannot read (not a regular file)")
-        if st.st_size > FILE_BYTES_MAX:
-            raise WorldSpecError(f"{src}: <file>: {st.st_size} bytes, more than the "
-                                 f"{FILE_BYTES_MAX // 2**20} MB limit")
-        data = path.read_bytes()
+            problem = "cannot read (it is a directory)"
+        elif not stat.S_ISREG(st.st_mode):
+            problem = "cannot read (not a regular file)"
+        elif st.st_size > FILE_BYTES_MAX:
+            problem = f"{st.st_size} bytes, more than the {FILE_BYTES_MAX // 2**20} MB limit"
+        else:
+            data = path.read_bytes()
     except OSError as exc:
-        raise WorldSpecError(one_line(f"{src}: <file>: cannot read "
-                                      f"({exc.strerror or type(exc).__name__})")) from None
+        problem = f"cannot read ({exc.strerror or type(exc).__name__})"
+    except ValueError as exc:  # e.g. a NUL byte in the path
+        problem = f"cannot read ({exc})"
+    if problem is not None:
+        raise WorldSpecError(one_line(f"{src}: <file>: {problem}"))
     return parse_json(data, str(path))
 
 
 def load_spec(path: str | Path) -> dict:
     """Read and validate a world spec file. Raises :class:`WorldSpecError` on any problem."""
-    return validate_spec(read_spec_file(path), str(path))
+    with gc_paused():
+        return validate_spec(read_spec_file(path), str(path))
 
 
 def dump_spec(spec: dict) -> str:

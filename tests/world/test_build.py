@@ -1,9 +1,12 @@
 """World building and stepping: doors, objects, crowd, determinism."""
 
+import hashlib
+
 import numpy as np
+import pymunk
 import pytest
 
-from repro.world import build_world, load_world
+from repro.world import WorldSpecError, build_world, load_world
 
 
 def test_same_seed_same_crowd_bit_for_bit(worlds_dir):
@@ -78,3 +81,171 @@ def test_map_points_lie_on_their_wall(worlds_dir):
     on_south = np.isclose(w.map_points[:, 1], 0.0)
     assert np.all(on_north | on_south)
     assert np.all((w.map_points[:, 2] >= 0.3) & (w.map_points[:, 2] <= 2.2))
+
+
+# ---------------------------------------------------------------- numbers pinned across changes
+def _world_digest(w) -> str:
+    """sha256 over segments(), circles(), map points, lights and people after 100 steps."""
+    h = hashlib.sha256()
+
+    def arr(x):
+        x = np.ascontiguousarray(x)
+        h.update(str(x.dtype).encode())
+        h.update(str(x.shape).encode())
+        h.update(x.tobytes())
+
+    def strs(xs):
+        h.update("\x1f".join(xs).encode())
+        h.update(b"\x1e")
+
+    s = w.segments()
+    for f in ("a", "b", "color", "height", "bottom"):
+        arr(getattr(s, f))
+    for f in ("texture", "kind", "name"):
+        strs(getattr(s, f))
+    c = w.circles()
+    for f in ("center", "radius", "color", "height", "bottom"):
+        arr(getattr(c, f))
+    for f in ("kind", "name"):
+        strs(getattr(c, f))
+    arr(w.map_points)
+    arr(w.lights)
+    w.step(100)
+    arr(np.array([p.body.position for p in w.people], float).reshape(-1, 2))
+    arr(w.circles().center)
+    return h.hexdigest()
+
+
+# computed with the loader and builder before the spec validation was tightened and the pymunk
+# space was made lazy: the shipped worlds must give bit-identical geometry and crowds
+PINNED = {
+    "corridor": "ee447e602a4381010808722c0eed1b6c50cce0c411e2bebc8f30e1ed37829564",
+    "kluge_station": "e967e22fc2b84c3a16c97b60a69d9770799d997d1c22966e57aa3f3336d5b9f8",
+    "martin_office": "12b62d341ab74acd5993e0ec5a6db673ebff1f47897e98f60ee5922d35a5c174",
+    "porta_room": "63e9234a2e177185588734e3022baf60dc271734c64ba0782d359b608b081792",
+    "room": "a98ea99282f9218690cb9fbb3e31cfc69d22053a037f3f70cd4e0b9a38b0f5eb",
+    "station": "dc8714c1337354fcbac736c99de639eacf901b5e3996d8bbd744750b525b3855",
+}
+
+
+def test_shipped_worlds_are_bit_identical_to_the_pinned_digests(worlds_dir):
+    got = {f.stem: _world_digest(load_world(f)) for f in sorted(worlds_dir.glob("*.json"))}
+    assert got == PINNED
+
+
+# ---------------------------------------------------------------- the lazy pymunk space
+def _eager_shapes(w):
+    return len(w._space.shapes), len(w._space.bodies)
+
+
+def test_space_is_filled_on_first_use_in_call_order():
+    spec = {"walls": [{"a": [0, 0], "b": [10, 0]}, {"a": [0, 4], "b": [10, 4]}],
+            "doors": [{"name": "d", "a": [10, 0], "b": [10, 4]}],
+            "objects": [{"name": "box", "center": [5, 2], "size": [0.5, 0.5],
+                         "movable": True}],
+            "people": [{"name": "p", "start": [1, 2], "goals": [[9, 2]]}]}
+    w = build_world(spec)
+    assert _eager_shapes(w) == (0, 0)  # nothing added yet
+    w.set_door("d", True)
+    w.move_object("box", (6, 2))
+    w.add_person((2, 1), [(8, 1)], name="q")
+    assert _eager_shapes(w) == (0, 0)
+    space = w.space
+    # 2 walls + box (door opened again) + 2 people; the moved box replaces the old one
+    assert len(space.shapes) == 5 and len(space.bodies) == 2
+    assert w.objects["box"]["body_shape"] in space.shapes
+    w.set_door("d", False)  # after the first use, changes go straight to the space
+    assert len(w.space.shapes) == 6
+
+
+def test_lazy_space_steps_like_an_eager_one():
+    spec = {"polylines": [{"points": [[0, 0], [10, 0], [10, 4], [0, 4]], "closed": True}],
+            "doors": [{"name": "d", "a": [5, 0], "b": [5, 4]}],
+            "people": [{"name": f"p{i}", "start": [1 + i, 1 + i % 3], "goals": [[9, 2]]}
+                       for i in range(4)]}
+    lazy = build_world(spec, seed=1)
+    eager = build_world(spec, seed=1)
+    _ = eager.space  # fill at once
+    for w in (lazy, eager):
+        w.set_door("d", True)
+        w.step(50)
+    assert np.array_equal(np.array([p.body.position for p in lazy.people]),
+                          np.array([p.body.position for p in eager.people]))
+
+
+# ---------------------------------------------------------------- posters: drawn, never physical
+def test_posters_are_seen_by_the_camera_only():
+    from repro.sensors import cast_rays, cast_rays_pymunk
+
+    w = build_world({"walls": [{"a": [3, -2], "b": [3, 2], "name": "w"}],
+                     "posters": [{"a": [2.99, -0.5], "b": [2.99, 0.5], "name": "p"}],
+                     "people": [{"name": "x", "start": [1, 0], "goals": [[2.95, 0]]}]})
+    seg = w.segments()
+    assert seg.kind[seg.name.index("p")] == "poster"
+    assert len(w.space.shapes) == 2  # the wall and the person: no shape for the poster
+    d, hit = cast_rays(w, (2.0, 0.0), [[1.0, 0.0]], 10.0, include_circles=False)
+    assert d[0] == pytest.approx(1.0) and seg.name[hit[0]] == "w"  # the ray passes the poster
+    assert cast_rays_pymunk(w, (2.0, 0.0), [[1.0, 0.0]], 10.0)[0] == pytest.approx(1.0)
+    with pytest.raises(WorldSpecError, match="cannot be kind \"poster\""):
+        build_world({"walls": [{"a": [3, -2], "b": [3, 2], "kind": "poster"}]})
+
+
+def test_every_laser_visible_surface_is_physical_except_door_frames(worlds_dir):
+    """cast_rays (ignoring posters) and pymunk agree on every shipped world, door frames aside."""
+    from repro.sensors import cast_rays, cast_rays_pymunk
+
+    for f in sorted(worlds_dir.glob("*.json")):
+        w = load_world(f)
+        x0, y0, x1, y1 = w.bounds()
+        rng = np.random.default_rng(0)
+        origins = rng.uniform([x0, y0], [x1, y1], (40, 2))
+        ang = rng.uniform(-np.pi, np.pi, 40)
+        dirs = np.column_stack([np.cos(ang), np.sin(ang)])
+        for o, d in zip(origins, dirs, strict=True):
+            if w.space.point_query(tuple(o), 0.05, pymunk.ShapeFilter()):
+                continue  # starting inside or on a shape is the sensors' own case
+            ours, _ = cast_rays(w, o, d[None], 30.0, ignore_kinds=("poster", "door_frame"))
+            ref = cast_rays_pymunk(w, o, d[None], 30.0)
+            assert ours[0] == pytest.approx(ref[0], abs=1e-6), (f.name, o, d)
+
+
+# ---------------------------------------------------------------- map points and names
+def test_map_points_use_the_named_wall_only():
+    w = build_world({"walls": [{"a": [0, 0], "b": [4, 0], "name": "south"},
+                               {"a": [0, 3], "b": [4, 3], "name": "north"}],
+                     "posters": [{"a": [0, 2.99], "b": [1, 2.99], "name": "sign"}],
+                     "map_points": [{"wall": "north", "count": 30}]})
+    assert np.allclose(w.map_points[:, 1], 3.0)
+    with pytest.raises(WorldSpecError, match="is posters\\[0\\]"):
+        build_world({"walls": [{"a": [0, 0], "b": [4, 0]}],
+                     "posters": [{"a": [0, 0.01], "b": [1, 0.01], "name": "sign"}],
+                     "map_points": [{"wall": "sign"}]})
+
+
+def test_duplicate_door_names_are_refused_so_set_door_is_unambiguous():
+    with pytest.raises(WorldSpecError, match="doors\\[1\\].name: duplicate name"):
+        build_world({"doors": [{"name": "d", "a": [0, 0], "b": [1, 0]},
+                               {"name": "d", "a": [2, 0], "b": [3, 0]}]})
+
+
+@pytest.mark.parametrize("kwargs,arg", [
+    ({"start": (float("nan"), 0)}, "start"),
+    ({"start": (1e308, 0)}, "start"),
+    ({"start": (0, 0, 0)}, "start"),
+    ({"start": "0,0"}, "start"),
+    ({"goals": [(0, float("inf"))]}, "goals\\[0\\]"),
+    ({"radius": 0.0}, "radius"),
+    ({"radius": 1e308}, "radius"),
+    ({"speed": -1.0}, "speed"),
+    ({"speed": True}, "speed"),
+    ({"height": float("nan")}, "height"),
+    ({"standing": "no"}, "standing"),
+    ({"name": ["a"]}, "name"),
+    ({"name": "desk"}, "name"),
+])
+def test_add_person_refuses_bad_arguments(kwargs, arg):
+    w = build_world({"objects": [{"name": "desk", "center": [5, 5], "size": [1, 1]}]})
+    args = {"start": (1.0, 1.0), "goals": [(2.0, 2.0)], **kwargs}
+    with pytest.raises(ValueError, match=f"^add_person: {arg}: "):
+        w.add_person(args.pop("start"), args.pop("goals"), **args)
+    assert w.people == []
