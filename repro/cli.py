@@ -43,10 +43,14 @@ def _world_check_one(path: Path) -> bool:
     try:
         spec = load_spec(path)
         world = World(spec)
+        warnings = suspicious(spec)
     except WorldSpecError as exc:
         print(exc, file=sys.stderr)
         return False
-    warnings = suspicious(spec)
+    except (Exception, RecursionError, MemoryError) as exc:  # a bug, but still one line
+        print(one_line(f"{src}: <internal>: unexpected {type(exc).__name__} while checking "
+                       f"(please report): {exc}")[:500], file=sys.stderr)
+        return False
     print(f"{src}: ok: {_world_summary(world)}"
           + (f" ({_plural(len(warnings), 'warning')})" if warnings else ""))
     for field, problem in warnings[:MAX_WARNINGS]:

@@ -148,3 +148,18 @@ def test_help_has_program_name_and_no_markup():
     for text in texts:
         assert "`" not in text and "``" not in text and ":func:" not in text, text
         assert text.startswith("usage: repro")
+
+
+def test_world_check_reports_an_internal_error_in_one_line(tmp_path, monkeypatch):
+    import repro.world.lint
+
+    def broken(spec):
+        raise ZeroDivisionError("boom\nsecond line")
+
+    monkeypatch.setattr(repro.world.lint, "suspicious", broken)
+    path = tmp_path / "w.json"
+    path.write_text("{}")
+    rc, out, err = _check(path)
+    assert rc == 2 and out == ""
+    assert err == (f"{path}: <internal>: unexpected ZeroDivisionError while checking (please "
+                   "report): boom\\nsecond line\n")

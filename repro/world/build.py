@@ -16,9 +16,9 @@ from repro.world.spec import (
     HEIGHT_MAX,
     RADIUS_MAX,
     SPEED_MAX,
-    WorldSpecError,
     gc_paused,
     load_spec,
+    validate_object,
     validate_spec,
 )
 
@@ -153,7 +153,7 @@ class World:
             self._add_door(d, body)
         self.objects: dict[str, dict] = {}
         for o in spec["objects"]:
-            self.add_object(o)
+            self._add_object(o)
         self.lights = np.array(spec["lights"], float).reshape(-1, 2)
         self.people: list[Person] = []
         for p in spec["people"]:
@@ -212,9 +212,14 @@ class World:
             })
 
     def add_object(self, o: dict) -> None:
-        """Add a desk object, table, pillar or box (spec ``objects`` entry) to the world."""
-        if o["name"] in self.objects:
-            raise WorldSpecError(f"<world>: objects.{o['name']}: duplicate object name")
+        """Add a desk object, table, pillar or box (a spec ``objects`` entry) to the world.
+
+        The entry is validated like one in a spec file (types, bounds, kind), and its name
+        (and its faces' names) must differ from every other name in the world.
+        """
+        self._add_object(validate_object(o, self._names(), source="add_object"))
+
+    def _add_object(self, o: dict) -> None:
         body = self._space.static_body
         if o["shape"] == "circle":
             shape = pymunk.Circle(body, o["radius"], tuple(o["center"]))
@@ -225,20 +230,35 @@ class World:
         self.objects[o["name"]] = dict(o, body_shape=shape)
         self._segments_cache = None
 
+    def _names(self, skip: str | None = None) -> set[str]:
+        """Every name in use (surfaces, doors, objects and their faces, people)."""
+        names = {r["name"] for r in self._static_rows} | {d.name for d in self.doors}
+        names |= {p.name for p in self.people}
+        for n, o in self.objects.items():
+            if n != skip:
+                names.add(n)
+                if o["shape"] == "box":
+                    names.update(f"{n}.{j}" for j in range(4))
+        return names
+
     def move_object(self, name: str, center, angle: float | None = None) -> None:
-        """Move a movable object (e.g. desk items between training and test runs)."""
+        """Move a movable object (e.g. desk items between training and test runs).
+
+        ``center`` (and ``angle``) obey the spec's bounds; on any error the object stays.
+        """
         if name not in self.objects:
             raise KeyError(f"no object named {name!r}; objects: {sorted(self.objects)}")
-        o = self.objects.pop(name)
-        if not o["movable"]:
-            self.objects[name] = o
+        old = self.objects[name]
+        if not old["movable"]:
             raise ValueError(f"object {name!r} is not movable (set \"movable\": true in the spec)")
-        self._space_remove(o["body_shape"])
-        o = {k: v for k, v in o.items() if k != "body_shape"}
-        o["center"] = [float(center[0]), float(center[1])]
+        o = {k: v for k, v in old.items() if k != "body_shape"}
+        o["center"] = list(center) if isinstance(center, np.ndarray) else center
         if angle is not None:
-            o["angle"] = float(angle)
-        self.add_object(o)
+            o["angle"] = angle
+        o = validate_object(o, self._names(skip=name), source="move_object")
+        del self.objects[name]
+        self._space_remove(old["body_shape"])
+        self._add_object(o)
 
     def add_person(self, start, goals=(), *, radius: float = 0.25, speed: float = 1.2,
                    name: str | None = None, standing: bool = False, color=(60, 60, 140),
@@ -297,6 +317,9 @@ class World:
         door = next((d for d in self.doors if d.name == name), None)
         if door is None:
             raise KeyError(f"no door named {name!r}; doors: {[d.name for d in self.doors]}")
+        if not isinstance(is_open, bool | np.bool_):
+            raise ValueError(f"set_door: is_open: expected True or False, got {is_open!r}")
+        is_open = bool(is_open)
         if door.is_open == is_open:
             return
         if is_open:

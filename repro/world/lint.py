@@ -8,9 +8,10 @@ returns ``(field, problem)`` pairs; ``python -m repro world check`` prints them 
 - ``meta.robot_start`` (a pose ``[x, y]`` or ``[x, y, theta]``, the convention of the shipped
   worlds), a person's start or a walking person's goal outside every room: one of
   :data:`N_RAYS` rays from it leaves the world without meeting a wall or a door;
-- a goal inside a box or round object, or one that a walking person cannot reach: the crowd
-  model steers straight at the current goal (:mod:`repro.world.crowd`), so a wall or a closed
-  door on the straight line from the previous goal (or the start) stops the person there;
+- a person's start or goal inside a box or round object, or a goal that a walking person
+  cannot reach: the crowd model steers straight at the current goal
+  (:mod:`repro.world.crowd`), so a wall or a closed door on the straight line from the
+  previous goal (or the start) stops the person there;
 - a poster not hanging on a wall or door (an end farther than :data:`POSTER_GAP` from every one).
 """
 
@@ -126,7 +127,12 @@ def suspicious(spec: dict) -> list[tuple[str, str]]:
                 out.append((field, f"{what} {_fmt(pt)} is outside every room (a ray from it "
                                    "meets no wall or door)"))
 
+    objects = spec["objects"]
     for i, p in enumerate(spec["people"]):
+        inside = next((o["name"] for o in objects if _inside_object(p["start"], o)), None)
+        if inside is not None:
+            out.append((f"people[{i}].start", f"the start {_fmt(p['start'])} is inside object "
+                                              f"{inside!r}"))
         if p["standing"] or not p["goals"]:
             continue
         goals = p["goals"]
@@ -135,7 +141,7 @@ def suspicious(spec: dict) -> list[tuple[str, str]]:
         if len(goals) > 1:
             legs.append((goals[-1], goals[0], 0))
         for j, g in enumerate(goals):
-            for o in spec["objects"]:
+            for o in objects:
                 if _inside_object(g, o):
                     out.append((f"people[{i}].goals[{j}]", f"the goal {_fmt(g)} is inside "
                                                           f"object {o['name']!r}"))

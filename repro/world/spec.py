@@ -525,9 +525,12 @@ def _map_points(c: _Checker, raw: dict, walls: list[dict], ceiling: float) -> li
             c.fail(f"{field}.wall", f"expected a wall name (a string), got {_what(wall_name)}")
         w = by_name.get(wall_name)
         if w is None:
-            other = c.names.get(wall_name)
-            hint = (f" ({show(wall_name)} is {other}: map points lie on walls)" if other
-                    else "")
+            other = c.names.get(wall_name, "")
+            if other.startswith("polylines[") and other.endswith("]"):
+                hint = f" ({show(wall_name)} is {other}: name one of its pieces, e.g. " \
+                       f"{show(wall_name + '.0')})"
+            else:
+                hint = f" ({show(wall_name)} is {other}: map points lie on walls)" if other else ""
             c.fail(f"{field}.wall", f"no wall named {show(wall_name)}{hint}")
         count = c.whole(m.get("count", 20), f"{field}.count", 0, COUNT_MAX)
         total += count
@@ -597,6 +600,19 @@ def _meta(c: _Checker, meta: Any) -> dict:
         elif not (value is None or isinstance(value, str | bool | int | float)):
             c.fail(field, f"expected plain JSON, got {_what(value)}")
     return meta
+
+
+def validate_object(raw: Any, taken=(), source: str = "<object>") -> dict:
+    """Validate one ``objects`` entry whose name must not be in ``taken`` (for World.add_object).
+
+    Raises
+    ------
+    WorldSpecError
+        One line ``source: objects[0].field: problem``.
+    """
+    c = _Checker(one_line(str(source)))
+    c.names = dict.fromkeys(taken, "another item of the world")
+    return _objects(c, {"objects": [raw]})[0]
 
 
 def validate_spec(raw: Any, source: str = "<spec>") -> dict:

@@ -249,3 +249,53 @@ def test_add_person_refuses_bad_arguments(kwargs, arg):
     with pytest.raises(ValueError, match=f"^add_person: {arg}: "):
         w.add_person(args.pop("start"), args.pop("goals"), **args)
     assert w.people == []
+
+
+@pytest.mark.parametrize("entry,match", [
+    ({"name": "mug", "center": [1, 1], "size": [0.1, 0.1]}, "duplicate name \"mug\""),
+    ({"name": "desk.0", "center": [1, 1], "size": [0.1, 0.1]}, "duplicate name \"desk.0\""),
+    ({"name": "w", "center": [1, 1], "size": [0.1, 0.1]}, "duplicate name \"w\""),
+    ({"name": "d.frame", "center": [1, 1], "size": [0.1, 0.1]}, "duplicate name"),
+    ({"name": "p", "center": [1, 1], "size": [0.1, 0.1]}, "duplicate name \"p\""),
+    ({"name": "new", "center": [1, 1]}, "needs size"),
+    ({"name": "new", "center": [float("nan"), 1], "size": [1, 1]}, "finite"),
+    ({"name": "new", "center": [1, 1], "size": [1, 1], "kind": "poster"}, "cannot be kind"),
+    ({"name": "new", "center": [1, 1], "size": [1, 1], "movable": "yes"}, "true or false"),
+])
+def test_add_object_validates_like_a_spec(entry, match):
+    w = build_world({"walls": [{"a": [0, 0], "b": [4, 0], "name": "w"}],
+                     "doors": [{"a": [0, 4], "b": [1, 4], "name": "d"}],
+                     "objects": [{"name": "mug", "center": [2, 2], "size": [0.1, 0.1],
+                                  "movable": True},
+                                 {"name": "desk", "center": [3, 3], "size": [1, 1]}],
+                     "people": [{"name": "p", "start": [1, 1]}]})
+    before = len(w.segments())
+    with pytest.raises(WorldSpecError, match=f"^add_object: objects\\[0\\]\\..*{match}"):
+        w.add_object(entry)
+    assert len(w.segments()) == before
+    w.add_object({"name": "new", "center": [1, 2], "shape": "circle", "radius": 0.1})
+    assert "new" in w.circles().name
+
+
+def test_move_object_validates_and_keeps_the_object_on_error():
+    w = build_world({"objects": [{"name": "mug", "center": [1, 1], "size": [0.1, 0.1],
+                                  "movable": True}]})
+    for bad in [(float("nan"), 0), (1e9, 0), "ab", (1, 2, 3)]:
+        with pytest.raises(WorldSpecError, match="^move_object: objects\\[0\\].center"):
+            w.move_object("mug", bad)
+        assert w.objects["mug"]["center"] == [1.0, 1.0]
+    with pytest.raises(WorldSpecError, match="radians"):
+        w.move_object("mug", (2, 2), angle=90)
+    w.move_object("mug", np.array([2.0, 1.5]))
+    assert w.objects["mug"]["center"] == [2.0, 1.5]
+    assert len(w.space.shapes) == 1
+
+
+def test_set_door_needs_a_boolean():
+    w = build_world({"doors": [{"name": "d", "a": [0, 0], "b": [1, 0]}]})
+    for bad in ("no", 1, None):
+        with pytest.raises(ValueError, match="set_door: is_open: expected True or False"):
+            w.set_door("d", bad)
+    assert w.doors[0].is_open is False
+    w.set_door("d", np.bool_(True))
+    assert w.doors[0].is_open is True

@@ -78,8 +78,10 @@ def test_goal_outside_or_inside_an_object():
     raw = {"polylines": [{"points": BOX, "closed": True}],
            "objects": [{"name": "pillar", "shape": "circle", "center": [5, 2], "radius": 0.5},
                        {"name": "desk", "center": [8, 2], "size": [1, 2], "angle": 0.5}],
-           "people": [{"name": "p", "start": [1, 1], "goals": [[5.1, 2.1], [8, 2.5], [20, 2]]}]}
+           "people": [{"name": "p", "start": [1, 1], "goals": [[5.1, 2.1], [8, 2.5], [20, 2]]},
+                      {"name": "q", "start": [4.9, 1.9], "standing": True}]}
     w = _warn(raw)
+    assert ("people[1].start", "the start (4.9, 1.9) is inside object 'pillar'") in w
     assert ("people[0].goals[0]", "the goal (5.1, 2.1) is inside object 'pillar'") in w
     assert ("people[0].goals[1]", "the goal (8, 2.5) is inside object 'desk'") in w
     assert any(f == "people[0].goals[2]" and "outside every room" in m for f, m in w)

@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 
 from repro.cli import main
 from repro.world import World
+from repro.world.lint import suspicious
 from repro.world.spec import (
     COORD_MAX,
     OBJECT_KINDS,
@@ -169,8 +170,11 @@ def test_any_valid_spec_round_trips(raw):
 
 @settings(max_examples=40, deadline=None)
 @given(raw=valid_specs())
-def test_any_valid_spec_builds_and_steps(raw):
-    world = World(validate_spec(raw, "gen.json"))
+def test_any_valid_spec_builds_steps_and_lints(raw):
+    spec = validate_spec(raw, "gen.json")
+    for field, problem in suspicious(spec):
+        assert isinstance(field, str) and isinstance(problem, str)
+    world = World(spec)
     world.step(3)
     pos = np.array([p.body.position for p in world.people], float).reshape(-1, 2)
     assert np.all(np.isfinite(pos))
