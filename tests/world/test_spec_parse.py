@@ -5,7 +5,7 @@ import os
 
 import pytest
 
-import repro.world.spec as spec_module
+import repro.world.spec.reading as reading_module
 from repro.world import WorldSpecError
 from repro.world.spec import load_spec, parse_json
 
@@ -121,7 +121,7 @@ def test_null_byte_in_path():
 
 
 def test_file_size_limit(tmp_path, monkeypatch):
-    monkeypatch.setattr(spec_module, "FILE_BYTES_MAX", 2**20)
+    monkeypatch.setattr(reading_module, "FILE_BYTES_MAX", 2**20)
     path = tmp_path / "huge.json"
     path.write_bytes(b" " * (2**20 + 1) + b"{}")
     with pytest.raises(WorldSpecError, match=r"huge.json: <file>: 1048579 bytes, more than"):
