@@ -78,37 +78,17 @@ import json
 from pathlib import Path
 from typing import Any
 
-from repro.world.spec import sections
-from repro.world.spec.checks import (  # noqa: F401  (re-exported: the package's constants)
-    ANGLE_MAX,
+from repro.world.spec import checks, sections
+from repro.world.spec.checks import (  # noqa: F401  (the public names of the package)
     COORD_MAX,
-    COUNT_MAX,
-    DEFAULT_MAP_Z,
-    DT_MAX,
-    FILE_BYTES_MAX,
-    GOALS_MAX,
     HEIGHT_MAX,
-    ITEMS_MAX,
-    MAP_POINTS_MAX,
-    META_DEPTH_MAX,
     MIN_LENGTH,
-    NAME_MAX,
     OBJECT_KINDS,
-    PEOPLE_MAX,
-    POSTER_KINDS,
     RADIUS_MAX,
-    SEED_MAX,
-    SHAPES,
     SIZE_MAX,
     SPEED_MAX,
     TEXTURES,
-    TOP_KEYS,
-    WALL_KINDS,
-    WALLS_MAX,
-    Checker,
     WorldSpecError,
-    _key,
-    _what,
     gc_paused,
     one_line,
     show,
@@ -125,7 +105,7 @@ def validate_object(raw: Any, taken=(), source: str = "<object>") -> dict:
     WorldSpecError
         One line ``source: objects[0].field: problem``.
     """
-    c = Checker(one_line(str(source)))
+    c = checks.Checker(one_line(str(source)))
     c.names = dict.fromkeys(taken, "another item of the world")
     return sections.objects(c, {"objects": [raw]})[0]
 
@@ -146,17 +126,17 @@ def validate_spec(raw: Any, source: str = "<spec>") -> dict:
 
 
 def _validate(raw: Any, source: str) -> dict:
-    c = Checker(one_line(str(source)))
+    c = checks.Checker(one_line(str(source)))
     if not isinstance(raw, dict):
-        c.fail("<top>", f"expected a JSON object, got {_what(raw)}")
+        c.fail("<top>", f"expected a JSON object, got {checks.describe(raw)}")
     for key in raw:
-        if key not in TOP_KEYS:
-            c.fail(_key(key),
-                   f"unknown top-level field (allowed: {', '.join(sorted(TOP_KEYS))})")
+        if key not in checks.TOP_KEYS:
+            c.fail(checks.key_text(key),
+                   f"unknown top-level field (allowed: {', '.join(sorted(checks.TOP_KEYS))})")
     stem = Path(str(source)).stem
-    default_name = stem if 1 <= len(stem) <= NAME_MAX and stem.isprintable() else "world"
+    default_name = stem if 1 <= len(stem) <= checks.NAME_MAX and stem.isprintable() else "world"
     spec: dict[str, Any] = {"name": c.name(raw.get("name", default_name), "name")}
-    spec["dt"] = c.number(raw.get("dt", 0.05), "dt", 0.0, DT_MAX, lo_open=True)
+    spec["dt"] = c.number(raw.get("dt", 0.05), "dt", 0.0, checks.DT_MAX, lo_open=True)
     spec["ceiling_height"] = sections.check_height(c, raw.get("ceiling_height", 2.5),
                                                    "ceiling_height")
     spec["wall_height"] = sections.check_height(
@@ -165,13 +145,13 @@ def _validate(raw: Any, source: str) -> dict:
                                     RADIUS_MAX, lo_open=True)
     spec["floor_color"] = c.color(raw.get("floor_color", [120, 110, 100]), "floor_color")
     spec["ceiling_color"] = c.color(raw.get("ceiling_color", [200, 200, 205]), "ceiling_color")
-    spec["seed"] = c.whole(raw.get("seed", 0), "seed", 0, SEED_MAX)
+    spec["seed"] = c.whole(raw.get("seed", 0), "seed", 0, checks.SEED_MAX)
     defaults = {"wall_color": [205, 200, 185], "wall_height": spec["wall_height"]}
     spec["walls"] = sections.walls(c, raw, defaults)
     spec["doors"] = sections.doors(c, raw, spec["wall_height"])
     spec["lights"] = [c.point(p, f"lights[{i}]")
                       for i, p in enumerate(c.listof(raw.get("lights", []), "lights",
-                                                     ITEMS_MAX))]
+                                                     checks.ITEMS_MAX))]
     spec["posters"] = sections.posters(c, raw)
     spec["objects"] = sections.objects(c, raw)
     spec["map_points"] = sections.map_points(c, raw, spec["walls"], spec["ceiling_height"])

@@ -114,11 +114,11 @@ def show(value: Any, limit: int = 60) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
-def _what(value: Any) -> str:
+def describe(value: Any) -> str:
     return "null" if value is None else f"{_jtype(value)} {show(value)}"
 
 
-def _key(key: Any) -> str:
+def key_text(key: Any) -> str:
     if isinstance(key, str) and re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]{0,39}", key):
         return key
     return show(key, 40)
@@ -140,7 +140,7 @@ class Checker:
         kind = type(value)
         if kind is not float and kind is not int:  # (exact types first: ABC checks are slow)
             if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                self.fail(field, f"expected a number, got {_what(value)}")
+                self.fail(field, f"expected a number, got {describe(value)}")
             value = int(value) if isinstance(value, numbers.Integral) else float(value)
         if type(value) is int:
             if abs(value) > 2**53:  # too large for the checks below (and for a float)
@@ -157,19 +157,19 @@ class Checker:
         if isinstance(value, bool) or not isinstance(value, numbers.Real) or (
                 not isinstance(value, numbers.Integral)
                 and not (math.isfinite(value) and value == int(value))):
-            self.fail(field, f"expected a whole number, got {_what(value)}")
+            self.fail(field, f"expected a whole number, got {describe(value)}")
         if not lo <= value <= hi:
             self.fail(field, f"must be a whole number in [{lo}, {hi}], got {show(value)}")
         return int(value)
 
     def boolean(self, value: Any, field: str) -> bool:
         if not isinstance(value, bool):
-            self.fail(field, f"expected true or false, got {_what(value)}")
+            self.fail(field, f"expected true or false, got {describe(value)}")
         return value
 
     def name(self, value: Any, field: str) -> str:
         if not isinstance(value, str):
-            self.fail(field, f"expected a name (a string), got {_what(value)}")
+            self.fail(field, f"expected a name (a string), got {describe(value)}")
         if not 1 <= len(value) <= NAME_MAX or not value.isprintable():
             self.fail(field, f"a name must be 1 to {NAME_MAX} printable characters, "
                              f"got {show(value)}")
@@ -190,7 +190,7 @@ class Checker:
 
     def point(self, value: Any, field: str, dim: int = 2) -> list[float]:
         if (type(value) is not list and not isinstance(value, list | tuple)) or len(value) != dim:
-            self.fail(field, f"expected a list of {dim} numbers, got {_what(value)}")
+            self.fail(field, f"expected a list of {dim} numbers, got {describe(value)}")
         out = []
         for v in value:  # fast path for plain numbers in range (NaN fails the comparison)
             if (type(v) is float or type(v) is int) and -COORD_MAX <= v <= COORD_MAX:
@@ -202,7 +202,7 @@ class Checker:
 
     def color(self, value: Any, field: str) -> list[int]:
         if not isinstance(value, list | tuple) or len(value) != 3:
-            self.fail(field, f"expected [r, g, b] with whole numbers 0..255, got {_what(value)}")
+            self.fail(field, f"expected [r, g, b] with whole numbers 0..255, got {describe(value)}")
         out = []
         for i, v in enumerate(value):
             if type(v) is int and 0 <= v <= 255:
@@ -212,13 +212,13 @@ class Checker:
                     or not (isinstance(v, numbers.Integral) or math.isfinite(v))
                     or not 0 <= v <= 255 or v != int(v)):
                 self.fail(f"{field}[{i}]",
-                          f"colour channel must be a whole number in 0..255, got {_what(v)}")
+                          f"colour channel must be a whole number in 0..255, got {describe(v)}")
             out.append(int(v))
         return out
 
     def listof(self, value: Any, field: str, max_len: int) -> list:
         if not isinstance(value, list | tuple):
-            self.fail(field, f"expected a list, got {_what(value)}")
+            self.fail(field, f"expected a list, got {describe(value)}")
         if len(value) > max_len:
             self.fail(field, f"at most {max_len} entries, got {len(value)}")
         return value
@@ -226,10 +226,10 @@ class Checker:
     def obj(self, value: Any, field: str, allowed: set[str], required: tuple[str, ...] = ()
             ) -> dict:
         if not isinstance(value, dict):
-            self.fail(field, f"expected an object, got {_what(value)}")
+            self.fail(field, f"expected an object, got {describe(value)}")
         for key in value:
             if key not in allowed:
-                self.fail(f"{field}.{_key(key)}",
+                self.fail(f"{field}.{key_text(key)}",
                           f"unknown field (allowed: {', '.join(sorted(allowed))})")
         for key in required:
             if key not in value:
@@ -238,7 +238,7 @@ class Checker:
 
     def choice(self, value: Any, field: str, options: tuple[str, ...]) -> str:
         if not isinstance(value, str) or value not in options:
-            self.fail(field, f"must be one of {', '.join(options)}, got {_what(value)}")
+            self.fail(field, f"must be one of {', '.join(options)}, got {describe(value)}")
         return value
 
     def segment(self, a: list[float], b: list[float], field: str) -> None:

@@ -27,8 +27,8 @@ from repro.world.spec.checks import (
     WALL_KINDS,
     WALLS_MAX,
     Checker,
-    _key,
-    _what,
+    describe,
+    key_text,
     show,
 )
 
@@ -184,7 +184,7 @@ def objects(c: Checker, raw: dict) -> list[dict]:
                 c.fail(f"{field}.radius", "a box has a size, not a radius (use shape \"circle\")")
             size = o["size"]
             if not isinstance(size, list | tuple) or len(size) != 2:
-                c.fail(f"{field}.size", f"expected [width, depth], got {_what(size)}")
+                c.fail(f"{field}.size", f"expected [width, depth], got {describe(size)}")
             obj["size"] = [c.number(v, f"{field}.size[{j}]", 0.0, SIZE_MAX, lo_open=True)
                            for j, v in enumerate(size)]
             for j in range(4):
@@ -236,7 +236,7 @@ def map_points(c: Checker, raw: dict, walls: list[dict], ceiling: float) -> list
             c.fail(field, "needs either 'points' or 'wall'")
         wall_name = m["wall"]
         if not isinstance(wall_name, str):
-            c.fail(f"{field}.wall", f"expected a wall name (a string), got {_what(wall_name)}")
+            c.fail(f"{field}.wall", f"expected a wall name (a string), got {describe(wall_name)}")
         w = by_name.get(wall_name)
         if w is None:
             other = c.names.get(wall_name, "")
@@ -253,7 +253,7 @@ def map_points(c: Checker, raw: dict, walls: list[dict], ceiling: float) -> list
         if "z" in m:
             zv = m["z"]
             if not isinstance(zv, list | tuple) or len(zv) != 2:
-                c.fail(f"{field}.z", f"expected [low, high], got {_what(zv)}")
+                c.fail(f"{field}.z", f"expected [low, high], got {describe(zv)}")
             z = [check_bottom(c, v, f"{field}.z[{j}]") for j, v in enumerate(zv)]
             if z[0] > z[1]:
                 c.fail(f"{field}.z", f"range must be [low, high], got [{z[0]:g}, {z[1]:g}]")
@@ -292,7 +292,7 @@ def people(c: Checker, raw: dict) -> list[dict]:
 def meta(c: Checker, meta: Any) -> dict:
     """``meta`` is free-form but must be plain JSON (finite numbers, bounded depth)."""
     if not isinstance(meta, dict):
-        c.fail("meta", f"expected an object, got {_what(meta)}")
+        c.fail("meta", f"expected an object, got {describe(meta)}")
     stack = [(meta, "meta", 1)]
     while stack:
         value, field, depth = stack.pop()
@@ -302,8 +302,8 @@ def meta(c: Checker, meta: Any) -> dict:
         if isinstance(value, dict):
             for k, v in value.items():
                 if not isinstance(k, str):
-                    c.fail(field, f"keys must be strings, got {_what(k)}")
-                stack.append((v, f"{field}.{_key(k)}", depth + 1))
+                    c.fail(field, f"keys must be strings, got {describe(k)}")
+                stack.append((v, f"{field}.{key_text(k)}", depth + 1))
         elif isinstance(value, list | tuple):
             stack.extend((v, f"{field}[{j}]", depth + 1) for j, v in enumerate(value))
         elif isinstance(value, float) and not math.isfinite(value):
@@ -312,5 +312,5 @@ def meta(c: Checker, meta: Any) -> dict:
                 value) > SEED_MAX:
             c.fail(field, f"integer out of range, got {show(value)}")
         elif not (value is None or isinstance(value, str | bool | int | float)):
-            c.fail(field, f"expected plain JSON, got {_what(value)}")
+            c.fail(field, f"expected plain JSON, got {describe(value)}")
     return meta
