@@ -5,9 +5,10 @@ returns ``(field, problem)`` pairs; ``python -m repro world check`` prints them 
 ``file: field: warning: problem`` without failing. The checks:
 
 - no walls at all;
-- ``meta.robot_start`` (a pose ``[x, y]`` or ``[x, y, theta]``, the convention of the shipped
-  worlds), a person's start or a walking person's goal outside every room: one of
-  :data:`N_RAYS` rays from it leaves the world without meeting a wall or a door;
+- ``meta.robot_start`` or ``meta.start_pose`` (a pose ``[x, y]`` or ``[x, y, theta]``, the
+  conventions of the shipped worlds), a person's start or a walking person's goal outside
+  every room: one of :data:`N_RAYS` rays from it leaves the world without meeting a wall or
+  a door;
 - a person's start or goal inside a box or round object, or a goal that a walking person
   cannot reach: the crowd model steers straight at the current goal
   (:mod:`repro.world.crowd`), so a wall or a closed door on the straight line from the
@@ -21,6 +22,7 @@ import math
 
 import numpy as np
 
+ROBOT_START_KEYS = ("robot_start", "start_pose")  # the shipped worlds' names in meta
 N_RAYS = 16
 POSTER_GAP = 0.1  # m
 _CHUNK = 2_000_000  # rays x segments per block of the enclosure test
@@ -108,14 +110,16 @@ def suspicious(spec: dict) -> list[tuple[str, str]]:
     ba, bb, blockers = _segments(spec, closed_doors_only=True)  # what stops a walking person
 
     checks: list[tuple[str, list[float], str]] = []  # field, point, what
-    start = spec["meta"].get("robot_start")
-    if start is not None:
+    for key in ROBOT_START_KEYS:
+        start = spec["meta"].get(key)
+        if start is None:
+            continue
         if (not isinstance(start, list | tuple) or len(start) not in (2, 3)
                 or not all(isinstance(v, int | float) and not isinstance(v, bool)
                            and math.isfinite(v) for v in start)):
-            out.append(("meta.robot_start", "not a pose [x, y] or [x, y, theta]"))
+            out.append((f"meta.{key}", "not a pose [x, y] or [x, y, theta]"))
         else:
-            checks.append(("meta.robot_start", list(start[:2]), "the robot start"))
+            checks.append((f"meta.{key}", list(start[:2]), "the robot start"))
     for i, p in enumerate(spec["people"]):
         checks.append((f"people[{i}].start", p["start"], "the start"))
         if not p["standing"]:

@@ -35,6 +35,7 @@ def test_robot_start_outside_every_room():
                   "the robot start (12, 2) is outside every room (a ray from it meets no wall "
                   "or door)")]
     assert _fields(dict(room, meta={"robot_start": "home"})) == ["meta.robot_start"]
+    assert _fields(dict(room, meta={"start_pose": [-1, 2, 0.0]})) == ["meta.start_pose"]
 
 
 def test_a_gap_in_the_walls_is_no_room():
