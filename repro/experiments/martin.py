@@ -17,11 +17,15 @@ Trials (each a top-level function ``trial(config, seed)`` for :func:`repro.runne
 * :func:`trial_state_changes` -- M-C1 / M-F7: walk the corridor and stop at each detected state
   change; each stop is judged against the ground-truth node.
 * :func:`trial_localization` -- M-F9/F10 (unknown start) and M-F12/F13 (known start).
+
+The sensor model is estimated in :mod:`repro.experiments.martin_sensor`, the geometric ground
+truth of what the camera sees is :mod:`repro.experiments.martin_truth`, and the run metrics
+(convergence, loss episodes) are :mod:`repro.experiments.martin_metrics`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.sparse.csgraph import shortest_path
@@ -40,7 +44,7 @@ from repro.estimation.markov import (
 )
 from repro.estimation.topomap import TopoMap, dir_to_heading, heading_to_dir
 from repro.experiments.martin_map import WORLD_PATH, topomap_from_spec
-from repro.sensors import Camera, Infrared, project_points
+from repro.sensors import Camera, Infrared
 from repro.sensors.detectors_martin import (
     classify_side,
     detect_ceiling_lights,
@@ -58,11 +62,17 @@ class MartinConfig:
 
     Paper: Table 1 outcome probabilities, head sweep [-90, 90] deg at 1 Hz, images near
     +-90 deg, delta << 0.01 for the known start. Ours (the paper is silent): everything else.
+
+    ``turn_probs`` / ``forward_probs`` are the filter's action model; the simulated robot
+    draws its outcomes from ``sim_turn_probs`` / ``sim_forward_probs`` when they are given
+    (an ablation in which the model is wrong), else from the same Table 1.
     """
 
     world: str = str(WORLD_PATH)
-    turn_probs: tuple = TABLE1_TURN
+    turn_probs: tuple = TABLE1_TURN  # the filter's action model (eq 7)
     forward_probs: tuple = TABLE1_FORWARD
+    sim_turn_probs: tuple | None = None  # what the simulated robot does; None: as the filter
+    sim_forward_probs: tuple | None = None
     speed: float = 0.25  # m/s, an AIBO-like walking speed
     sweep_hz: float = 1.0  # head sweep frequency (paper: 1 Hz)
     sigma_d: float = 0.05  # relative distance noise per metre
@@ -107,38 +117,36 @@ def cameras(cfg: MartinConfig) -> tuple[Camera, Camera]:
     return Camera(int(w), int(h), float(f)), Camera(int(ws), int(hs), float(fs))
 
 
-def sensations(cfg: MartinConfig, ahead_img, left_img, right_img) -> tuple[int, int, int]:
+def detect_counts(ahead_img) -> tuple[int, int]:
+    """(ceiling lights, doors) detected in the image ahead, not clipped."""
+    return detect_ceiling_lights(ahead_img).count, detect_doors(ahead_img).count
+
+
+def sensations(cfg: MartinConfig, ahead_img, left_img, right_img,
+               counts: tuple[int, int] | None = None) -> tuple[int, int, int]:
     """The three sensations of eq 9 from the images: (lights, doors, landmark code).
 
     Counts are clipped to ``max_lights`` / ``max_doors``; the landmark code is
-    ``3 * left + right`` with WALL 0, DOOR 1, OPEN 2 (9 values).
+    ``3 * left + right`` with WALL 0, DOOR 1, OPEN 2 (9 values). ``counts`` may pass
+    :func:`detect_counts` of ``ahead_img`` if already computed.
     """
-    n_l = min(detect_ceiling_lights(ahead_img).count, cfg.max_lights)
-    n_d = min(detect_doors(ahead_img).count, cfg.max_doors)
-    return n_l, n_d, 3 * classify_side(left_img) + classify_side(right_img)
+    n_l, n_d = detect_counts(ahead_img) if counts is None else counts
+    return (min(n_l, cfg.max_lights), min(n_d, cfg.max_doors),
+            3 * classify_side(left_img) + classify_side(right_img))
 
 
 def n_values(cfg: MartinConfig) -> tuple[int, int, int]:
     return cfg.max_lights + 1, cfg.max_doors + 1, 9
 
 
-def true_visible_lights(world, pose, cam: Camera, eye_height: float) -> int:
-    """Ground truth: ceiling-light centres inside the image and not occluded (for checks)."""
-    if not len(world.lights):
-        return 0
-    pts = np.column_stack([world.lights, np.full(len(world.lights), world.ceiling_height)])
-    _, vis = project_points(world, pts, pose, cam.K, (cam.width, cam.height), eye_height)
-    return int(np.sum(vis))
-
-
 # --------------------------------------------------------------------------- the office sim
 
 
-def _corridor_rects(spec) -> list[tuple[float, float, float, float]]:
+def corridor_rects(spec) -> list[tuple[float, float, float, float]]:
     return [tuple(c["rect"]) for c in spec["meta"]["martin"]["corridors"]]
 
 
-def _random_corridor_point(rng, rect, margin=0.5):
+def random_corridor_point(rng, rect, margin=0.5):
     x0, y0, x1, y1 = rect
     return np.array([rng.uniform(x0 + margin, x1 - margin), rng.uniform(y0 + margin, y1 - margin)])
 
@@ -153,10 +161,10 @@ class OfficeSim:
         self.tm: TopoMap = topomap_from_spec(self.world.spec)
         for d in self.world.doors:
             self.world.set_door(d.name, bool(rng.random() < cfg.p_door_open))
-        rects = _corridor_rects(self.world.spec)
+        rects = corridor_rects(self.world.spec)
         for i in range(cfg.n_people):
             rect = rects[int(rng.integers(len(rects)))]
-            goals = [_random_corridor_point(rng, rect) for _ in range(3)]
+            goals = [random_corridor_point(rng, rect) for _ in range(3)]
             self.world.add_person(goals[-1], goals, speed=float(rng.uniform(0.7, 1.2)),
                                   name=f"walker{i}")
         self.robot = Robot(pose=np.asarray(pose, float),
@@ -289,93 +297,6 @@ class OfficeSim:
         return max(0.0, stop_at - pos)
 
 
-# --------------------------------------------------------------------------- sensor model
-
-
-def sample_state_pose(tm: TopoMap, state: int, rng: np.random.Generator, lateral=0.3,
-                      heading_sd_deg=3.0) -> np.ndarray:
-    """A metric pose inside ``state``'s node, facing its direction (for labelled renders)."""
-    k, d = divmod(int(state), 4)
-    node = tm.nodes[k]
-    x0, y0, x1, y1 = node.rect
-    if node.kind == "room":
-        xy = np.array([rng.uniform(x0 + 0.6, x1 - 0.6), rng.uniform(y0 + 0.6, y1 - 0.6)])
-    else:
-        cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
-        long_x = (x1 - x0) >= (y1 - y0) and node.kind != "junction"
-        if node.kind == "junction":
-            xy = np.array([cx + rng.uniform(-lateral, lateral), cy + rng.uniform(-lateral,
-                                                                                   lateral)])
-        elif long_x:
-            xy = np.array([rng.uniform(x0 + 0.05, x1 - 0.05), cy + rng.uniform(-lateral,
-                                                                                  lateral)])
-        else:
-            xy = np.array([cx + rng.uniform(-lateral, lateral), rng.uniform(y0 + 0.05,
-                                                                             y1 - 0.05)])
-    th = dir_to_heading(d) + np.radians(heading_sd_deg) * rng.standard_normal()
-    return np.array([xy[0], xy[1], th])
-
-
-def labelled_observations(cfg: MartinConfig, n_per_state: int, seed: int) -> dict:
-    """Labelled renders: for every state, ``n_per_state`` random poses inside it with random
-    doors open (p_door_open) and people about; returns states and detected sensations."""
-    rng = np.random.default_rng(seed)
-    sim = OfficeSim(replace(cfg, n_people=0), rng, (1.0, 1.0, 0.0))
-    world, tm = sim.world, sim.tm
-    rects = _corridor_rects(world.spec)
-    people = [world.add_person((-50.0 - i, -50.0), [], name=f"extra{i}") for i in range(
-        cfg.n_people)]
-    states, obs, true_lights = [], [], []
-    for s in range(tm.n_states):
-        for _ in range(n_per_state):
-            for d in world.doors:
-                world.set_door(d.name, bool(rng.random() < cfg.p_door_open))
-            for p in people:
-                xy = _random_corridor_point(rng, rects[int(rng.integers(len(rects)))])
-                p.body.position = (float(xy[0]), float(xy[1]))
-            sim.robot.pose = sample_state_pose(tm, s, rng)
-            left, right = sim.side_image(+1), sim.side_image(-1)
-            ahead = sim.ahead_image()
-            states.append(s)
-            obs.append(sensations(cfg, ahead, left, right))
-            true_lights.append(true_visible_lights(world, sim.robot.pose, sim.ahead_cam,
-                                                   cfg.eye_height))
-    return {"state": np.array(states), "obs": np.array(obs, int), "topomap": tm,
-            "true_lights": np.array(true_lights, int)}
-
-
-def fit_sensor_model(states, obs, n_states: int, sizes, alpha: float = 1.0) -> SensorModel:
-    """Supervised estimate of ``p(o_c|s)`` per sensation: counts + ``alpha`` (Laplace).
-
-    ``p(o_c = v | s) = (n(s, v) + alpha) / (n(s) + alpha * V_c)``; with alpha > 0 no
-    observation is ever impossible, so the filter never meets an all-zero likelihood.
-    """
-    if alpha < 0:
-        raise ValueError(f"alpha must be >= 0, got {alpha}")
-    states = np.asarray(states, int)
-    obs = np.asarray(obs, int)
-    tabs = []
-    for c, m in enumerate(sizes):
-        cnt = np.zeros((m, n_states))
-        np.add.at(cnt, (np.clip(obs[:, c], 0, m - 1), states), 1.0)
-        cnt += alpha
-        tot = cnt.sum(axis=0, keepdims=True)
-        tot[tot == 0] = 1.0
-        t = cnt / tot
-        t[:, cnt.sum(axis=0) == 0] = 1.0 / m  # a state never rendered: uninformative
-        tabs.append(t)
-    return SensorModel(tabs, names=SENSATIONS)
-
-
-def estimate_sensor_model(cfg: MartinConfig, n_per_state: int = 6, seed: int = 12345,
-                          alpha: float = 1.0) -> tuple[SensorModel, dict]:
-    """Labelled renders -> smoothed sensor model (the paper does not give p(o|s))."""
-    data = labelled_observations(cfg, n_per_state, seed)
-    model = fit_sensor_model(data["state"], data["obs"], data["topomap"].n_states,
-                             n_values(cfg), alpha)
-    return model, data
-
-
 # --------------------------------------------------------------------------- trials
 
 
@@ -499,7 +420,8 @@ def trial_localization(cfg: MartinConfig, seed: int) -> list[dict]:
     like the operator of the paper's runs). Each step: the guide's action is executed with
     Table 1 noise, the filter applies eq 4 for the *commanded* action, the robot looks (one
     head sweep) and the filter applies eq 9. The error is the number of nodes between the
-    mode of Bel and the true node.
+    mode of Bel and the true node. The outcome is drawn from ``cfg.sim_*_probs`` when given
+    (the filter keeps ``cfg.turn_probs`` / ``cfg.forward_probs``).
 
     With ``cfg.variants`` (tuples ``(name, initial, use_sensations)``) several filters run on
     the *same* simulated walk (a paired comparison) and each row carries its ``variant``;
@@ -529,8 +451,9 @@ def trial_localization(cfg: MartinConfig, seed: int) -> list[dict]:
     goal = ends[1] if d0 == 1 else ends[0]
     T = build_action_model(tm.neighbors, cfg.turn_probs, cfg.forward_probs)
     sensor = SensorModel([np.asarray(t) for t in cfg.sensor_tables], names=SENSATIONS)
-    turn_model = DiscreteOutcomeModel(dict(enumerate(cfg.turn_probs)))
-    fwd_model = DiscreteOutcomeModel(dict(enumerate(cfg.forward_probs)))
+    turn_model = DiscreteOutcomeModel(dict(enumerate(cfg.sim_turn_probs or cfg.turn_probs)))
+    fwd_model = DiscreteOutcomeModel(dict(enumerate(cfg.sim_forward_probs
+                                                    or cfg.forward_probs)))
     s_true = tm.state_of_pose(sim.pose)
     filters, bels = [], []
     for _name, initial, _use in variants:
@@ -573,50 +496,3 @@ def trial_localization(cfg: MartinConfig, seed: int) -> list[dict]:
                 "degenerate": filt.n_degenerate,
             })
     return rows
-
-
-# --------------------------------------------------------------------------- run metrics
-
-
-def convergence_step(errors, run: int = 3) -> float:
-    """First step from which the error is 0 for ``run`` consecutive steps (NaN if never)."""
-    e = np.asarray(errors)
-    for t in range(len(e) - run + 1):
-        if np.all(e[t:t + run] == 0):
-            return float(t)
-    return float("nan")
-
-
-def lost_episodes(errors, start: int = 0) -> list[int]:
-    """Lengths of the maximal runs of non-zero error from ``start`` on."""
-    out, n = [], 0
-    for e in np.asarray(errors)[start:]:
-        if e > 0:
-            n += 1
-        elif n:
-            out.append(n)
-            n = 0
-    if n:
-        out.append(n)
-    return out
-
-
-def per_step_summary(df, cols=("error", "entropy")) -> dict:
-    """Mean and quartiles over seeds of each column, per step."""
-    g = df.groupby("step")
-    return {c: g[c].agg(mean="mean", q25=lambda x: x.quantile(0.25),
-                        q75=lambda x: x.quantile(0.75)) for c in cols}
-
-
-def stable_from(values, threshold: float = 1.0) -> int:
-    """First index after which ``values`` never exceed ``threshold`` again (len if never)."""
-    v = np.asarray(values, float)
-    above = np.nonzero(v > threshold)[0]
-    return int(above[-1] + 1) if len(above) else 0
-
-
-def first_below(values, threshold: float = 1.0) -> int:
-    """First index where ``values`` is at most ``threshold`` (len if never)."""
-    v = np.asarray(values, float)
-    idx = np.nonzero(v <= threshold)[0]
-    return int(idx[0]) if len(idx) else len(v)

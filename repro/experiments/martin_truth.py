@@ -102,8 +102,9 @@ def side_landmarks_by_raycast(world, tm: TopoMap, n_probe: int = 5,
                               reach: float = 1.5) -> dict:
     """Check the side landmarks of every corridor node against the world's geometry.
 
-    From ``n_probe`` points evenly spaced along the axis of each corridor node (the node's
-    centre line), a ray is cast to each of the two long sides. It sees a DOOR if its first hit
+    From ``n_probe`` points evenly spaced along the axis of each corridor node (the centre
+    line of its corridor, from the spec's ``meta.martin.corridors``), a ray is cast to each of
+    the two sides. It sees a DOOR if its first hit
     within ``reach`` m is a door or door frame, a WALL if it is another surface, and OPEN if
     nothing is hit. People are ignored (the map describes the building).
 
@@ -121,11 +122,15 @@ def side_landmarks_by_raycast(world, tm: TopoMap, n_probe: int = 5,
     n = agree = 0
     disagree = []
     dirs = np.array([[0.0, 1.0], [1.0, 0.0], [0.0, -1.0], [-1.0, 0.0]])
+    axis_x = {}
+    for c in world.spec["meta"]["martin"]["corridors"]:
+        r = c["rect"]
+        axis_x[c["name"]] = (r[2] - r[0]) >= (r[3] - r[1])  # the long side is the axis
     for node in tm.nodes:
         if node.kind != "corridor":
             continue
         x0, y0, x1, y1 = node.rect
-        along_x = (x1 - x0) >= (y1 - y0)
+        along_x = axis_x[node.corridor]
         f = (np.arange(n_probe) + 0.5) / n_probe
         if along_x:
             pts = np.column_stack([x0 + f * (x1 - x0), np.full(n_probe, (y0 + y1) / 2)])

@@ -12,14 +12,16 @@ from repro.experiments.martin import (
     MartinConfig,
     OfficeSim,
     corridor_hops,
-    estimate_sensor_model,
-    fit_sensor_model,
     route_action,
-    sample_state_pose,
     trial_localization,
     trial_state_changes,
 )
 from repro.experiments.martin_map import WORLD_PATH, office_spec, topomap_from_spec
+from repro.experiments.martin_sensor import (
+    estimate_sensor_model,
+    fit_sensor_model,
+    sample_state_pose,
+)
 from repro.world import load_world
 
 
@@ -147,16 +149,6 @@ def test_sensor_model_type(tiny_model):
     assert isinstance(tiny_model[0], SensorModel)
 
 
-def test_run_metrics():
-    from repro.experiments.martin import convergence_step, lost_episodes
-
-    assert convergence_step([3, 1, 0, 0, 2, 0, 0, 0, 1]) == 5
-    assert np.isnan(convergence_step([1, 0, 0, 1]))
-    assert lost_episodes([0, 1, 1, 0, 0, 2, 0, 3, 3, 3]) == [2, 1, 3]
-    assert lost_episodes([1, 1, 0, 1], start=2) == [1]
-    assert lost_episodes([0, 0]) == []
-
-
 def test_paired_variants_share_the_walk(tiny_model):
     base = replace(MartinConfig(), sensor_tables=tuple(tiny_model[0].tables), n_steps=3)
     var = (("u", "uniform", (True, True, True)), ("k", "known", (True, True, True)),
@@ -171,16 +163,28 @@ def test_paired_variants_share_the_walk(tiny_model):
         trial_localization(replace(base, variants=(("x", "guess", (True,) * 3),)), 0)
 
 
-def test_stable_from():
-    from repro.experiments.martin import stable_from
+def test_labelled_renders_carry_detections_and_geometry(tiny_model, tm):
+    _, data = tiny_model
+    n = tm.n_states
+    assert data["det"].shape == (n, 2)
+    for kind in ("lights", "doors"):
+        lo, hi = data[f"{kind}_resolved"], data[f"{kind}_in_view"]
+        assert lo.shape == (n,) and np.all(lo <= hi) and np.all(lo >= 0)
+    # the sensations are the detected counts clipped to the table sizes
+    np.testing.assert_array_equal(data["obs"][:, 0], np.minimum(data["det"][:, 0], 8))
+    np.testing.assert_array_equal(data["obs"][:, 1], np.minimum(data["det"][:, 1], 8))
 
-    assert stable_from([3, 2, 0.5, 1.5, 0.2, 0.1]) == 4
-    assert stable_from([0.1, 0.2]) == 0
-    assert stable_from([2, 2]) == 2
 
-
-def test_first_below():
-    from repro.experiments.martin import first_below
-
-    assert first_below([3, 2, 0.5, 1.5]) == 2
-    assert first_below([3, 2]) == 2
+def test_simulated_outcomes_follow_sim_probs_not_the_filter(tiny_model):
+    """With a robot that never moves, the true state stays put although the filter's Table 1
+    predicts motion; with the default the robot does move."""
+    base = replace(MartinConfig(), sensor_tables=tuple(tiny_model[0].tables), n_steps=6)
+    stuck = replace(base, sim_turn_probs=(1.0, 0.0, 0.0, 0.0),
+                    sim_forward_probs=(1.0, 0.0, 0.0, 0.0))
+    rows = trial_localization(stuck, 4)
+    assert {r["outcome"] for r in rows[1:]} == {0}
+    assert len({r["true_state"] for r in rows}) == 1
+    moving = trial_localization(base, 4)
+    assert len({r["true_state"] for r in moving}) > 1
+    with pytest.raises(ValueError, match="sum to 1"):
+        trial_localization(replace(base, sim_forward_probs=(0.5, 0.4, 0.0, 0.0)), 4)
