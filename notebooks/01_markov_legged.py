@@ -272,10 +272,10 @@ for name, pose in views.items():
     gd = doors_in_view(sim.world, pose, sim.ahead_cam, cfg.eye_height)
     imgs.append(img)
     ann.append(draw_detections(img, L, D, scale=3))
-    titles.append(f"{name}: {L.count} lights ({gl.resolved} resolved, {gl.in_view} in view), "
-                  f"{D.count} doors ({gd.resolved} / {gd.in_view})")
+    titles.append(f"{name}: {L.count} lights ({gl.resolved} resolved, {gl.in_view} in view),"
+                  f"\n{D.count} doors ({gd.resolved} resolved, {gd.in_view} in view)")
     fig5[name] = (L.count, gl, D.count, gd)
-    print(titles[-1])
+    print(titles[-1].replace("\n", " "))
 fig = MP.plot_detections(imgs, ann, titles)
 savefig(fig, "M-F5_F6_detections", dpi=MP.DPI)
 n_l, gl5, n_d, gd5 = fig5["A west end, facing E"]
@@ -442,23 +442,8 @@ variants = (("unknown", "uniform", (True, True, True)),
 loc = run_trials(M.trial_localization, replace(cfg_loc, variants=variants), N_SEEDS,
                  root_seed=202, workers=WORKERS, desc="M-F9/F12 localization walks")
 
-
-def unknown_start_stats(df):
-    """Convergence, entropy at steps 0 and 2, loss episodes after convergence, late error."""
-    conv = df.groupby("trial")["error"].apply(lambda e: MM.convergence_step(e.to_numpy()))
-    lost = [n for t, e in df.groupby("trial")["error"] if np.isfinite(conv[t])
-            for n in MM.lost_episodes(e.to_numpy(), int(conv[t]))]
-    h = df.groupby("step")["entropy"].median()
-    return {"conv": conv, "entropy_step0": h[0], "entropy_step2": h[2],
-            "exp_entropy_step2": float(np.exp(h[2] * np.log(tm.n_states))),
-            "convergence_median": float(conv.median()),
-            "converged_fraction": float(np.isfinite(conv).mean()),
-            "lost_mean": float(np.mean(lost)) if lost else 0.0,
-            "late_error0": float((df[df["step"] >= 20]["error"] == 0).mean())}
-
-
 unk = loc[loc["variant"] == "unknown"].reset_index(drop=True)
-su = unknown_start_stats(unk)
+su = MM.unknown_start_stats(unk, tm.n_states)
 sum_u = MM.per_step_summary(unk)
 i_typ = MM.closest_to_median(su["conv"])
 fig = MP.plot_error_entropy(unk[unk["trial"] == i_typ], sum_u, world, tm,
@@ -498,7 +483,7 @@ check("M-F9/late_error0_rate", su["late_error0"])
 
 # %%
 abl = loc[loc["variant"] == "landmarks only"].reset_index(drop=True)
-sa = unknown_start_stats(abl)
+sa = MM.unknown_start_stats(abl, tm.n_states)
 
 
 def localized_share(df):
@@ -551,12 +536,31 @@ cfg_mm = replace(cfg_loc, variants=variants[:2], sim_turn_probs=SIM_TURN,
 loc_mm = run_trials(M.trial_localization, cfg_mm, N_SEEDS, root_seed=202, workers=WORKERS,
                     desc="slipping robot, Table 1 filter")
 unk_mm = loc_mm[loc_mm["variant"] == "unknown"].reset_index(drop=True)
-smm = unknown_start_stats(unk_mm)
+smm = MM.unknown_start_stats(unk_mm, tm.n_states)
 fwd = loc_mm[(loc_mm["action"] == "F") & (loc_mm["variant"] == "unknown")]["outcome"]
 print("simulated forward outcomes N/F/FF/FFF:", np.round(np.bincount(fwd, minlength=4)
                                                         / len(fwd), 2))
 print(pd.DataFrame({"matched (Table 1)": su, "slipping robot": smm}).drop("conv")
       .astype(float).round(3).to_string())
+
+# %%
+kno_mm = loc_mm[loc_mm["variant"] == "known"].reset_index(drop=True)
+fig = MP.plot_variants({"matched, unknown start": (localized_share(unk), sum_u["entropy"]),
+                        "slipping, unknown start": (localized_share(unk_mm),
+                                                    MM.per_step_summary(unk_mm)["entropy"]),
+                        "matched, known start": (localized_share(loc[loc["variant"] == "known"]),
+                                                 MM.per_step_summary(
+                                                     loc[loc["variant"] == "known"])["entropy"]),
+                        "slipping, known start": (localized_share(kno_mm),
+                                                  MM.per_step_summary(kno_mm)["entropy"])},
+                       "filter on Table 1; simulated robot as Table 1 or slipping 10 points more",
+                       bands=False, styles={
+                           "matched, known start": {"color": "k", "ls": "--", "lw": 1.0},
+                           "slipping, known start": {"color": "tab:orange", "ls": "--",
+                                                     "lw": 1.0}})
+savefig(fig, "M-F9_F10_ablation_slip", dpi=MP.DPI)
+
+# %%
 summary["M-F9 slip: convergence (median) / converged"] = (f"{smm['convergence_median']} / "
                                                           f"{smm['converged_fraction']:.3f}")
 summary["M-F9 slip: error-0 rate steps 20-40"] = round(smm["late_error0"], 3)
@@ -566,6 +570,10 @@ record("M-F9_F10", {
     "abl_exp_entropy_step2": sa["exp_entropy_step2"], "abl_first_below1": first_a,
     "mm_forward": list(SIM_FORWARD), "mm_turn": list(SIM_TURN),
     **{f"mm_{k}": smm[k] for k in smm if k != "conv"}})
+
+# %%
+check("M-F9/slip_late_error0_rate", smm["late_error0"])
+check("M-F9/slip_entropy_step2", smm["entropy_step2"])
 
 # %% [markdown]
 # ## M-F12/F13 · Known initial position
@@ -593,31 +601,20 @@ record("M-F9_F10", {
 K_RECOVER, MIN_LOST = 5, 2
 
 
-def known_start_stats(kno, unk_same):
-    """Error at step 0, loss episodes and recovery within K_RECOVER, mode agreement late."""
-    eps = {t: MM.loss_episodes(e.to_numpy()) for t, e in kno.groupby("trial")["error"]}
-    rec = MM.recovery([ep for t in eps for ep in eps[t]], K_RECOVER, MIN_LOST)
-    late_k, late_u = kno[kno["step"] >= 20], unk_same[unk_same["step"] >= 20]
-    longest = {t: max([n for n, _ in ep if n >= MIN_LOST], default=0) for t, ep in eps.items()}
-    return {**rec, "longest": longest,
-            "error0_step0_known": float((kno[kno["step"] == 0]["error"] == 0).mean()),
-            "n_lost_runs": sum(v > 0 for v in longest.values()),
-            "max_episode": max(longest.values()),
-            "late_error0_known": float((late_k["error"] == 0).mean()),
-            "same_mode_late": float((late_k["mode_state"].to_numpy()
-                                     == late_u["mode_state"].to_numpy()).mean())}
-
-
 kno = loc[loc["variant"] == "known"].reset_index(drop=True)
-sk = known_start_stats(kno, unk)
-skm = known_start_stats(loc_mm[loc_mm["variant"] == "known"].reset_index(drop=True), unk_mm)
+sk = MM.known_start_stats(kno, unk, K_RECOVER, MIN_LOST)
+skm = MM.known_start_stats(kno_mm, unk_mm, K_RECOVER, MIN_LOST)
 lost_runs = [t for t, n in sk["longest"].items() if n > 0]
 i_typ = (lost_runs[MM.closest_to_median([sk["longest"][t] for t in lost_runs])]
          if lost_runs else int(MM.closest_to_median(kno.groupby("trial")["error"].mean())))
+
+# %%
 fig = MP.plot_error_entropy(kno[kno["trial"] == i_typ], MM.per_step_summary(kno), world, tm,
                             f"known start: trial {i_typ} (longest loss closest to the median "
                             f"of the runs that get lost)", N_SEEDS)
 savefig(fig, "M-F12_F13_known_start", dpi=MP.DPI)
+
+# %%
 show = ["error0_step0_known", "n_lost_runs", "n_episodes", "n_recovered", "n_censored",
         "n_decided", "max_episode", "late_error0_known", "same_mode_late"]
 print(pd.DataFrame({"matched (Table 1)": [sk[k] for k in show],

@@ -99,3 +99,48 @@ def closest_to_median(values) -> int:
         raise ValueError("closest_to_median: no finite values")
     d = np.abs(v - np.nanmedian(v))
     return int(np.nanargmin(d))
+
+
+def unknown_start_stats(df, n_states: int) -> dict:
+    """M-F9/F10 numbers of the unknown-start runs in ``df`` (columns trial, step, error,
+    entropy): per-seed convergence step (``conv``, a Series), its median and the fraction of
+    seeds that converge, the median normalised entropy at steps 0 and 2 and ``exp(H)`` at
+    step 2 (the effective number of states), the mean length of the lost episodes after
+    convergence, and the share of steps >= 20 with error 0.
+    """
+    conv = df.groupby("trial")["error"].apply(lambda e: convergence_step(e.to_numpy()))
+    lost = [n for t, e in df.groupby("trial")["error"] if np.isfinite(conv[t])
+            for n in lost_episodes(e.to_numpy(), int(conv[t]))]
+    h = df.groupby("step")["entropy"].median()
+    return {"conv": conv, "entropy_step0": float(h[0]), "entropy_step2": float(h[2]),
+            "exp_entropy_step2": float(np.exp(h[2] * np.log(n_states))),
+            "convergence_median": float(conv.median()),
+            "converged_fraction": float(np.isfinite(conv).mean()),
+            "lost_mean": float(np.mean(lost)) if lost else 0.0,
+            "late_error0": float((df[df["step"] >= 20]["error"] == 0).mean())}
+
+
+def known_start_stats(kno, unk_same, k: int, min_len: int) -> dict:
+    """M-F12/F13 numbers of the known-start runs ``kno``, paired with the unknown-start runs
+    ``unk_same`` of the same walks (same trials and steps, in the same order).
+
+    Returns the :func:`recovery` counts over all runs, ``longest`` (per trial, the longest
+    lost episode, 0 if none), ``n_lost_runs``, ``max_episode``, ``error0_step0_known`` (share
+    of seeds with error 0 at step 0), ``late_error0_known`` and ``same_mode_late`` (share of
+    steps >= 20 where both filters have the same mode).
+    """
+    if len(kno) != len(unk_same) or not np.array_equal(kno[["trial", "step"]].to_numpy(),
+                                                       unk_same[["trial", "step"]].to_numpy()):
+        raise ValueError("known_start_stats: kno and unk_same must be the same walks, "
+                         "row for row")
+    eps = {t: loss_episodes(e.to_numpy()) for t, e in kno.groupby("trial")["error"]}
+    rec = recovery([ep for t in eps for ep in eps[t]], k, min_len)
+    late_k, late_u = kno[kno["step"] >= 20], unk_same[unk_same["step"] >= 20]
+    longest = {t: max([n for n, _ in ep if n >= min_len], default=0) for t, ep in eps.items()}
+    return {**rec, "longest": longest,
+            "error0_step0_known": float((kno[kno["step"] == 0]["error"] == 0).mean()),
+            "n_lost_runs": sum(v > 0 for v in longest.values()),
+            "max_episode": max(longest.values()),
+            "late_error0_known": float((late_k["error"] == 0).mean()),
+            "same_mode_late": float((late_k["mode_state"].to_numpy()
+                                     == late_u["mode_state"].to_numpy()).mean())}

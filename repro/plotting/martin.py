@@ -57,15 +57,27 @@ def plot_action_model(T: dict, states: np.ndarray, labels: list[str], table: dic
     return fig
 
 
+def _label_xy(tm, n) -> tuple[float, float]:
+    """Where a node's number goes: off the corridor's centre line, where the lights are."""
+    c = n.center
+    if n.kind == "room":
+        return c[0], c[1]
+    nb = tm.neighbors[n.index]
+    along_x = any(nb[d] >= 0 and tm.nodes[nb[d]].kind != "room" for d in (1, 3))
+    x0, y0, x1, y1 = n.rect
+    if along_x:
+        return c[0], y0 + 0.78 * (y1 - y0)
+    return x0 + 0.75 * (x1 - x0), c[1]
+
+
 def _node_patches(ax, tm, label=True, alpha=1.0, fontsize=8):
     for n in tm.nodes:
         x0, y0, x1, y1 = n.rect
         ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, facecolor=KIND_COLOR[n.kind],
                                edgecolor="0.3", lw=0.6, alpha=alpha))
         if label:
-            c = n.center
-            ax.text(c[0], c[1], str(n.index), ha="center", va="center", fontsize=fontsize,
-                    clip_on=True)
+            ax.text(*_label_xy(tm, n), str(n.index), ha="center", va="center",
+                    fontsize=fontsize, clip_on=True)
 
 
 def _kind_legend():
@@ -100,11 +112,11 @@ def plot_topomap(world, tm, zoom_nodes=range(6)):
             ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, facecolor=KIND_COLOR[n.kind],
                                    edgecolor="0.3", lw=0.8))
             c = n.center
-            ax.text(c[0], c[1], f"node {n.index}" if x1 - x0 >= 2 else str(n.index),
-                    ha="center", va="center", fontsize=7.5, color="0.35")
-            half = 0.3 * min(x1 - x0, y1 - y0, 2.0)
+            ax.text(x0 + 0.06, y0 + 0.06, f"node {n.index}" if x1 - x0 >= 2 else str(n.index),
+                    ha="left", va="bottom", fontsize=7, color="0.4")
+            hx, hy = 0.36 * min(x1 - x0, 2.0), 0.3 * min(y1 - y0, 2.0)
             for d, (dx, dy) in enumerate(((0, 1), (1, 0), (0, -1), (-1, 0))):
-                ax.text(c[0] + dx * half, c[1] + dy * half * 1.2, str(4 * n.index + d),
+                ax.text(c[0] + dx * hx, c[1] + dy * hy, str(4 * n.index + d),
                         ha="center", va="center", fontsize=8.5, weight="bold")
         xs = [v for n in show for v in (n.rect[0], n.rect[2])]
         ys = [v for n in show for v in (n.rect[1], n.rect[3])]
@@ -113,8 +125,9 @@ def plot_topomap(world, tm, zoom_nodes=range(6)):
         ax.set_aspect("equal")
         ax.set_xlabel("x (m)")
         ax.set_ylabel("y (m)")
-        ax.set_title(f"states of nodes {zoom[0].index}-{zoom[-1].index} and their rooms: "
-                     "node k -> 4k N, 4k+1 E, 4k+2 S, 4k+3 W")
+        ax.set_title(f"states of nodes {zoom[0].index}-{zoom[-1].index} and their rooms "
+                     "(grey: node number)\nnode k -> states 4k (N, top), 4k+1 (E, right), "
+                     "4k+2 (S), 4k+3 (W)")
     return fig
 
 
@@ -186,7 +199,7 @@ def plot_state_changes(world, tm, stops, path, title="", split_x: float = 15.0):
                           ms=8, label="correct state change"),
                    Line2D([], [], ls="", marker="s", mfc="none", mec="tab:red", mew=1.8,
                           ms=8, label="wrong state change")]
-        fig.legend(handles=handles, loc="outside upper center", ncol=3, frameon=False)
+        fig.legend(handles=handles, loc="outside lower center", ncol=3, frameon=False)
         fig.suptitle(title)
     return fig
 
@@ -245,21 +258,26 @@ def plot_error_entropy(typical, summary, world, tm, title, n_seeds: int):
     return fig
 
 
-def plot_variants(per_step: dict, title: str):
+def plot_variants(per_step: dict, title: str, bands: bool = True, styles: dict | None = None):
     """Ablations: share of seeds localized (error 0) and median entropy per step.
 
     ``per_step`` maps a label to ``(share0, entropy_summary)``: a Series over steps of the
-    share of seeds with error 0, and a per-step frame with median, q25 and q75.
+    share of seeds with error 0, and a per-step frame with median, q25 and q75 (the 25-75%
+    band is drawn if ``bands``). ``styles`` may give line keywords (color, ls) per label.
     """
-    colors = ("k", "tab:orange", "tab:blue", "tab:green")
+    colors = ("k", "tab:orange", "tab:blue", "tab:red")
     with _style():
         fig, axes = plt.subplots(1, 2, figsize=(WIDTH, 3.0), layout="constrained")
         for (lab, (share0, ent)), c in zip(per_step.items(), colors, strict=False):
-            axes[0].plot(share0.index, share0.to_numpy(), color=c, lw=1.5, label=lab)
-            _band(axes[1], ent, None, lab, color=c)
-        axes[0].set_ylabel("seeds with error 0")
+            kw = {"color": c, "lw": 1.5, **(styles or {}).get(lab, {})}
+            axes[0].plot(share0.index, share0.to_numpy(), label=lab, **kw)
+            if bands:
+                _band(axes[1], ent, None, lab, color=kw["color"])
+            else:
+                axes[1].plot(ent.index, ent["median"], label=lab, **kw)
+        axes[0].set_ylabel("share of seeds with error 0")
         axes[0].set_ylim(0, 1.02)
-        axes[1].set_ylabel("entropy H / log|S| (median)")
+        axes[1].set_ylabel("entropy H / log|S|, median" + (" and 25-75%" if bands else ""))
         axes[1].set_ylim(0, 1)
         for ax in axes:
             ax.set_xlabel("step (action)")

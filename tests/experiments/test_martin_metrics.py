@@ -8,11 +8,13 @@ from repro.experiments.martin_metrics import (
     closest_to_median,
     convergence_step,
     first_below,
+    known_start_stats,
     loss_episodes,
     lost_episodes,
     per_step_summary,
     recovery,
     stable_from,
+    unknown_start_stats,
 )
 
 
@@ -92,3 +94,33 @@ def test_closest_to_median():
     assert closest_to_median([np.nan, 2, 7, 3]) == 3
     with pytest.raises(ValueError):
         closest_to_median([np.nan])
+
+
+def _runs(errors_per_trial, modes=None):
+    rows = []
+    for t, errs in enumerate(errors_per_trial):
+        for s, e in enumerate(errs):
+            rows.append({"trial": t, "step": s, "error": e, "entropy": 0.5 if s < 2 else 0.1,
+                         "mode_state": (modes or {}).get((t, s), 0)})
+    return pd.DataFrame(rows)
+
+
+def test_unknown_start_stats():
+    errs = [[3] * 5 + [0] * 25, [0] * 10 + [2, 2] + [0] * 18]
+    st = unknown_start_stats(_runs(errs), n_states=100)
+    assert list(st["conv"]) == [5.0, 0.0] and st["convergence_median"] == 2.5
+    assert st["lost_mean"] == 2.0 and st["converged_fraction"] == 1.0
+    assert st["entropy_step2"] == pytest.approx(0.1)
+    assert st["exp_entropy_step2"] == pytest.approx(100 ** 0.1)
+    assert st["late_error0"] == 1.0
+
+
+def test_known_start_stats_and_pairing():
+    kno = _runs([[0, 1, 1, 1, 0] + [0] * 20, [0] * 18 + [1] * 7], {(1, 24): 5})
+    unk = _runs([[0] * 25, [0] * 25])
+    st = known_start_stats(kno, unk, k=5, min_len=2)
+    assert st["n_episodes"] == 2 and st["n_recovered"] == 1 and st["n_decided"] == 2
+    assert st["longest"] == {0: 3, 1: 7} and st["max_episode"] == 7
+    assert st["same_mode_late"] == pytest.approx(9 / 10)
+    with pytest.raises(ValueError, match="same walks"):
+        known_start_stats(kno, unk.iloc[:-1], k=5, min_len=2)
