@@ -409,7 +409,7 @@ fig = MP.plot_state_changes(world, tm, stops, walk["path"],
                             f"state changes on the typical walk: {n_ok} correct, {n_bad} wrong")
 savefig(fig, "M-F7_state_changes", dpi=MP.DPI)
 summary["M-F7 typical run correct/stops"] = f"{n_ok}/{len(stops)}"
-record("M-F7", {"typ_seed": int(c1.loc[i_typ, "trial"]), "typ_correct": n_ok,
+record("M-F7", {"typ_trial": int(c1.loc[i_typ, "trial"]), "typ_correct": n_ok,
                 "typ_wrong": n_bad, "typ_accuracy": n_ok / len(stops),
                 "median_accuracy": c1["accuracy"].median()})
 
@@ -521,7 +521,7 @@ check("M-F9/ablation_convergence_median", sa["convergence_median"])
 # | turn left / right | 0.25 | 0.60 | 0.15 | 0.0 |
 # | go forward | 0.30 | 0.50 | 0.15 | 0.05 |
 #
-# The mismatch was chosen before running, not tuned. New walks are simulated (the same 20
+# The mismatch was chosen before running, not tuned. New walks are simulated (the same
 # seeds, but the outcomes differ, so the walks are not paired with the ones above); each is
 # filtered from the uniform and from the known start. We report the same numbers as for the
 # matched runs and whether the shape rule of M-F9/F10 and the recovery rule of M-F12/F13
