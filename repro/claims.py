@@ -310,7 +310,7 @@ def render_row(item: str, rule: dict, search: list[Path] | None = None) -> dict[
             explanation = f"{label[0].upper()}{label[1:]}" + (f": {explanation}"
                                                               if explanation else ".")
         if rule.get("rule_changed"):
-            sep = " " if explanation.endswith(".") else ("; " if explanation else "")
+            sep = " " if explanation.endswith(".") else (". " if explanation else "")
             explanation += f"{sep}Rule changed after seeing results: {rule['rule_changed']}"
         row = dict(item=item, claim=rule["claim"], paper=rule["paper"],
                    ours=render(rule["ours"], names), criterion=render(rule["criterion"], names),
