@@ -16,8 +16,8 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
-from repro.progress import progress as tqdm
 
+from repro.progress import progress as tqdm
 from repro.runner import workers as W
 from repro.runner.keys import _count, config_hash, trial_name, trial_seeds
 from repro.runner.store import RESERVED, ResultsStore, SweepKey, locked, storable
