@@ -57,9 +57,11 @@ def run(quick: bool = False) -> list[BenchRow]:
                                  target_s=target, note=note))
             if n == 150 and not tag:
                 rows.append(BenchRow(name, t_k, lit, t_lit, target_s=target))
+            # the name stays the same from run to run (runs are compared by name)
             rows.append(BenchRow(
-                f"H(u) arithmetic limit, {n} particles{tag}: {ops['logs']:.3g} logs x "
-                f"{thr['log'] * 1e9:.2f} ns + {ops['fma']:.3g} mult-adds x "
-                f"{thr['fma'] * 1e9:.2f} ns", limit, name, t_k,
-                note=f"ratio = kernel / limit; numpy log {thr['numpy_log'] * 1e9:.2f} ns"))
+                f"H(u) arithmetic limit (logs + mult-adds), {n} particles{tag}", limit, name,
+                t_k, note=(f"ratio = kernel / limit; {ops['logs']:.3g} logs x "
+                           f"{thr['log'] * 1e9:.2f} ns + {ops['fma']:.3g} mult-adds x "
+                           f"{thr['fma'] * 1e9:.2f} ns; numpy log "
+                           f"{thr['numpy_log'] * 1e9:.2f} ns")))
     return rows
