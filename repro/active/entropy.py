@@ -32,6 +32,10 @@ Implementations here (all return H for every action, same numbers):
 * :func:`entropy_snapped_literal` / :func:`entropy_snapped_fast` -- the O(U I^2) variant.  The
   fast one groups the particles by the training point they snap to, which is exact and makes its
   cost O(U (I + N^2)) with BLAS, independent of the particle count beyond one bincount.
+* :func:`entropy_merged` -- a variant (not the paper's): identical particles merged, weights
+  summed, before any of the above.  Fig. 1 sums over particles, so k copies of one particle
+  raise H(u) by log(k) times their summed g (:func:`duplication_change`), which makes H depend
+  on the representation of the belief, not only on the belief.
 
 Conventions: 0 log 0 = 0 (a term with g = 0 contributes nothing); particles with zero weight are
 dropped before the evaluation (they carry no probability mass, and keeping them would put a
@@ -56,6 +60,9 @@ __all__ = [
     "entropy_fast",
     "entropy_snapped_literal",
     "entropy_snapped_fast",
+    "entropy_merged",
+    "merge_identical",
+    "duplication_change",
     "select_action",
     "particle_spread",
     "should_trigger",
@@ -281,13 +288,28 @@ def _closest_training_literal(model: EntropyModel, x: np.ndarray) -> int:
     return int(np.argmin(((diff / model.snap_scale) ** 2).sum(axis=1)))
 
 
-def _fig1(model: EntropyModel, particles, weights, shifts, snapped: bool) -> np.ndarray:
+def _phi_scalar(xi, centre, sigma, per, norm) -> float:
+    """phi(x | c) with one interpreted operation per dimension (for :func:`_fig1`, scalar)."""
+    z2 = 0.0
+    for d in range(len(xi)):
+        diff = xi[d] - centre[d]
+        if per[d]:
+            diff = (diff + math.pi) % (2.0 * math.pi) - math.pi
+        z2 += (diff / sigma[d]) ** 2
+    return norm * math.exp(-0.5 * z2)
+
+
+def _fig1(model: EntropyModel, particles, weights, shifts, snapped: bool,
+          scalar: bool = False) -> np.ndarray:
     x, w = _clean_weights(particles, weights)
     sen = model.sensor
     sigma, per = sen.pose_sigma, sen.periodic
     norm = float(np.prod(1.0 / (np.sqrt(2.0 * np.pi) * sigma)))
     nbrs, lams, tposes = sen.train_neighbours, sen.train_lambdas, sen.poses
     shifts = np.atleast_2d(np.asarray(shifts, dtype=np.float64))
+    if scalar:  # plain Python numbers: every multiply-add below is one interpreted step
+        sig_l, per_l = sigma.tolist(), per.tolist()
+        nbrs_l, lams_l, tposes_l = nbrs.tolist(), lams.tolist(), tposes.tolist()
     hs = []
     for u in range(shifts.shape[0]):  # For each candidate action u
         p_y = {}  # Y_u with p(y'|u); a dict keeps insertion order
@@ -296,7 +318,7 @@ def _fig1(model: EntropyModel, particles, weights, shifts, snapped: bool) -> np.
             xi = x[i] + shifts[u]  # x_i(u): a pan shifts, it adds no noise
             xi[per] = (xi[per] + np.pi) % (2.0 * np.pi) - np.pi
             yprime = _closest_training_literal(model, xi)  # (x', y') closest to x_i(u)
-            shifted.append(xi)
+            shifted.append(xi.tolist() if scalar else xi)
             closest.append(yprime)
             if yprime in p_y:
                 p_y[yprime] += w[i]
@@ -304,20 +326,28 @@ def _fig1(model: EntropyModel, particles, weights, shifts, snapped: bool) -> np.
                 p_y[yprime] = w[i]
         h = 0.0
         for y, py in p_y.items():  # For each y in Y_u
-            centres = tposes[nbrs[y]]  # x_j(y), j = 1..J
             for i in range(x.shape[0]):  # For each particle
-                xi = tposes[closest[i]] if snapped else shifted[i]
-                diff = xi - centres
-                diff[:, per] = (diff[:, per] + np.pi) % (2.0 * np.pi) - np.pi
-                phi = norm * np.exp(-0.5 * ((diff / sigma) ** 2).sum(axis=1))  # Gaussian phi
-                g = w[i] * float(lams[y] @ phi)  # pi_i sum_j lambda_j(y) phi(x_i(u)|x_j(y))
+                if snapped:  # x_i(u) -> x': eq. (5) fully precomputed, M[y, k] = p(y | x_k)
+                    g = w[i] * float(model.table[y, closest[i]])
+                elif scalar:  # sum_j lambda_j(y) phi(x_i(u) | x_j(y)), one j at a time
+                    s = 0.0
+                    for j in range(len(nbrs_l[y])):
+                        s += lams_l[y][j] * _phi_scalar(shifted[i], tposes_l[nbrs_l[y][j]],
+                                                        sig_l, per_l, norm)
+                    g = w[i] * s
+                else:
+                    diff = shifted[i] - tposes[nbrs[y]]  # x_i(u) - x_j(y), j = 1..J
+                    diff[:, per] = (diff[:, per] + np.pi) % (2.0 * np.pi) - np.pi
+                    phi = norm * np.exp(-0.5 * ((diff / sigma) ** 2).sum(axis=1))  # Gaussian
+                    g = w[i] * float(lams[y] @ phi)  # pi_i sum_j lambda_j(y) phi(x_i(u)|x_j(y))
                 if g > 0.0:  # 0 log 0 = 0
                     h -= g * math.log(g / py)
         hs.append(h)
     return np.array(hs)
 
 
-def entropy_fig1_literal(model: EntropyModel, particles, weights, shifts) -> np.ndarray:
+def entropy_fig1_literal(model: EntropyModel, particles, weights, shifts, *,
+                         scalar: bool = False) -> np.ndarray:
     """H(u) for every action by the Fig. 1 algorithm, literally (loops; slow, O(U I^2 J)).
 
     Parameters
@@ -329,18 +359,110 @@ def entropy_fig1_literal(model: EntropyModel, particles, weights, shifts) -> np.
         Weights pi_t^i (normalised here; zero-weight particles dropped).
     shifts : array_like, shape (U, D)
         Noise-free displacement of each candidate action (pan: (0, 0, delta_theta)).
+    scalar : bool
+        Evaluate the sum over the J neighbours in eq. (5) one term at a time in plain Python
+        (same numbers).  Then every one of the U |Y_u| I J terms of Fig. 1 is an interpreted
+        step and the run time is proportional to the operation count, which is how the cost's
+        growth in I and J is measured (P-C2); by default the J terms are one vector operation
+        whose fixed overhead hides J.
 
     Returns
     -------
     numpy.ndarray, shape (U,)
         H(u) of sec. IV-B; choose with :func:`select_action`.
     """
-    return _fig1(model, particles, weights, shifts, snapped=False)
+    return _fig1(model, particles, weights, shifts, snapped=False, scalar=scalar)
 
 
 def entropy_snapped_literal(model: EntropyModel, particles, weights, shifts) -> np.ndarray:
-    """Like :func:`entropy_fig1_literal` with x_i(u) replaced by its closest training point x'."""
+    """Like :func:`entropy_fig1_literal` with x_i(u) replaced by its closest training point x'.
+
+    Then eq. (5) is "fully pre-computed" (sec. IV-B): g = pi_i M[y, k_i] with
+    M[y, k] = p(y | x_k) from :attr:`EntropyModel.table`, and the cost is O(U I^2), free of J.
+    """
     return _fig1(model, particles, weights, shifts, snapped=True)
+
+
+# ---------------------------------------------------------------------------------- merged
+def merge_identical(particles, weights) -> tuple[np.ndarray, np.ndarray]:
+    """Merge particles with identical states into one, summing their weights.
+
+    The particle set {(pi_i, x_i)} stands for sum_i pi_i delta(x | x_i); k copies of one state
+    are the same distribution as one particle with their summed weight.  Fig. 1's H(u) is not
+    invariant under this (see :func:`duplication_change`); evaluating it on the merged set is.
+    Zero-weight particles are dropped and the weights normalised (as in every H(u) here); the
+    first occurrence of each state keeps its place, so a set without duplicates is returned
+    unchanged (up to that normalisation).
+
+    Returns
+    -------
+    x : numpy.ndarray, shape (I', D)
+        Distinct states.
+    w : numpy.ndarray, shape (I',)
+        Their summed, normalised weights.
+    """
+    x, w = _clean_weights(particles, weights)
+    _, first, inverse = np.unique(x, axis=0, return_index=True, return_inverse=True)
+    inverse = inverse.ravel()
+    if len(first) == len(x):
+        return x, w
+    order = np.argsort(first, kind="stable")  # distinct states in order of first occurrence
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    merged = np.bincount(rank[inverse], weights=w, minlength=len(first))
+    return x[first[order]], merged
+
+
+def entropy_merged(model: EntropyModel, particles, weights, shifts,
+                   evaluate=None) -> np.ndarray:
+    """H(u) of Fig. 1 on the particle set with identical particles merged (summed weights).
+
+    A variant, not the paper's method: Fig. 1 sums over the particles, so H(u) depends on how
+    the belief is represented, not only on the belief itself; after resampling and
+    noise-free pans many particles are exact copies.  Merging first makes H(u) a function of
+    the distribution sum_i pi_i delta(x_i).
+
+    Parameters
+    ----------
+    evaluate : callable, optional
+        ``evaluate(model, particles, weights, shifts)`` (default :func:`entropy_fast`; any of
+        the Fig. 1 evaluations here).
+    """
+    x, w = merge_identical(particles, weights)
+    return (entropy_fast if evaluate is None else evaluate)(model, x, w, shifts)
+
+
+def duplication_change(model: EntropyModel, particles, weights, shifts, i: int,
+                       k: int) -> np.ndarray:
+    """Change of Fig. 1's H(u) when particle ``i`` is replaced by ``k`` copies of weight pi_i / k.
+
+    The belief is the same, Y_u and p(y|u) are the same, but each copy contributes
+    (g/k) log(g / (k p(y|u))), so
+
+        H_dup(u) - H(u) = log(k) sum_{y in Y_u} g_{y,i},   g_{y,i} = pi_i p(y | x_i(u))  (eq. 5)
+
+    (weights normalised first).  Returns this prediction for every action, shape (U,).
+    """
+    x = np.asarray(particles, dtype=np.float64)
+    w = np.asarray(weights, dtype=np.float64)
+    i, k = int(i), int(k)
+    if not 0 <= i < len(x):
+        raise ValueError(f"particle index i must be in [0, {len(x)}), got {i}")
+    if k < 1:
+        raise ValueError(f"k must be >= 1 copies, got {k}")
+    xc, wc = _clean_weights(x, w)
+    if not w[i] > 0:
+        raise ValueError(f"particle {i} has zero weight; it takes no part in H(u)")
+    pi_i = w[i] / w.sum()
+    shifts = np.atleast_2d(np.asarray(shifts, dtype=np.float64))
+    xs = shift_poses(xc, shifts, model.sensor.periodic)  # (U, I', D)
+    xi = shift_poses(x[i:i + 1], shifts, model.sensor.periodic)[:, 0]  # (U, D)
+    out = np.empty(len(shifts))
+    for u in range(len(shifts)):
+        ys = np.unique(model.snap(xs[u]))  # Y_u
+        p = [model.sensor.likelihood_train(int(y), xi[u:u + 1])[0] for y in ys]
+        out[u] = math.log(k) * pi_i * float(np.sum(p))
+    return out
 
 
 # ---------------------------------------------------------------------------------- fast

@@ -247,3 +247,84 @@ def test_fast_equals_literal_without_grid_over_random_sizes(seed, n, j, n_part, 
     rng = np.random.default_rng(seed)
     x, w = _particles(rng, n_part), rng.random(n_part) + 1e-3
     _assert_same_as_literal(model, x, w, rng.normal(scale=0.4, size=(n_act, 3)))
+
+
+# ------------------------------------------------------------- scalar literal, duplicates
+def test_scalar_literal_and_table_snapped_equal_the_vector_literal():
+    model, ori = _grid_model(nx=3, ny=2, no=5, j=4, seed=3)
+    rng = np.random.default_rng(8)
+    x, w = _particles(rng, 9), rng.random(9)
+    shifts = _pan_shifts(ori, 2)
+    np.testing.assert_allclose(entropy_fig1_literal(model, x, w, shifts, scalar=True),
+                               entropy_fig1_literal(model, x, w, shifts), rtol=1e-12,
+                               atol=1e-12)
+    # the snapped literal looks eq. (5) up in the table: the same as phi at the snapped pose
+    sen = model.sensor
+    k = model.snap(x)
+    np.testing.assert_allclose(model.table[:, k],
+                               np.array([sen.likelihood_train(y, sen.poses[k])
+                                         for y in range(sen.n_train)]), rtol=1e-12)
+
+
+def _duplicate(x, w, i, k):
+    """Particle i replaced by k copies of weight w_i / k (the same belief)."""
+    xd = np.concatenate([x, np.repeat(x[i:i + 1], k - 1, axis=0)])
+    wd = np.concatenate([w, np.full(k - 1, w[i] / k)])
+    wd[i] = w[i] / k
+    return xd, wd
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**31), n_part=st.integers(2, 15), k=st.integers(2, 6))
+def test_duplicating_a_particle_changes_fig1_by_log_k_times_its_g(seed, n_part, k):
+    """The issue's finding: the same belief, k copies of one particle, H(u) + log k sum_y g."""
+    model, ori = _grid_model(seed=seed % 5)
+    rng = np.random.default_rng(seed)
+    x, w = _particles(rng, n_part), rng.random(n_part) + 1e-3
+    w /= w.sum()
+    shifts = _pan_shifts(ori, int(rng.integers(len(ori))))
+    i = int(rng.integers(n_part))
+    xd, wd = _duplicate(x, w, i, k)
+    h, h_dup = entropy_fig1_literal(model, x, w, shifts), entropy_fig1_literal(model, xd, wd,
+                                                                                shifts)
+    pred = ent.duplication_change(model, x, w, shifts, i, k)
+    np.testing.assert_allclose(h_dup - h, pred, rtol=1e-9, atol=1e-12)
+    assert np.all(pred > 0)  # some g > 0 for every action here (phi never underflows)
+    np.testing.assert_allclose(entropy_fast(model, xd, wd, shifts), h_dup, rtol=1e-9,
+                               atol=1e-9)
+    # merged: equal to the literal without duplicates, and invariant to the duplication
+    for fn in (entropy_fig1_literal, entropy_fast):
+        np.testing.assert_allclose(ent.entropy_merged(model, x, w, shifts, fn), h, rtol=1e-9,
+                                   atol=1e-12)
+        np.testing.assert_allclose(ent.entropy_merged(model, xd, wd, shifts, fn), h,
+                                   rtol=1e-9, atol=1e-12)
+
+
+def test_merge_identical_sums_weights_in_first_occurrence_order():
+    x = np.array([[1.0, 0, 0], [0, 0, 0], [1.0, 0, 0], [2.0, 0, 0], [0, 0, 0]])
+    w = np.array([1.0, 2.0, 3.0, 0.0, 4.0])
+    xm, wm = ent.merge_identical(x, w)
+    np.testing.assert_array_equal(xm, [[1.0, 0, 0], [0, 0, 0]])  # zero weight dropped
+    np.testing.assert_allclose(wm, [0.4, 0.6])
+    xu = np.array([[0.0, 1, 2], [3, 4, 5]])
+    xm, wm = ent.merge_identical(xu, [1.0, 3.0])
+    np.testing.assert_array_equal(xm, xu)
+    np.testing.assert_allclose(wm, [0.25, 0.75])
+    # equal weights after resampling: copies count as multiplicities
+    model, ori = _grid_model()
+    xr = np.repeat(_particles(np.random.default_rng(2), 4), [3, 1, 2, 1], axis=0)
+    shifts = _pan_shifts(ori, 1)
+    np.testing.assert_allclose(
+        ent.entropy_merged(model, xr, np.ones(7), shifts, entropy_fig1_literal),
+        entropy_fig1_literal(model, xr[[0, 3, 4, 6]], np.array([3, 1, 2, 1]) / 7, shifts),
+        rtol=1e-12)
+
+
+def test_duplication_change_refuses_bad_arguments():
+    model, ori = _grid_model()
+    x, w = _particles(np.random.default_rng(0), 3), np.array([0.5, 0.0, 0.5])
+    s = _pan_shifts(ori, 0)
+    for i, k, msg in ((3, 2, "index i"), (0, 0, "k must"), (1, 2, "zero weight")):
+        with pytest.raises(ValueError, match=msg):
+            ent.duplication_change(model, x, w, s, i, k)
+    np.testing.assert_array_equal(ent.duplication_change(model, x, w, s, 0, 1), 0.0)
