@@ -310,6 +310,7 @@ def _fig1(model: EntropyModel, particles, weights, shifts, snapped: bool,
     if scalar:  # plain Python numbers: every multiply-add below is one interpreted step
         sig_l, per_l = sigma.tolist(), per.tolist()
         nbrs_l, lams_l, tposes_l = nbrs.tolist(), lams.tolist(), tposes.tolist()
+        w = w.tolist()
     hs = []
     for u in range(shifts.shape[0]):  # For each candidate action u
         p_y = {}  # Y_u with p(y'|u); a dict keeps insertion order

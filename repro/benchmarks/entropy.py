@@ -7,7 +7,9 @@ Paper: "the entropy evaluation for all actions takes less than 0.2 seconds in a 
   baseline;
 * the vectorised exact evaluation (phi at the shifted particles, O(U I^2 J));
 * the vectorised O(U I^2) variant (particles snapped to their closest training point);
-* both fast variants with 5,000 particles.
+* both fast variants with 5,000 particles;
+* the growth of the cost of Fig. 1 in I and J (:func:`growth`): the paper's O(U I^2 J) for the
+  literal algorithm and O(U I^2), free of J, with x_i(u) snapped to its closest training point.
 
 Inputs: the paper's training geometry (2 x 8 grid, 0.75 m, 22 orientations over [-154, 154]
 deg), random 5-D features (timing does not depend on the image content), particles uniform
@@ -25,6 +27,7 @@ from repro.active.entropy import (
     entropy_fast,
     entropy_fig1_literal,
     entropy_snapped_fast,
+    entropy_snapped_literal,
     select_action,
 )
 from repro.appearance.sensor_model import NearestNeighbourSensorModel
@@ -54,6 +57,83 @@ def paper_problem(n_particles: int = 150, seed: int = 0):
     return model, parts, w / w.sum(), shifts
 
 
+def growth_problem(n_particles: int, n_neighbours: int, n_actions: int = 2, seed: int = 0):
+    """(model, particles, weights, shifts) on which Fig. 1 does exactly U I^2 J steps.
+
+    The paper's 2 x 8 positions, 0.75 m apart, with 24 orientations over the full circle (15 deg
+    apart), random 5-D features, J neighbours.  The particles sit near distinct training points
+    (at most a third of a spacing away) and the actions pan by whole grid steps, so every
+    shifted particle proposes its own view: |Y_u| = I, the worst case the paper's bound
+    counts.
+    """
+    rng = np.random.default_rng(seed)
+    n_ori = 24
+    xs, ys = 0.75 * np.arange(8), 0.75 * np.arange(2)
+    ori = np.linspace(-np.pi, np.pi, n_ori, endpoint=False)
+    pos = np.array([(x, y) for y in ys for x in xs])
+    poses = np.column_stack([np.repeat(pos, n_ori, 0), np.tile(ori, len(pos))])
+    if not 1 <= n_particles <= len(poses):
+        raise ValueError(f"n_particles must be in [1, {len(poses)}], got {n_particles}")
+    sen = NearestNeighbourSensorModel.fit(rng.normal(size=(len(poses), 5)), poses,
+                                          n_neighbours, pose_sigma=[0.375, 0.375, 0.13],
+                                          periodic=[False, False, True])
+    step = ori[1] - ori[0]
+    model = EntropyModel.build(sen, [0.75, 0.75, step])
+    cells = rng.choice(len(poses), size=n_particles, replace=False)
+    jitter = rng.uniform(-1 / 3, 1 / 3, size=(n_particles, 3)) * [0.75, 0.75, step]
+    parts = poses[cells] + jitter
+    w = rng.random(n_particles)
+    shifts = np.zeros((n_actions, 3))
+    shifts[:, 2] = step * 3 * np.arange(n_actions)
+    return model, parts, w / w.sum(), shifts
+
+
+def _exponent(sizes, seconds) -> float:
+    """Slope of log(seconds) against log(size): least squares over the sizes."""
+    return float(np.polyfit(np.log(sizes), np.log(seconds), 1)[0])
+
+
+def growth(sizes_i=(32, 64, 128), sizes_j=(8, 16, 32, 64), j_fixed: int = 8,
+           i_fixed: int = 32, rounds: int = 3) -> dict:
+    """Growth exponents of the cost of Fig. 1 in I (particles) and J (neighbours), one run.
+
+    Times the literal algorithm with the J terms evaluated one by one
+    (``entropy_fig1_literal(..., scalar=True)``, so that time is proportional to the number of
+    steps) and the snapped literal variant (eq. 5 looked up), on :func:`growth_problem` with
+    I in ``sizes_i`` (J = ``j_fixed``) and J in ``sizes_j`` (I = ``i_fixed``).  Each size is
+    timed once per round, the rounds interleaved, and the fastest round kept; the clock is the
+    thread's CPU time, so other processes on a shared machine do not count.  The exponents
+    are log-log least-squares slopes.
+
+    Returns
+    -------
+    dict with ``exponent_{I,J}_{literal,snapped}``, the sizes, and the seconds per size
+    (``seconds_{I,J}_{literal,snapped}``: lists, machine-dependent).
+    """
+    fns = {"literal": lambda *a: entropy_fig1_literal(*a, scalar=True),
+           "snapped": entropy_snapped_literal}
+    cases = [("I", n, j_fixed) for n in sizes_i] + [("J", j, i_fixed) for j in sizes_j]
+    problems = {(i, j): growth_problem(i, j) for _, i, j in
+                [(a, b, c) if a == "I" else (a, c, b) for a, b, c in cases]}
+    best = {}
+    for _ in range(int(rounds)):
+        for (i, j), prob in problems.items():
+            for name, fn in fns.items():
+                t0 = time.thread_time()
+                fn(*prob)
+                t = time.thread_time() - t0
+                best[name, i, j] = min(t, best.get((name, i, j), np.inf))
+    out = {"sizes_I": list(sizes_i), "sizes_J": list(sizes_j), "J_fixed": j_fixed,
+           "I_fixed": i_fixed}
+    for name in fns:
+        t_i = [best[name, i, j_fixed] for i in sizes_i]
+        t_j = [best[name, i_fixed, j] for j in sizes_j]
+        out[f"seconds_I_{name}"], out[f"seconds_J_{name}"] = t_i, t_j
+        out[f"exponent_I_{name}"] = _exponent(sizes_i, t_i)
+        out[f"exponent_J_{name}"] = _exponent(sizes_j, t_j)
+    return out
+
+
 def _once(fn) -> float:
     """Seconds for one call (for the slow baselines, which take seconds per call)."""
     t0 = time.perf_counter()
@@ -61,7 +141,27 @@ def _once(fn) -> float:
     return time.perf_counter() - t0
 
 
-def run(quick: bool = False) -> list[BenchRow]:
+def growth_rows(g: dict) -> list[BenchRow]:
+    """The last two sizes of each sweep of :func:`growth` as rows with ratios."""
+    i0, i1 = g["sizes_I"][-2:]
+    j0, j1 = g["sizes_J"][-2:]
+    return [
+        BenchRow(f"Fig. 1 literal (scalar), I = {i1}, J = {g['J_fixed']}",
+                 g["seconds_I_literal"][-1], f"I = {i0}", g["seconds_I_literal"][-2],
+                 note=f"ratio {(i1 / i0) ** 2:.0f} expected (I^2); exponent in I "
+                      f"{g['exponent_I_literal']:.2f}"),
+        BenchRow(f"Fig. 1 literal (scalar), J = {j1}, I = {g['I_fixed']}",
+                 g["seconds_J_literal"][-1], f"J = {j0}", g["seconds_J_literal"][-2],
+                 note=f"ratio {j1 / j0:.0f} expected (J); exponent in J "
+                      f"{g['exponent_J_literal']:.2f}"),
+        BenchRow(f"snapped literal, J = {j1}, I = {g['I_fixed']}", g["seconds_J_snapped"][-1],
+                 f"J = {j0}", g["seconds_J_snapped"][-2],
+                 note=f"ratio 1 expected (free of J); exponent in J "
+                      f"{g['exponent_J_snapped']:.2f}"),
+    ]
+
+
+def run(quick: bool = False, with_growth: bool = True) -> list[BenchRow]:
     """Time per call of each evaluation of all 22 actions; ratios against the literal Fig. 1.
 
     Fast variants: best of several repeats of :func:`repro.bench.per_call`; the slow ones
@@ -87,7 +187,7 @@ def run(quick: bool = False) -> list[BenchRow]:
     entropy_fast(*big)  # warm-up
     t_fast_big = min(_once(lambda: entropy_fast(*big)) for _ in range(1 if quick else 3))
     base = "literal Fig. 1, 150 particles"
-    return [
+    rows = [
         BenchRow(base, t_lit, target_s=0.2,
                  note="paper: < 0.2 s on a Pentium IV 1.8 GHz (different machine and code)"),
         BenchRow("H(u) exact (Fig. 1 vectorised), 22 actions, 150 particles", t_fast, base, t_lit,
@@ -99,3 +199,4 @@ def run(quick: bool = False) -> list[BenchRow]:
         BenchRow("H(u) exact (Fig. 1 vectorised), 22 actions, 5000 particles", t_fast_big, base,
                  t_lit, target_s=50e-3),
     ]
+    return rows + (growth_rows(growth()) if with_growth else [])

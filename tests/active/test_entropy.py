@@ -328,3 +328,19 @@ def test_duplication_change_refuses_bad_arguments():
         with pytest.raises(ValueError, match=msg):
             ent.duplication_change(model, x, w, s, i, k)
     np.testing.assert_array_equal(ent.duplication_change(model, x, w, s, 0, 1), 0.0)
+
+
+def test_growth_problem_is_the_worst_case_of_fig1_and_exponent_fit():
+    from repro.benchmarks.entropy import _exponent, growth_problem
+
+    for n_part, j in ((5, 3), (40, 8)):
+        model, x, w, shifts = growth_problem(n_part, j, n_actions=3)
+        assert model.sensor.n_neighbours == j and w.sum() == pytest.approx(1.0)
+        xs = ent.shift_poses(x, shifts, model.sensor.periodic)
+        for u in range(len(shifts)):  # every shifted particle proposes its own view
+            assert len(np.unique(model.snap(xs[u]))) == n_part
+    with pytest.raises(ValueError, match="n_particles"):
+        growth_problem(1000, 4)
+    sizes = np.array([8.0, 16, 32])
+    assert _exponent(sizes, 3e-4 * sizes**2) == pytest.approx(2.0)
+    assert _exponent(sizes, 5e-3 + 0 * sizes) == pytest.approx(0.0, abs=1e-12)
