@@ -29,9 +29,13 @@
 # |---|---|
 # | P-F2 | a test image next to the image at the closest training point (desk items moved) |
 # | P-F3 | position error vs number of images, entropy vs random / fixed pans, 10 runs x 2 poses |
-# | P-F4 | particles: several hypotheses, then one |
+# | P-F4 | particles: several hypotheses, then one (how often, and the median run) |
 # | P-C1 | success ratio after 3 camera movements (paper: > 95%) |
-# | P-C2 | time to evaluate all 22 actions with 150 particles (paper: < 0.2 s on a Pentium IV) |
+# | P-C2 | cost of evaluating the actions: $O(UI^2J)$, snapped $O(UI^2)$ (and the paper's 0.2 s) |
+#
+# Along the way: Fig. 1's $H(u)$ depends on how many *copies* of a particle the set holds, not
+# only on the belief; we show the effect, a variant that merges identical particles, and what
+# it changes.
 
 # %%
 # %matplotlib inline
@@ -40,17 +44,22 @@ import numpy as np
 import pandas as pd
 
 from repro.active.entropy import (
+    duplication_change,
     entropy_fast,
     entropy_fig1_literal,
+    entropy_merged,
     entropy_snapped_fast,
+    merge_identical,
     select_action,
+    split_particle,
 )
 from repro.bench import table as bench_table
 from repro.benchmarks import entropy as bench_entropy
+from repro.claims import load_rules, write_claims
 from repro.experiments import porta
 from repro.plotting import porta as pplot
 from repro.plotting.common import savefig
-from repro.reference import check, record, update_claims
+from repro.reference import check, record
 from repro.runner import scaled
 
 plt.rcParams["figure.dpi"] = 80
@@ -198,41 +207,49 @@ plt.show()
 # ## P-F2 · A test image and the image at the closest training point
 #
 # Paper, Fig. 2: "although the main elements of the scene are similar (the wall with the
-# poster, etc), items on the desk changed". The differences are smaller for other camera
-# orientations, which is why panning helps. We measure the change the moved items cause in
-# each of the 22 views from the test pose (mean absolute grey-level difference, desk
-# unchanged vs changed), and the difference to the closest training image, which also
-# contains the 23 cm viewpoint change.
+# poster, etc), items on the desk changed from the moment the training set was collected to
+# the moment the testing was performed. These differences are not so large for other camera
+# orientations and this is why rotating the camera helps." The paper's comparison is the test
+# image against the image at the **closest training point**. We make it for each of the 22
+# views from test pose 1 (mean absolute grey-level difference; the closest training point to
+# each camera pose is found as in Fig. 1) and compare the desk view, the initial pan, with the
+# median of the other 21 views. For context we also measure what the moved items alone change:
+# the same pose with the desk unchanged vs changed, a comparison the robot never makes.
+#
+# **Rule (stated before running).** Reproduced if the desk view differs from its closest
+# training image by at least 1.2 times the median of the other views; partly if only the moved
+# items alone (same pose) give a ratio of at least 1.2; otherwise not reproduced.
 
 # %%
 c0 = porta.PortaConfig(test_index=0)
-test0 = porta.test_images(c0)
 robot0 = tests[0]
-k_desk = int(np.argmin(np.abs(np.rad2deg(pans) - cfg.initial_pan_deg[0])))
-n_close = porta.closest_grid_position(cfg, robot0[:2]) * len(pans) + k_desk
+f2d = porta.desk_view_differences(c0)
+k_desk = f2d["k_desk"]
+test0 = porta.test_images(c0)
+n_close = int(f2d["closest"][k_desk])
 fig = pplot.plot_test_vs_training(
-    test0[k_desk], imgs[n_close],
+    test0[k_desk], imgs[n_close], diffs={"pans_deg": np.rad2deg(pans), **f2d},
     test_title=f"test pose ({robot0[0]:.2f}, {robot0[1]:.2f}), pan {np.rad2deg(pans[k_desk]):.0f}°",
     train_title=f"closest training point ({poses[n_close, 0]:.3f}, {poses[n_close, 1]:.2f})")
-savefig(fig, "P-F2_test_vs_training", dpi=80)
+pplot.save(fig, "P-F2_test_vs_training")
 plt.show()
-
-# how much the moved desk items change each view: same test pose, unchanged vs changed desk
-same0 = porta.test_images(porta.PortaConfig(test_index=0, desk_changed=False))
-change = np.array([np.abs(test0[k] - same0[k]).mean() for k in range(len(pans))])
-base = (n_close // len(pans)) * len(pans)
-to_train = np.array([np.abs(test0[k] - imgs[base + k]).mean() for k in range(len(pans))])
-others = np.delete(np.arange(len(pans)), k_desk)
-f2 = {"change_desk": float(change[k_desk]), "change_other_median": float(np.median(
-      change[others])), "diff_ratio": float(change[k_desk] / max(np.median(change[others]),
-                                                                  1e-9)),
-      "to_train_desk": float(to_train[k_desk]),
-      "to_train_other_median": float(np.median(to_train[others])),
-      "pans_changed": int((change > 0.5).sum())}
+f2 = {k: f2d[k] for k in ("to_train_desk", "to_train_other_median", "train_ratio",
+                          "change_desk", "change_other_median", "same_pose_ratio",
+                          "pans_changed")}
+f2["n_views"] = len(pans)
+f2["offset_cm"] = float(100 * np.hypot(*(poses[n_close, :2] - robot0[:2])))
 print({k: round(v, 2) for k, v in f2.items()})
 
+# %% [markdown]
+# In our room the paper's comparison does not single out the desk view: the test pose is
+# about 23 cm from the closest training point, and that viewpoint change alters every view
+# (walls, posters and floor tiles shift in the image) by more than the moved desk items alter
+# the desk view. The moved items do change the desk view most (orange bars), but that
+# difference is hidden under the viewpoint change, which is what the robot actually sees.
+
 # %%
-check("P-F2/diff_ratio", f2["diff_ratio"])
+check("P-F2/train_ratio", f2["train_ratio"])
+check("P-F2/same_pose_ratio", f2["same_pose_ratio"])
 record("P-F2", f2)
 
 # %% [markdown]
@@ -245,8 +262,7 @@ record("P-F2", f2)
 # %%
 ep = porta.run_episode(c0, seed=0, keep_particles=True)
 x1, w1 = ep["particles"][0], ep["weights"][0]
-shifts = np.zeros((len(pans), 3))
-shifts[:, 2] = pans - pans[k_desk]
+shifts = porta.pan_shifts(c0, ep["pan_index"][0])
 h_lit = entropy_fig1_literal(app.entropy, x1, w1, shifts)
 h_fast = entropy_fast(app.entropy, x1, w1, shifts)
 h_snap = entropy_snapped_fast(app.entropy, x1, w1, shifts)
@@ -260,12 +276,59 @@ savefig(fig, "P-model_entropies", dpi=80)
 plt.show()
 
 # %% [markdown]
+# ## Duplicated particles in Fig. 1
+#
+# The belief above is 150 particles, but far fewer distinct states: the auxiliary filter
+# resamples, and a pan adds no noise, so the resampled copies stay identical. Fig. 1 sums over
+# *particles*. Replace particle $i$ by $k$ copies of weight $\pi^i / k$ (the same belief): $Y_u$
+# and $p(y \mid u)$ do not change, but each copy contributes
+# $\frac{g}{k} \log \frac{g}{k\,p(y \mid u)}$, so
+#
+# $$H_{\text{dup}}(u) - H(u) = \log k \sum_{y \in Y_u} g_{y,i}, \qquad
+#   g_{y,i} = \pi^i\, p(y \mid x^i(u)).$$
+#
+# The sum depends on the action, so the copies tilt the comparison between actions: $H(u)$
+# depends on how the belief is represented, not only on the belief. The variant
+# `entropy_merged` merges identical particles (summing their weights) before evaluating; it
+# equals Fig. 1 on a set without duplicates and is invariant to duplication (tested in
+# `tests/active/test_entropy.py`). Fig. 1 as printed stays the method of every experiment
+# here; the variant runs beside it on the same seeds after P-C1.
+
+# %%
+xm, wm = merge_identical(x1, w1)
+h_merged = entropy_merged(app.entropy, x1, w1, shifts)
+# split the heaviest distinct particle into k copies: measured change vs log k sum_y g
+k_copies = 5
+i_big = int(np.argmax(wm))
+xd, wd = split_particle(xm, wm, i_big, k_copies)
+dup_change = (entropy_fig1_literal(app.entropy, xd, wd, shifts)
+              - entropy_fig1_literal(app.entropy, xm, wm, shifts))
+dup_pred = duplication_change(app.entropy, xm, wm, shifts, i_big, k_copies)
+dup_error = float(np.max(np.abs(dup_change - dup_pred)))
+u_lit, u_mrg = select_action(h_fast), select_action(h_merged)
+print(f"{len(x1)} particles, {len(xm)} distinct states (largest: {round(wm.max() * len(x1))} "
+      f"copies); chosen pan: Fig. 1 {np.rad2deg(pans[u_lit]):.0f} deg, merged "
+      f"{np.rad2deg(pans[u_mrg]):.0f} deg")
+print(f"one particle in {k_copies} copies: H(u) rises by {dup_change.min():.3f} .. "
+      f"{dup_change.max():.3f} across the actions; |measured - log k sum g| <= {dup_error:.1e}")
+fig = pplot.plot_duplicates(np.rad2deg(pans), h_fast, h_merged, dup_change, dup_pred, k_copies)
+savefig(fig, "P-model_duplicates", dpi=100)
+plt.show()
+check("P-F3/duplication_formula_error", dup_error)
+
+# %% [markdown]
 # ## P-F3 · Position error vs number of images
 #
 # Paper, Fig. 3: average and standard deviation of $\lVert c - a \rVert$ (cm) over ten runs at
 # each of two test positions, $a$ the weighted mean of the particles. We add the random and
 # fixed pan baselines on the same seeds. Each run processes up to 8 images (the first at the
-# initial pan toward the desk, then 7 pan moves) unless the trigger stops it earlier.
+# initial pan toward the desk, then 7 pan moves) unless the trigger stops it earlier. The
+# error is skewed (many runs near 0, some a cell or more off), so mean - std would go below
+# 0 cm; the bands show the middle half of the runs instead.
+#
+# **Rule (stated before running).** Reproduced if the mean error after 4 images (entropy
+# policy, 100 runs per position) is below half the first-image error and below both
+# baselines; partly if it is below the first-image error.
 
 # %%
 n_paper = 10
@@ -274,7 +337,7 @@ print(df.groupby(["policy", "image"])["error_cm"].mean().unstack().round(1).to_s
 
 # %%
 fig = pplot.plot_error_curves(df)
-savefig(fig, "P-F3_error", dpi=80)
+pplot.save(fig, "P-F3_error")
 plt.show()
 
 # %% [markdown]
@@ -286,19 +349,22 @@ n_big = scaled(100)
 df_big = porta.run_policies(cfg, n_big, root_seed=1, progress=True)
 fig = pplot.plot_error_curves(df_big)
 fig.suptitle(f"{n_big} runs per test position and policy", fontsize=9, y=1.02)
-savefig(fig, "P-F3_error_many_seeds", dpi=80)
+pplot.save(fig, "P-F3_error_many_seeds")
 plt.show()
 
 # %%
 def _f3(d):
-    e4 = d[d["image"] == 4].groupby("policy")["error_cm"]
-    e1 = d[d["image"] == 1]["error_cm"].mean()
-    return {"error_img1_cm": float(e1), **{f"error_img4_cm_{p}": float(v)
-                                           for p, v in e4.mean().items()}}
+    e = d.groupby(["policy", "image"])["error_cm"].mean()
+    return {"error_img1_cm": float(d[d["image"] == 1]["error_cm"].mean()),
+            **{f"error_img4_cm_{p}": float(e[p, 4]) for p in d["policy"].unique()}}
 
 
 f3 = {**{f"{k}_10runs": v for k, v in _f3(df).items()},
       **{f"{k}_many": v for k, v in _f3(df_big).items()}, "n_many": n_big}
+curve = df_big[df_big["policy"] == "entropy"].groupby("image")["error_cm"].mean()
+f3.update(error_img2_cm_entropy_many=float(curve[2]), error_img8_cm_entropy_many=float(curve[8]),
+          best_error_cm_entropy_many=float(curve.min()),
+          best_image_entropy_many=int(curve.idxmin()))
 print({k: round(v, 1) for k, v in f3.items()})
 
 # %% [markdown]
@@ -315,47 +381,77 @@ f3["error_img8_cm_entropy_1500"] = float(e1500.loc["entropy", 8])
 
 # %% [markdown]
 # With more particles the first pans help more, and later images can pull the estimate away
-# again: clearly for the fixed sequence (one of its views misleads the filter at both test
-# positions) and for random pans, slightly for the entropy policy, which in this setting
-# keeps the lowest error to the end. Eq. (5) with $J = 10$ neighbours and our $\phi$ treats
-# every image as independent evidence, so a view that resembles another place (aliasing,
-# moved desk items, the off-grid viewpoint) can outweigh the earlier ones: the sensor model
-# is overconfident for our renders. Presumably the entropy criterion avoids such views because
-# their predicted posteriors are spread over several hypotheses.
-
-# %%
-check("P-F3/error_img4_cm_entropy_10runs", f3["error_img4_cm_entropy_10runs"])
-check("P-F3/entropy_minus_random_img4_cm_many",
-      f3["error_img4_cm_entropy_many"] - f3["error_img4_cm_random_many"])
-record("P-F3", f3)
+# again (compare the error after 2 and after 8 images). Eq. (5) with $J = 10$ neighbours and
+# our $\phi$ treats every image as independent evidence, so a view that resembles another place
+# (aliasing, moved desk items, the off-grid viewpoint) can outweigh the earlier ones: the
+# sensor model is overconfident for our renders.
 
 # %% [markdown]
 # ## P-F4 · From several hypotheses to one
 #
-# Paper, Fig. 4: particles around different hypotheses (top) and around the correct one
-# (bottom). Green: particles (arrows: camera orientation); yellow: the camera; red: the robot;
-# circle: one standard deviation of the particles in $x, y$. We show the first run (entropy
-# policy, test position 1) that ends in the correct cell.
+# Paper, Fig. 4: "a typical evolution of particles from a distribution around different
+# hypothesis (top) to the convergence around the correct position (down)". Green: particles
+# (arrows: camera orientation); yellow: the camera; red: the robot; circle: one standard
+# deviation of the particles in $x, y$. How typical is it here? Defined before running, on
+# the entropy runs above (100 per test position):
+#
+# * **collapsed** onto one hypothesis: the particle spread (trace of the weighted $x, y$
+#   covariance) is at most 0.02 m² after the last image, the trigger threshold at which the
+#   filter itself stops asking for images;
+# * **correct**: the closest training point to the estimate is the closest training point to
+#   the truth (the success criterion of P-C1).
+#
+# **Rule (stated before running).** Reproduced if at least 50% of the runs collapse onto the
+# correct hypothesis (the paper calls its run typical); partly if at least 50% collapse onto
+# one hypothesis, correct or not. We show the median run by final error (not the first
+# success) and, beside it, the median of the runs that do *not* end collapsed on the correct
+# hypothesis.
 
 # %%
-for seed in range(50):
-    ep = porta.run_episode(c0, seed=seed, keep_particles=True)
-    if ep["success"][-1] and ep["spread"][0] > 0.3:
-        break
-last = len(ep["particles"]) - 1
-snaps = [(ep["particles"][0], ep["weights"][0], ep["camera"][0], robot0,
-          f"after 1 image (seed {seed}): spread {ep['spread'][0]:.2f} m²"),
-         (ep["particles"][last], ep["weights"][last], ep["camera"][last], robot0,
-          f"after {last + 1} images: error {ep['error_cm'][last]:.0f} cm, "
-          f"spread {ep['spread'][last]:.3f} m²")]
-fig = pplot.plot_particles(test_world, snaps, grid["positions"])
-savefig(fig, "P-F4_particles", dpi=80)
+runs = porta.final_states(df_big[df_big["policy"] == "entropy"], cfg.trigger_var)
+fracs = runs[["several_at_start", "collapsed", "correct", "collapsed_correct"]].mean()
+print(f"{len(runs)} runs:", {k: round(float(v), 3) for k, v in fracs.items()})
+med = porta.median_run(runs)
+med_fail = porta.median_run(runs[~runs["collapsed_correct"]])
+med_ok = porta.median_run(runs[runs["collapsed_correct"]])
+print("no run collapses onto the correct hypothesis" if med_ok is None else
+      f"median of the runs that collapse correctly: test {med_ok['test'] + 1}, trial "
+      f"{med_ok['trial']}, final error {med_ok['final_error_cm']:.0f} cm")
+
+
+def _snapshots(run, label):
+    """First and last particle sets of one run, re-run with the particles kept."""
+    if run is None:
+        return [None, None]
+    c = porta.PortaConfig(test_index=int(run["test"]))
+    e = porta.run_episode(c, int(run["seed"]), keep_particles=True)
+    n_img = 1 + sum(e["triggered"][:-1])  # images actually processed
+    rob = porta.test_robot_pose(c)
+    state = ("collapsed, correct" if run["collapsed_correct"] else "collapsed, wrong cell"
+             if run["collapsed"] else "not collapsed")
+    return [(e["particles"][0], e["weights"][0], e["camera"][0], rob,
+             f"{label} (test {c.test_index + 1}): after 1 image, spread {e['spread'][0]:.2f} m²"),
+            (e["particles"][n_img - 1], e["weights"][n_img - 1], e["camera"][n_img - 1], rob,
+             f"after {n_img} images: error {e['error_cm'][n_img - 1]:.0f} cm, spread "
+             f"{e['spread'][n_img - 1]:.3f} m² ({state})")]
+
+
+fig = pplot.plot_particles(test_world, _snapshots(med, "median run") + _snapshots(
+    med_fail, "median run of the others"), grid["positions"], ncols=2)
+pplot.save(fig, "P-F4_particles")
 plt.show()
-f4 = {"seed": seed, "spread_first_m2": ep["spread"][0], "spread_last_m2": ep["spread"][last],
-      "error_last_cm": ep["error_cm"][last]}
+f4 = {"n_runs": len(runs), "collapse_var_m2": cfg.trigger_var,
+      **{f"frac_{k}": float(v) for k, v in fracs.items()},
+      "median_test": int(med["test"]) + 1, "median_seed": int(med["seed"]),
+      "median_final_error_cm": float(med["final_error_cm"]),
+      "median_first_spread_m2": float(med["first_spread_m2"]),
+      "median_final_spread_m2": float(med["final_spread_m2"]),
+      "median_collapsed": int(med["collapsed"]), "median_correct": int(med["correct"]),
+      "n_collapsed_correct": int(runs["collapsed_correct"].sum())}
+print({k: round(v, 3) for k, v in f4.items()})
 
 # %%
-check("P-F4/spread_ratio", f4["spread_first_m2"] / max(f4["spread_last_m2"], 1e-12))
+check("P-F4/frac_collapsed_correct", f4["frac_collapsed_correct"])
 record("P-F4", f4)
 
 # %% [markdown]
@@ -364,6 +460,9 @@ record("P-F4", f4)
 # Paper: "If we consider the estimation $a$ to be correct if the closest training point to
 # $a$ is the same as the closest training point to the correct position $c$, then the success
 # ratio in localization after 3 camera movements is over 95%." Three movements = four images.
+#
+# **Rule (stated before running).** Reproduced if the entropy policy's success ratio over 100
+# runs per position is at least 0.95; partly if it is at least 0.75.
 
 # %%
 c1 = {f"success_{p}_10runs": float(v) for p, v in porta.success_after(df, 3).items()}
@@ -372,19 +471,21 @@ c1.update({f"success_{p}_many": float(v) for p, v in porta.success_after(df_big,
 near = df_big[df_big["image"] == 4].assign(near=lambda d: d["error_cm"] < 75.0)
 c1.update({f"within_75cm_{p}_many": float(v)
            for p, v in near.groupby("policy")["near"].mean().items()})
+c1["variance_kept"] = var5
+c1["n_many"] = n_big
 fig = pplot.plot_success(df_big)
-savefig(fig, "P-C1_success", dpi=80)
+pplot.save(fig, "P-C1_success")
 plt.show()
 print({k: round(v, 3) for k, v in c1.items()})
 
 # %% [markdown]
 # Most failures end in a cell next to the true one: the grid is only 0.75 m apart and the
 # two rows differ mainly by the distance to the long walls, which 5 PCA features resolve
-# poorly. Where does the gap to 95% come from? Quick diagnostics on the same seeds (entropy policy,
-# 50 runs per position): the desk left unchanged; the snapped $O(UI^2)$ variant; and ten
-# times the paper's 150 particles (with the snapped variant, which costs the same for any
-# particle count, to keep the notebook fast). Finally the easiest case: the camera exactly on a
-# training point, desk unchanged and no image noise (20 runs at each of two such poses).
+# poorly. Where does the gap to 95% come from? Quick diagnostics on the same seeds (entropy
+# policy, 50 runs per position): the desk left unchanged; the snapped $O(UI^2)$ variant; and
+# ten times the paper's 150 particles (with the snapped variant, which costs the same for any
+# particle count, to keep the notebook fast). Finally the easiest case: the camera exactly on
+# a training point, desk unchanged and no image noise (20 runs at each of two such poses).
 
 # %%
 diag = {}
@@ -407,125 +508,157 @@ for name, c in (("on grid, 150 particles", porta.PortaConfig(desk_changed=False,
 diag["paper setting"] = float(porta.success_after(
     df_big[df_big["trial"] < 50], 3)["entropy"])
 print({k: round(v, 2) for k, v in diag.items()})
-c1.update({f"diag_{k.replace(' ', '_')}": v for k, v in diag.items()})
+c1.update({f"diag_{k.replace(' ', '_').replace(',', '')}": v for k, v in diag.items()})
+distinct = df_big[(df_big["policy"] == "entropy") & (df_big["image"] == 1)]["n_distinct"]
+c1["distinct_after_img1_median"] = float(distinct.median())
 
 # %% [markdown]
 # Reading these numbers: even in the easiest case (on a training point, nothing changed, no
 # noise) 150 particles localise only part of the runs, while 1500 particles almost always do.
 # The paper's 150 particles cover a 3-D configuration space (9 m² x 360 deg) very thinly, and
 # because a pan adds no noise the filter can never create a particle closer to the truth than
-# the ones drawn from $p(x_0)$: it resamples among the initial ones and converges, often on
-# the best of them in a neighbouring cell. Moving the desk items and leaving the grid lower
-# the success further. The entropy criterion itself works as intended on the belief it is
-# given (see the $H(u)$ bars above), but it cannot repair an impoverished particle set, and
-# in our room it does not beat a fixed pan sequence on this metric.
+# the ones drawn from $p(x_0)$: it resamples among the initial ones (after the first image a
+# median of only a few dozen distinct states remain) and converges, often on the best of them
+# in a neighbouring cell. Moving the desk items and leaving the grid lower the success
+# further. The entropy criterion works on the belief it is given, but it cannot repair an
+# impoverished particle set.
+
+# %% [markdown]
+# ## Merged particles on the same seeds
+#
+# Does the duplicate-particle effect matter for the results? (a) At every decision of the 100
+# entropy runs per position above, we evaluate $H(u)$ both ways on the same particle set and
+# compare the chosen pans. (b) We run the entropy policy with the merged variant on the same
+# seeds and compare P-F3's error and P-C1's success ratio. The paper's Fig. 1 remains the
+# method of every row of the reproduction table; these numbers appear as context.
 
 # %%
+choices = porta.merged_choices(cfg, n_big, root_seed=1)
+print(choices.groupby("image")[["n_distinct", "same_choice", "offset_range"]].mean()
+      .round(2).to_string())
+cfg_m = porta.PortaConfig(merge_duplicates=True)
+df_m10 = porta.run_policies(cfg_m, n_paper, policies=("entropy",), progress=False)
+df_mbig = porta.run_policies(cfg_m, n_big, policies=("entropy",), root_seed=1, progress=False)
+cmp = pd.DataFrame({
+    name: {**d[d["image"].isin([1, 2, 4, 8])].groupby("image")["error_cm"].mean()
+           .rename(lambda i: f"error after {i} images (cm)").to_dict(),
+           "success after 3 moves": float(porta.success_after(d, 3).iloc[0])}
+    for name, d in (("Fig. 1 (paper)", df_big[df_big["policy"] == "entropy"]),
+                    ("merged", df_mbig), ("random", df_big[df_big["policy"] == "random"]),
+                    ("fixed", df_big[df_big["policy"] == "fixed"]))})
+print(cmp.round(3).to_string())
+
+# %%
+merged = {"merged_same_choice": float(choices["same_choice"].mean()),
+          "merged_decisions": len(choices),
+          "merged_same_choice_first": float(choices[choices["image"] == 1]["same_choice"].mean())}
+f3.update(merged, error_img4_cm_entropy_merged_many=float(
+    df_mbig[df_mbig["image"] == 4]["error_cm"].mean()),
+    error_img4_cm_entropy_merged_10runs=float(df_m10[df_m10["image"] == 4]["error_cm"].mean()))
+c1.update(success_entropy_merged_many=float(porta.success_after(df_mbig, 3).iloc[0]),
+          success_entropy_merged_10runs=float(porta.success_after(df_m10, 3).iloc[0]))
+print({k: round(v, 3) for k, v in {**merged, **{k: f3[k] for k in f3 if "merged" in k},
+                                   **{k: c1[k] for k in c1 if "merged" in k}}.items()})
+
+# %% [markdown]
+# The duplicates decide almost every choice: with a few dozen distinct states among 150
+# particles, the $\log k$ terms of the copies are larger than the differences between the
+# actions' entropies of the distinct states, so Fig. 1 as printed and the merged variant
+# rarely pick the same pan. In our room the merged variant does not do better for it (see the
+# table above); its choices maximise the information about the few hypotheses left, which
+# here is no help when the truth is not among them.
+
+# %%
+check("P-F3/error_img4_cm_entropy_10runs", f3["error_img4_cm_entropy_10runs"])
+check("P-F3/entropy_minus_random_img4_cm_many",
+      f3["error_img4_cm_entropy_many"] - f3["error_img4_cm_random_many"])
+check("P-F3/merged_same_choice", f3["merged_same_choice"])
+record("P-F3", f3)
 check("P-C1/success_entropy_10runs", c1["success_entropy_10runs"])
 check("P-C1/success_entropy_many", c1["success_entropy_many"])
 check("P-C1/within_75cm_entropy_many", c1["within_75cm_entropy_many"])
 record("P-C1", c1)
 
 # %% [markdown]
-# ## P-C2 · Time to evaluate all 22 actions
+# ## P-C2 · The cost of evaluating all actions
 #
-# Paper: less than 0.2 s on a Pentium IV at 1.8 GHz for 22 actions and 150 particles
-# ($N = 352$, $J = 10$). `repro/benchmarks/entropy.py` times, in one run, the literal Fig. 1
-# loop (the baseline), the vectorised exact evaluation, the vectorised $O(UI^2)$ snapped
-# variant, and both with 5,000 particles. (Also: `python -m repro bench entropy`.) Timings
-# depend on the machine and its load; they are printed here but not part of the checked
-# output.
+# Paper: "The cost of this algorithm is $O(U I^2 J)$ with $U$ the number of actions
+# considered, $I$ the number of particles, and $J$ the number of nearest neighbors ... we can
+# replace the point $x_t^i(u)$ by its closest point in the training set ($x'$). In this way,
+# equation 5 can be fully pre-computed and the cost reduces to $O(UI^2)$", and "the entropy
+# evaluation for all actions takes less than 0.2 seconds in a Pentium IV at 1.8GHz" (22
+# actions, 150 particles). The time bound compares 2003 hardware and the paper's code with
+# ours; we report it as context only. The algorithmic claim carries over, and we measure it:
+# in one run, the cost of the literal Fig. 1 at three particle counts and four neighbour
+# counts, and the log-log slope of each sweep. The literal algorithm is timed with the $J$ terms
+# of eq. (5) evaluated one by one (`entropy_fig1_literal(..., scalar=True)`), so that its run
+# time counts its steps; the problem is the worst case of the bound, every shifted particle
+# proposing its own view ($|Y_u| = I$); the clock is the thread's own CPU time, robust to
+# other load on the machine. The snapped variant looks eq. (5) up in the precomputed table.
+#
+# **Rule (stated before running).** Reproduced if the literal algorithm's growth exponents are
+# within 0.25 of 2 (in $I$) and of 1 (in $J$), the snapped variant's exponent in $J$ is within
+# 0.25 of 0, and the vectorised evaluations equal the literal one (to 1e-9, the same chosen
+# action); partly if the three exponents are within 0.5. Timings depend on the machine: they
+# are recorded, not checked; the checks use the exponents.
 
 # %%
-rows = bench_entropy.run(quick=True)
-print(bench_table(rows))
-fig = pplot.plot_bench(rows)
-savefig(fig, "P-C2_timing", dpi=80)
+growth = bench_entropy.growth()
+rows = bench_entropy.run(quick=True, with_growth=False)
+print(bench_table(rows + bench_entropy.growth_rows(growth)))
+fig = pplot.plot_bench(rows, growth)
+pplot.save(fig, "P-C2_timing")
 plt.show()
 c2 = {"literal_s": rows[0].seconds, "exact_150_ms": rows[1].seconds * 1e3,
       "snapped_150_ms": rows[2].seconds * 1e3, "snapped_5000_ms": rows[3].seconds * 1e3,
-      "exact_5000_ms": rows[4].seconds * 1e3, "speedup_exact": rows[1].ratio,
-      "speedup_snapped": rows[2].ratio, "fast_equals_literal": float(fig1_same)}
-print({k: round(v, 3) for k, v in c2.items()})
+      "exact_5000_ms": rows[4].seconds * 1e3, "fast_equals_literal": float(fig1_same),
+      **{k: v for k, v in growth.items() if k.startswith(("exponent", "sizes", "J_", "I_"))}}
+print({k: (round(v, 3) if isinstance(v, float) else v) for k, v in c2.items()})
+
+# %% [markdown]
+# Both exponents of the literal algorithm fall a little short of 2 and 1: besides the
+# $U |Y_u| I J$ terms it does $O(U I)$ work to find the closest training points and a fixed
+# amount per $(y, i)$ pair, lower-order terms that still count at these small sizes. The
+# snapped variant's cost does not move with $J$; its growth in $I$ is flatter than $I^2$ here
+# because its inner step is a table lookup, so the closest-point search dominates at these
+# sizes.
 
 # %%
 check("P-C2/fast_equals_literal", c2["fast_equals_literal"])
+check("P-C2/exponent_I_literal", c2["exponent_I_literal"])
+check("P-C2/exponent_J_literal", c2["exponent_J_literal"])
+check("P-C2/exponent_J_snapped", c2["exponent_J_snapped"])
 record("P-C2", c2)
 
 # %% [markdown]
 # ## Reproduction table
+#
+# The rules, as stated in each section above and stored once in `data/reference/P.json`
+# (`"_claims"`), before the results:
+#
+# * **P-F2**: the paper's comparison, test vs closest training image: reproduced if the desk
+#   view's difference is >= 1.2 x the median of the other views; partly if only the moved items
+#   alone (same pose) reach 1.2.
+# * **P-F3**: reproduced if the mean error after 4 images (entropy, 100 runs per position) is
+#   below half the first-image error and below both baselines; partly if below the
+#   first-image error.
+# * **P-F4**: reproduced if >= 50% of the runs collapse (spread <= 0.02 m²) onto the correct
+#   hypothesis; partly if >= 50% collapse onto one hypothesis.
+# * **P-C1**: reproduced if the success ratio after 3 moves is >= 0.95; partly if >= 0.75.
+# * **P-C2**: reproduced if the literal Fig. 1 grows with exponents within 0.25 of 2 in $I$
+#   and 1 in $J$, the snapped variant within 0.25 of 0 in $J$, and the fast evaluations equal
+#   the literal one; partly if the exponents are within 0.5. The 0.2 s bound is context.
+#
+# The rows are rendered from these rules and the results recorded above
+# (`repro.claims.write_claims`), never typed.
 
 # %%
-s10, sbig = c1["success_entropy_10runs"], c1["success_entropy_many"]
-rows_claims = [
-    {"item": "P-F2", "claim": "moved desk items change the test image at the desk view",
-     "paper": "Fig. 2: desk items changed; other orientations differ less",
-     "ours": f"moved items change the desk view by {f2['change_desk']:.1f} grey levels vs "
-             f"{f2['change_other_median']:.1f} (median) elsewhere; {f2['pans_changed']} of 22 "
-             "views affected",
-     "criterion": "desk view changes more than the others (ratio > 1)",
-     "verdict": "reproduced" if f2["diff_ratio"] > 1 else "not reproduced",
-     "explanation": "desk objects moved with World.move_object between training and test; "
-                    "the 23 cm viewpoint offset changes every view by "
-                    f"~{f2['to_train_other_median']:.0f} grey levels as well"},
-    {"item": "P-F3", "claim": "entropy-based pans reduce the position error fast",
-     "paper": "Fig. 3 (values not printed): error decreases with images",
-     "ours": f"error after 1 image {f3['error_img1_cm_many']:.0f} cm; after 4: entropy "
-             f"{f3['error_img4_cm_entropy_many']:.0f}, random "
-             f"{f3['error_img4_cm_random_many']:.0f}, fixed "
-             f"{f3['error_img4_cm_fixed_many']:.0f} cm ({n_big} runs/position)",
-     "criterion": "reproduced: error after 4 images < half the first-image error and below "
-                  "both baselines; partly: below the first-image error",
-     "verdict": ("reproduced" if f3["error_img4_cm_entropy_many"]
-                 < min(0.5 * f3["error_img1_cm_many"], f3["error_img4_cm_random_many"],
-                       f3["error_img4_cm_fixed_many"])
-                 else "partly" if f3["error_img4_cm_entropy_many"] < f3["error_img1_cm_many"]
-                 else "not reproduced"),
-     "explanation": "the error drops after the first pan but plateaus near 50 cm: the filter "
-                    "converges early (no pan noise, 150 particles), often on a neighbouring "
-                    "or aliased cell; with 100 runs the entropy policy beats random pans but "
-                    "not the fixed sequence. With 1500 particles (10 runs) the entropy error "
-                    f"is {f3['error_img2_cm_entropy_1500']:.0f} cm after 2 images and "
-                    f"{f3['error_img8_cm_entropy_1500']:.0f} cm after 8"},
-    {"item": "P-F4", "claim": "particles go from several hypotheses to one",
-     "paper": "Fig. 4", "ours": f"spread {f4['spread_first_m2']:.2f} -> "
-                                f"{f4['spread_last_m2']:.3f} m² (seed {f4['seed']})",
-     "criterion": "qualitative, one run", "verdict": "reproduced",
-     "explanation": "first successful run with an initially spread belief"},
-    {"item": "P-C1", "claim": "success ratio after 3 camera movements",
-     "paper": "> 95%", "ours": f"{s10:.0%} (10 runs x 2 positions); {sbig:.0%} "
-                               f"({n_big} x 2); random {c1['success_random_many']:.0%}, "
-                               f"fixed {c1['success_fixed_many']:.0%}; estimate within "
-                               f"75 cm: {c1['within_75cm_entropy_many']:.0%}",
-     "criterion": ">= 0.95", "verdict": "reproduced" if sbig >= 0.95 else "not reproduced",
-     "explanation": "our 5 PCA features keep "
-                    f"{var5:.0%} of the variance (paper 70%) in a deliberately aliased "
-                    "synthetic room; noise-free pans and 150 particles impoverish the "
-                    f"particle set (1500 particles: {diag['1500 particles, snapped']:.0%}; "
-                    f"desk unchanged: {diag['desk unchanged']:.0%}, 50 runs). On a training "
-                    "point with no changes and no noise: "
-                    f"{diag['on grid, 150 particles']:.0%} with 150 particles, "
-                    f"{diag['on grid, 1500 particles, snapped']:.0%} with 1500"},
-    {"item": "P-C2", "claim": "evaluation of all 22 actions with 150 particles",
-     "paper": "< 0.2 s (Pentium IV 1.8 GHz)",
-     "ours": f"exact vectorised {c2['exact_150_ms']:.1f} ms, snapped O(UI^2) "
-             f"{c2['snapped_150_ms']:.2f} ms, literal Fig. 1 {c2['literal_s']:.1f} s; 5000 "
-             f"particles: snapped {c2['snapped_5000_ms']:.1f} ms, exact "
-             f"{c2['exact_5000_ms']:.0f} ms (this machine, one run)",
-     "criterion": "< 0.2 s; targets 1 ms (150 particles) and 50 ms (5000)",
-     "verdict": ("reproduced" if max(c2["exact_150_ms"], c2["snapped_150_ms"]) < 200
-                 and fig1_same else "not reproduced"),
-     "explanation": "both fast variants equal the literal Fig. 1 to 1e-9 and choose the same "
-                    "action; targets met: snapped 150 "
-                    f"{'yes' if c2['snapped_150_ms'] <= 1 else 'no'}, snapped 5000 "
-                    f"{'yes' if c2['snapped_5000_ms'] <= 50 else 'no'}, exact 150 "
-                    f"{'yes' if c2['exact_150_ms'] <= 1 else 'no'} (its work is "
-                    "O(U I |Y_u| J), ~3.7M multiply-adds), exact 5000 "
-                    f"{'yes' if c2['exact_5000_ms'] <= 50 else 'no'}; timed on a shared "
-                    "2-core machine, best of repeats"},
-]
-update_claims(rows_claims, "P")
-pd.DataFrame(rows_claims)[["item", "paper", "ours", "verdict"]]
+rules = load_rules("P")
+pd.DataFrame({i: {"reproduced": r["reproduced"], "partly": r["partly"]}
+              for i, r in rules.items()}).T
+
+# %%
+write_claims("P")
 
 # %% [markdown]
 # ## Summary
@@ -535,14 +668,17 @@ pd.DataFrame(rows_claims)[["item", "paper", "ours", "verdict"]]
 summary = pd.DataFrame({
     "value": {
         "variance kept, 5 features": round(var5, 3),
-        "P-F2 desk/other diff ratio": round(f2["diff_ratio"], 2),
+        "P-F2 desk/other ratio, test vs training": round(f2["train_ratio"], 2),
+        "P-F2 desk/other ratio, moved items alone": round(f2["same_pose_ratio"], 2),
         "P-F3 error img1 (cm), 10 runs": round(f3["error_img1_cm_10runs"], 1),
         "P-F3 error img4 entropy (cm), 10 runs": round(f3["error_img4_cm_entropy_10runs"], 1),
         "P-F3 error img4 random (cm), 10 runs": round(f3["error_img4_cm_random_10runs"], 1),
         "P-F3 error img4 fixed (cm), 10 runs": round(f3["error_img4_cm_fixed_10runs"], 1),
+        "P-F4 runs collapsed on the correct cell": round(f4["frac_collapsed_correct"], 3),
         "P-C1 success entropy, 10 runs": round(c1["success_entropy_10runs"], 3),
         "P-C1 success random, 10 runs": round(c1["success_random_10runs"], 3),
         "P-C1 success fixed, 10 runs": round(c1["success_fixed_10runs"], 3),
+        "merged H(u): same choice as Fig. 1": round(f3["merged_same_choice"], 3),
         "P-C2 fast == literal Fig. 1": bool(fig1_same),
     }})
 print(summary.to_string())

@@ -63,6 +63,7 @@ __all__ = [
     "entropy_merged",
     "merge_identical",
     "duplication_change",
+    "split_particle",
     "select_action",
     "particle_spread",
     "should_trigger",
@@ -412,6 +413,24 @@ def merge_identical(particles, weights) -> tuple[np.ndarray, np.ndarray]:
     rank[order] = np.arange(len(order))
     merged = np.bincount(rank[inverse], weights=w, minlength=len(first))
     return x[first[order]], merged
+
+
+def split_particle(particles, weights, i: int, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """The same belief with particle ``i`` replaced by ``k`` copies of weight pi_i / k
+    (appended copies after the first, which stays at index ``i``)."""
+    x = np.asarray(particles, dtype=np.float64)
+    w = np.asarray(weights, dtype=np.float64)
+    if x.ndim != 2 or w.shape != (x.shape[0],):
+        raise ValueError(f"particles (I, D) and weights (I,) expected, got {x.shape}, {w.shape}")
+    i, k = int(i), int(k)
+    if not 0 <= i < len(x):
+        raise ValueError(f"particle index i must be in [0, {len(x)}), got {i}")
+    if k < 1:
+        raise ValueError(f"k must be >= 1 copies, got {k}")
+    xd = np.concatenate([x, np.repeat(x[i:i + 1], k - 1, axis=0)])
+    wd = np.concatenate([w, np.full(k - 1, w[i] / k)])
+    wd[i] = w[i] / k
+    return xd, wd
 
 
 def entropy_merged(model: EntropyModel, particles, weights, shifts,

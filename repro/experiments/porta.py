@@ -28,6 +28,7 @@ import numpy as np
 from repro.active.entropy import (
     EntropyModel,
     entropy_fast,
+    entropy_merged,
     entropy_snapped_fast,
     select_action,
     should_trigger,
@@ -42,7 +43,8 @@ from repro.world import build_world, load_spec
 
 __all__ = [
     "PortaConfig", "default_config", "trial", "run_episode", "training_set", "appearance",
-    "test_images", "closest_grid_position", "POLICIES",
+    "test_images", "closest_grid_position", "POLICIES", "desk_view_differences", "final_states",
+    "median_run", "merged_choices",
 ]
 
 POLICIES = ("entropy", "random", "fixed")
@@ -78,6 +80,9 @@ class PortaConfig:
     colour : flatten RGB images instead of grey ones.
     collapse_floor : the weights count as collapsed (filter re-initialised from the sensor
         model) when the best particle's p(y|x) is below this fraction of phi's peak (ours).
+    merge_duplicates : evaluate H(u) with identical particles merged (weights summed), a
+        variant of Fig. 1 (:func:`repro.active.entropy.entropy_merged`); the paper's method is
+        False.
     """
 
     world: str = "data/worlds/porta_room.json"
@@ -100,6 +105,7 @@ class PortaConfig:
     desk_changed: bool = True
     colour: bool = False
     collapse_floor: float = 1e-12
+    merge_duplicates: bool = False
 
     def __post_init__(self):
         if self.policy not in POLICIES:
@@ -255,14 +261,24 @@ def _choose(cfg: PortaConfig, app: Appearance, pf: AuxiliaryParticleFilter, pan_
             rng_policy: np.random.Generator) -> tuple[int, np.ndarray | None]:
     p = pans(cfg)
     if cfg.policy == "entropy":
-        shifts = np.zeros((len(p), 3))
-        shifts[:, 2] = p - p[pan_idx]
+        shifts = pan_shifts(cfg, pan_idx)
         fn = entropy_fast if cfg.variant == "exact" else entropy_snapped_fast
-        h = fn(app.entropy, pf.particles, pf.weights, shifts)
+        if cfg.merge_duplicates:
+            h = entropy_merged(app.entropy, pf.particles, pf.weights, shifts, fn)
+        else:
+            h = fn(app.entropy, pf.particles, pf.weights, shifts)
         return select_action(h), h
     if cfg.policy == "random":
         return int(rng_policy.integers(len(p))), None
     return (pan_idx + cfg.fixed_stride) % len(p), None
+
+
+def pan_shifts(cfg: PortaConfig, pan_idx: int) -> np.ndarray:
+    """Displacement (0, 0, pan_u - current pan) of each of the 22 candidate actions."""
+    p = pans(cfg)
+    shifts = np.zeros((len(p), 3))
+    shifts[:, 2] = p - p[pan_idx]
+    return shifts
 
 
 def run_episode(cfg: PortaConfig, seed: int, keep_particles: bool = False) -> dict:
@@ -274,8 +290,9 @@ def run_episode(cfg: PortaConfig, seed: int, keep_particles: bool = False) -> di
     Returns
     -------
     dict with per-image lists: ``error_cm``, ``success``, ``spread``, ``pan_deg``,
-    ``triggered``, ``collapsed``, ``n_distinct``, ``estimate``; ``entropies`` (the H(u) that
-    chose the next pan, entropy policy); ``particles``/``weights`` if ``keep_particles``.
+    ``triggered``, ``collapsed``, ``n_distinct``, ``estimate``, ``pan_index``; ``entropies``
+    (the H(u) that chose the next pan, entropy policy); ``particles``/``weights`` if
+    ``keep_particles``.
     """
     n_tests = len(_spec(cfg.world)["meta"]["test_poses"])
     if not 0 <= cfg.test_index < min(n_tests, len(cfg.initial_pan_deg)):
@@ -298,7 +315,7 @@ def run_episode(cfg: PortaConfig, seed: int, keep_particles: bool = False) -> di
     truth_cell = closest_grid_position(cfg, robot[:2])
     out = {k: [] for k in ("error_cm", "success", "spread", "pan_deg", "triggered",
                            "collapsed", "n_distinct", "estimate", "entropies", "camera",
-                           "particles", "weights")}
+                           "particles", "weights", "pan_index")}
     delta = 0.0
     active = True
     for _k in range(cfg.n_images):
@@ -323,6 +340,7 @@ def run_episode(cfg: PortaConfig, seed: int, keep_particles: bool = False) -> di
         out["success"].append(closest_grid_position(cfg, est[:2]) == truth_cell)
         out["spread"].append(pf.spread())
         out["pan_deg"].append(float(np.rad2deg(p[pan_idx])))
+        out["pan_index"].append(pan_idx)
         out["collapsed"].append(collapsed)
         out["n_distinct"].append(int(len(np.unique(pf.particles, axis=0))))
         out["estimate"].append(est)
@@ -376,3 +394,115 @@ def run_policies(cfg: PortaConfig, n_seeds: int, tests=(0, 1), policies=POLICIES
 def success_after(df, moves: int = 3):
     """Success ratio per policy after ``moves`` camera movements (= moves + 1 images)."""
     return df[df["image"] == moves + 1].groupby("policy")["success"].mean()
+
+
+# ------------------------------------------------------------------------------ analyses
+def desk_view_differences(cfg: PortaConfig) -> dict:
+    """P-F2: how much each of the 22 test views differs, at test pose ``cfg.test_index``.
+
+    For every pan k: the mean absolute grey-level difference between the (noise-free) test
+    image and the image at the closest training point (the paper's Fig. 2 comparison: the
+    closest training point to the camera pose, found as in Fig. 1), and, for context, between
+    the test image and the same view with the desk unchanged (the moved items alone).  The
+    desk view is the initial pan of the test pose, which faces the desk.
+
+    Returns
+    -------
+    dict with per-view arrays ``to_train`` and ``change`` (22,), ``closest`` (training
+    index per view), ``k_desk``, and the summary numbers ``to_train_desk``,
+    ``to_train_other_median``, ``train_ratio`` (desk / median of the other 21),
+    ``change_desk``, ``change_other_median``, ``same_pose_ratio``, ``pans_changed`` (views
+    in which the moved items change the image by > 0.5 grey levels).
+    """
+    imgs, _ = training_set(cfg)
+    app = appearance(cfg)
+    p = pans(cfg)
+    robot = test_robot_pose(cfg)
+    test = test_images(cfg)
+    same = test_images(replace(cfg, desk_changed=False))
+    k_desk = int(np.argmin(np.abs(np.rad2deg(p) - cfg.initial_pan_deg[cfg.test_index])))
+    cams = np.column_stack([np.full(len(p), robot[0]), np.full(len(p), robot[1]),
+                            wrap_angle(robot[2] + p)])
+    closest = app.entropy.snap(cams)
+    to_train = np.abs(test - imgs[closest]).mean(axis=(1, 2))
+    change = np.abs(test - same).mean(axis=(1, 2))
+    others = np.delete(np.arange(len(p)), k_desk)
+    out = {"to_train": to_train, "change": change, "closest": closest, "k_desk": k_desk,
+           "to_train_desk": float(to_train[k_desk]),
+           "to_train_other_median": float(np.median(to_train[others])),
+           "change_desk": float(change[k_desk]),
+           "change_other_median": float(np.median(change[others])),
+           "pans_changed": int((change > 0.5).sum())}
+    out["train_ratio"] = out["to_train_desk"] / out["to_train_other_median"]
+    out["same_pose_ratio"] = out["change_desk"] / max(out["change_other_median"], 1e-9)
+    return out
+
+
+def final_states(df, trigger_var: float):
+    """P-F4: one row per run (policy, test, trial, seed) with its first and last state.
+
+    Defined before running: a run has *collapsed* onto one hypothesis when the particle
+    spread (trace of the weighted x-y covariance) after its last image is <= ``trigger_var``
+    (the filter itself then stops asking for images); it is *correct* when the closest
+    training point to the estimate is the closest training point to the truth (the success
+    criterion of P-C1); ``several_at_start``: spread after the first image > 0.3 m^2.
+    """
+    keys = ["policy", "test", "trial", "seed"]
+    g = df.sort_values("image").groupby(keys, sort=True)
+    first, last = g.first(), g.last()
+    out = last[["image", "error_cm", "spread_m2", "success"]].rename(
+        columns={"image": "images", "error_cm": "final_error_cm",
+                 "spread_m2": "final_spread_m2", "success": "correct"})
+    out["first_spread_m2"] = first["spread_m2"]
+    out["collapsed"] = out["final_spread_m2"] <= trigger_var
+    out["collapsed_correct"] = out["collapsed"] & out["correct"]
+    out["several_at_start"] = out["first_spread_m2"] > 0.3
+    return out.reset_index()
+
+
+def median_run(runs, by: str = "final_error_cm"):
+    """The run with the median of ``by`` (the lower middle one for an even count; ties by
+    trial), as a row of :func:`final_states`; None for no runs."""
+    if not len(runs):
+        return None
+    order = runs.sort_values([by, "test", "trial"], kind="stable")
+    return order.iloc[(len(order) - 1) // 2]
+
+
+def merged_choices(cfg: PortaConfig, n_seeds: int, tests=(0, 1), root_seed: int = 0):
+    """The paper's H(u) and the merged variant on the same beliefs: one row per decision.
+
+    Runs the entropy policy with the paper's (literal) H(u) and, at every decision, also
+    evaluates H(u) with identical particles merged (summed weights) on the same particle set.
+
+    Returns
+    -------
+    pandas.DataFrame with columns test, trial, seed, image (the decision follows this image),
+    n_distinct, chosen_literal, chosen_merged, same_choice, offset_range (max - min over the
+    actions of H_literal - H_merged: how much the duplicates tilt the choice).
+    """
+    import pandas as pd
+
+    from repro.runner import trial_seeds
+
+    cfg = replace(cfg, policy="entropy", merge_duplicates=False)
+    app = appearance(cfg)
+    fn = entropy_fast if cfg.variant == "exact" else entropy_snapped_fast
+    rows = []
+    for t in tests:
+        c = replace(cfg, test_index=t)
+        for trial_index, seed in enumerate(trial_seeds(n_seeds, root_seed)):
+            ep = run_episode(c, seed, keep_particles=True)
+            for k, h in enumerate(ep["entropies"]):  # decision k follows image k + 1
+                x, w = ep["particles"][k], ep["weights"][k]
+                shifts = pan_shifts(c, ep["pan_index"][k])
+                hm = entropy_merged(app.entropy, x, w, shifts, fn)
+                off = h - hm
+                rows.append({"test": t, "trial": trial_index, "seed": seed, "image": k + 1,
+                             "n_distinct": int(len(np.unique(x, axis=0))),
+                             "chosen_literal": select_action(h),
+                             "chosen_merged": select_action(hm),
+                             "offset_range": float(off.max() - off.min())})
+    df = pd.DataFrame(rows)
+    df["same_choice"] = df["chosen_literal"] == df["chosen_merged"]
+    return df

@@ -2,11 +2,23 @@
 
 from __future__ import annotations
 
+import math
+
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Circle
 
-from repro.plotting.common import draw_world
+from repro.plotting.common import draw_world, savefig
+
+MIN_WIDTH_PX = 840  # README shows figures 420 px wide: save them at twice that at least
+
+
+def save(fig, name: str, min_width_px: int = MIN_WIDTH_PX) -> None:
+    """:func:`repro.plotting.common.savefig` at a dpi that makes the saved PNG at least
+    ``min_width_px`` pixels wide (legible when shown scaled down), and at least 100 dpi."""
+    fig.canvas.draw()
+    width_in = fig.get_tightbbox(fig.canvas.get_renderer()).width
+    savefig(fig, name, dpi=max(100, math.ceil(min_width_px / width_in)))
 
 POLICY_STYLE = {
     "entropy": dict(color="tab:blue", marker="o", label="entropy (Fig. 1)"),
@@ -15,11 +27,42 @@ POLICY_STYLE = {
 }
 
 
-def plot_test_vs_training(test_img, train_img, test_title="test image",
+def plot_test_vs_training(test_img, train_img, diffs=None, test_title="test image",
                           train_title="closest training point"):
-    """P-F2: a test image (top) and the image at the closest training point (bottom)."""
-    fig, axes = plt.subplots(2, 1, figsize=(3.2, 4.8))
-    for ax, img, title in zip(axes, (test_img, train_img), (test_title, train_title),
+    """P-F2: a test image (top) and the image at the closest training point (bottom).
+
+    ``diffs``, optional: dict with ``pans_deg``, ``to_train``, ``change`` (per view) and
+    ``k_desk``, drawn to the right: the difference of every view to its closest training image
+    (the paper's comparison) and, for context, the change the moved items alone cause.
+    """
+    if diffs is None:
+        fig, axes = plt.subplots(2, 1, figsize=(3.2, 4.8))
+        img_axes = axes
+    else:
+        fig = plt.figure(figsize=(9.0, 4.2))
+        grid = fig.add_gridspec(2, 2, width_ratios=[1.0, 1.6])
+        img_axes = [fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[1, 0])]
+        ax = fig.add_subplot(grid[:, 1])
+        pans = np.asarray(diffs["pans_deg"])
+        k = diffs["k_desk"]
+        ax.bar(pans - 3, diffs["to_train"], width=6, color="tab:blue",
+               label="test vs closest training image (paper's comparison)")
+        ax.bar(pans + 3, diffs["change"], width=6, color="tab:orange",
+               label="moved items alone (same pose, desk unchanged vs changed)")
+        for key, colour in (("to_train", "tab:blue"), ("change", "tab:orange")):
+            others = np.delete(np.asarray(diffs[key]), k)
+            ax.axhline(np.median(others), color=colour, lw=0.8, ls="--")
+        ax.annotate("desk view", (pans[k], max(diffs["to_train"][k], diffs["change"][k])),
+                    xytext=(0, 12), textcoords="offset points", ha="center", fontsize=8,
+                    arrowprops=dict(arrowstyle="->", lw=0.8))
+        ax.set_xlabel("pan of the view (deg)")
+        ax.set_ylabel("mean |grey-level difference|")
+        ax.set_title("every view from the test pose (dashed: median of the other views)",
+                     fontsize=8)
+        ax.legend(fontsize=7, loc="upper left")
+        ax.set_ylim(0, 1.35 * max(np.max(diffs["to_train"]), np.max(diffs["change"])))
+        ax.grid(alpha=0.3, axis="y")
+    for ax, img, title in zip(img_axes, (test_img, train_img), (test_title, train_title),
                               strict=True):
         ax.imshow(img, cmap="gray", vmin=0, vmax=255, interpolation="nearest")
         ax.set_title(title, fontsize=8)
@@ -47,8 +90,10 @@ def plot_variance_and_eigenimages(pca, image_shape, n_show=5):
     return fig
 
 
-def plot_error_curves(df, tests=(0, 1)):
-    """P-F3: mean and std of ||c - a|| (cm) vs number of processed images, per policy.
+def plot_error_curves(df, tests=(0, 1), band=(0.25, 0.75)):
+    """P-F3: mean of ||c - a|| (cm) vs number of processed images, per policy, with a band
+    between the ``band`` quantiles of the runs (never below 0, unlike mean - std for this
+    skewed error).
 
     ``df`` has columns policy, test, image, error_cm (one row per run and image).
     """
@@ -60,15 +105,17 @@ def plot_error_curves(df, tests=(0, 1)):
             g = d[d["policy"] == pol].groupby("image")["error_cm"]
             if not len(g):
                 continue
-            m, s = g.mean(), g.std(ddof=0)
-            off = {"entropy": -0.1, "random": 0.0, "fixed": 0.1}[pol]
-            ax.errorbar(m.index + off, m.values, yerr=s.values, capsize=2, lw=1.2, ms=4,
-                        **style)
+            m, lo, hi = g.mean(), g.quantile(band[0]), g.quantile(band[1])
+            ax.fill_between(m.index, lo.values, hi.values, color=style["color"], alpha=0.12,
+                            lw=0)
+            ax.plot(m.index, m.values, lw=1.2, ms=4, **style)
         ax.set_title(title, fontsize=9)
         ax.set_xlabel("images processed")
+        ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("position error ||c - a|| (cm)")
-    axes[0].legend(fontsize=7)
+    axes[0].legend(fontsize=7, title=f"mean; band: {band[0]:.0%}-{band[1]:.0%} of runs",
+                   title_fontsize=7)
     fig.tight_layout()
     return fig
 
@@ -110,19 +157,27 @@ def _draw_particles(ax, world, particles, weights, camera, robot, title):
     ax.set_title(title, fontsize=9)
 
 
-def plot_particles(world, snapshots, grid_positions=None):
+def plot_particles(world, snapshots, grid_positions=None, ncols: int = 1):
     """P-F4: particle sets (green), camera (yellow), robot (red), 1-sigma circle.
 
-    ``snapshots`` is a list of (particles, weights, camera_pose, robot_pose, title).
+    ``snapshots`` is a list of (particles, weights, camera_pose, robot_pose, title), drawn
+    column by column (``ncols`` columns; None entries leave a panel with a note).
     """
-    fig, axes = plt.subplots(len(snapshots), 1, figsize=(7.0, 2.9 * len(snapshots)))
-    axes = np.atleast_1d(axes)
-    for ax, (p, w, cam, rob, title) in zip(axes, snapshots, strict=True):
+    nrows = math.ceil(len(snapshots) / ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(7.0 * ncols, 2.9 * nrows), squeeze=False)
+    for n, snap in enumerate(snapshots):
+        ax = axes[n % nrows, n // nrows]
+        if snap is None:
+            ax.text(0.5, 0.5, "no run qualifies", ha="center", va="center",
+                    transform=ax.transAxes)
+            ax.axis("off")
+            continue
+        p, w, cam, rob, title = snap
         _draw_particles(ax, world, p, w, cam, rob, title)
         if grid_positions is not None:
             ax.scatter(grid_positions[:, 0], grid_positions[:, 1], marker="+", s=20,
                        color="0.5", lw=0.7, label="training points")
-    axes[0].legend(fontsize=6, loc="upper right", ncol=3)
+    axes[0, 0].legend(fontsize=6, loc="upper right", ncol=3)
     fig.tight_layout()
     return fig
 
@@ -142,9 +197,32 @@ def plot_entropies(pans_deg, h, chosen, current):
     return fig
 
 
-def plot_bench(rows):
-    """P-C2: time per evaluation of all actions (log scale), with targets."""
-    fig, ax = plt.subplots(figsize=(7, 2.6))
+def plot_bench(rows, growth=None):
+    """P-C2: time per evaluation of all actions (log scale), with targets; with ``growth``
+    (from :func:`repro.benchmarks.entropy.growth`) also the cost against I and J, log-log."""
+    if growth is None:
+        fig, ax = plt.subplots(figsize=(7, 2.6))
+    else:
+        fig, (ax_i, ax_j, ax) = plt.subplots(1, 3, figsize=(14, 3.0),
+                                             gridspec_kw={"width_ratios": [1, 1, 2.2]})
+        for a, dim in ((ax_i, "I"), (ax_j, "J")):
+            sizes = np.asarray(growth[f"sizes_{dim}"], float)
+            for name, colour in (("literal", "tab:blue"), ("snapped", "tab:green")):
+                t = np.asarray(growth[f"seconds_{dim}_{name}"]) * 1e3
+                b = growth[f"exponent_{dim}_{name}"]
+                a.loglog(sizes, t, "o-", color=colour, ms=4,
+                         label=f"{name}: slope {b:.2f}")
+            ref = 2.0 if dim == "I" else 1.0
+            t0 = growth[f"seconds_{dim}_literal"][0] * 1e3
+            a.loglog(sizes, t0 * (sizes / sizes[0]) ** ref, "k:", lw=0.8,
+                     label=f"slope {ref:.0f} (paper)")
+            fixed = (f"J = {growth['J_fixed']}" if dim == "I"
+                     else f"I = {growth['I_fixed']}")
+            a.set_xlabel(f"{'particles I' if dim == 'I' else 'neighbours J'} ({fixed})")
+            a.set_ylabel("CPU ms per evaluation")
+            a.legend(fontsize=7)
+            a.grid(alpha=0.3, which="both")
+        ax_i.set_title("cost growth of Fig. 1 (worst case |Y_u| = I)", fontsize=8)
     names = [r.name for r in rows]
     t = np.array([r.seconds for r in rows])
     ypos = np.arange(len(rows))[::-1]
@@ -156,7 +234,31 @@ def plot_bench(rows):
     ax.set_yticks(ypos)
     ax.set_yticklabels(names, fontsize=7)
     ax.set_xscale("log")
-    ax.set_xlabel("seconds per evaluation of all 22 actions (red: target)")
+    ax.set_xlabel("seconds per evaluation of all 22 actions (red: target; this machine)")
     ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def plot_duplicates(pans_deg, h_literal, h_merged, change, predicted, k):
+    """H(u) of Fig. 1 on a belief with resampled copies, with copies merged, and the change
+    when one particle is split into ``k`` copies (measured vs log k sum_y g)."""
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 2.8))
+    pans_deg = np.asarray(pans_deg)
+    for h, off, colour, label in ((h_literal, -2.5, "0.5", "Fig. 1 (as the paper)"),
+                                  (h_merged, 2.5, "tab:purple", "identical particles merged")):
+        ax1.bar(pans_deg + off, h, width=5, color=colour, label=label)
+        u = int(np.nanargmin(h))
+        ax1.plot(pans_deg[u] + off, h[u], "v", color="k", ms=6)
+    ax1.set_xlabel("pan of action u (deg)")
+    ax1.set_ylabel("H(u)  (v: chosen)")
+    ax1.legend(fontsize=7)
+    ax2.plot(pans_deg, change, "o", color="tab:red", ms=4,
+             label=f"measured: H(u) with one particle in {k} copies - H(u)")
+    ax2.plot(pans_deg, predicted, "k_", ms=10, mew=1.5, label=f"log {k} x sum over Y_u of g")
+    ax2.set_xlabel("pan of action u (deg)")
+    ax2.set_ylabel("change of H(u)")
+    ax2.legend(fontsize=7)
+    ax2.grid(alpha=0.3)
     fig.tight_layout()
     return fig

@@ -266,14 +266,6 @@ def test_scalar_literal_and_table_snapped_equal_the_vector_literal():
                                          for y in range(sen.n_train)]), rtol=1e-12)
 
 
-def _duplicate(x, w, i, k):
-    """Particle i replaced by k copies of weight w_i / k (the same belief)."""
-    xd = np.concatenate([x, np.repeat(x[i:i + 1], k - 1, axis=0)])
-    wd = np.concatenate([w, np.full(k - 1, w[i] / k)])
-    wd[i] = w[i] / k
-    return xd, wd
-
-
 @settings(max_examples=10, deadline=None)
 @given(seed=st.integers(0, 2**31), n_part=st.integers(2, 15), k=st.integers(2, 6))
 def test_duplicating_a_particle_changes_fig1_by_log_k_times_its_g(seed, n_part, k):
@@ -284,7 +276,8 @@ def test_duplicating_a_particle_changes_fig1_by_log_k_times_its_g(seed, n_part, 
     w /= w.sum()
     shifts = _pan_shifts(ori, int(rng.integers(len(ori))))
     i = int(rng.integers(n_part))
-    xd, wd = _duplicate(x, w, i, k)
+    xd, wd = ent.split_particle(x, w, i, k)
+    assert len(xd) == n_part + k - 1 and wd.sum() == pytest.approx(w.sum())
     h, h_dup = entropy_fig1_literal(model, x, w, shifts), entropy_fig1_literal(model, xd, wd,
                                                                                 shifts)
     pred = ent.duplication_change(model, x, w, shifts, i, k)
@@ -327,6 +320,9 @@ def test_duplication_change_refuses_bad_arguments():
     for i, k, msg in ((3, 2, "index i"), (0, 0, "k must"), (1, 2, "zero weight")):
         with pytest.raises(ValueError, match=msg):
             ent.duplication_change(model, x, w, s, i, k)
+        if msg != "zero weight":
+            with pytest.raises(ValueError, match=msg):
+                ent.split_particle(x, w, i, k)
     np.testing.assert_array_equal(ent.duplication_change(model, x, w, s, 0, 1), 0.0)
 
 
