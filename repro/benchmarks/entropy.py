@@ -142,20 +142,21 @@ def _once(fn) -> float:
 
 
 def growth_rows(g: dict) -> list[BenchRow]:
-    """The last two sizes of each sweep of :func:`growth` as rows with ratios."""
+    """The last two sizes of each sweep of :func:`growth` as rows: the ratio is the time at
+    the larger size over the time at the smaller one (CPU seconds)."""
     i0, i1 = g["sizes_I"][-2:]
     j0, j1 = g["sizes_J"][-2:]
     return [
-        BenchRow(f"Fig. 1 literal (scalar), I = {i1}, J = {g['J_fixed']}",
-                 g["seconds_I_literal"][-1], f"I = {i0}", g["seconds_I_literal"][-2],
+        BenchRow(f"Fig. 1 literal (scalar), I = {i0}, J = {g['J_fixed']}",
+                 g["seconds_I_literal"][-2], f"I = {i1}", g["seconds_I_literal"][-1],
                  note=f"ratio {(i1 / i0) ** 2:.0f} expected (I^2); exponent in I "
                       f"{g['exponent_I_literal']:.2f}"),
-        BenchRow(f"Fig. 1 literal (scalar), J = {j1}, I = {g['I_fixed']}",
-                 g["seconds_J_literal"][-1], f"J = {j0}", g["seconds_J_literal"][-2],
+        BenchRow(f"Fig. 1 literal (scalar), J = {j0}, I = {g['I_fixed']}",
+                 g["seconds_J_literal"][-2], f"J = {j1}", g["seconds_J_literal"][-1],
                  note=f"ratio {j1 / j0:.0f} expected (J); exponent in J "
                       f"{g['exponent_J_literal']:.2f}"),
-        BenchRow(f"snapped literal, J = {j1}, I = {g['I_fixed']}", g["seconds_J_snapped"][-1],
-                 f"J = {j0}", g["seconds_J_snapped"][-2],
+        BenchRow(f"snapped literal, J = {j0}, I = {g['I_fixed']}", g["seconds_J_snapped"][-2],
+                 f"J = {j1}", g["seconds_J_snapped"][-1],
                  note=f"ratio 1 expected (free of J); exponent in J "
                       f"{g['exponent_J_snapped']:.2f}"),
     ]

@@ -100,6 +100,7 @@ def plot_error_curves(df, tests=(0, 1), band=(0.25, 0.75)):
     panels = [("both test positions", df)] + [(f"test position {t + 1}", df[df["test"] == t])
                                              for t in tests]
     fig, axes = plt.subplots(1, len(panels), figsize=(4.0 * len(panels), 3.2), sharey=True)
+    top = 0.0
     for ax, (title, d) in zip(axes, panels, strict=True):
         for pol, style in POLICY_STYLE.items():
             g = d[d["policy"] == pol].groupby("image")["error_cm"]
@@ -109,10 +110,11 @@ def plot_error_curves(df, tests=(0, 1), band=(0.25, 0.75)):
             ax.fill_between(m.index, lo.values, hi.values, color=style["color"], alpha=0.12,
                             lw=0)
             ax.plot(m.index, m.values, lw=1.2, ms=4, **style)
+            top = max(top, float(hi.max()), float(m.max()))
         ax.set_title(title, fontsize=9)
         ax.set_xlabel("images processed")
-        ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
+    axes[0].set_ylim(0, 1.05 * top)
     axes[0].set_ylabel("position error ||c - a|| (cm)")
     axes[0].legend(fontsize=7, title=f"mean; band: {band[0]:.0%}-{band[1]:.0%} of runs",
                    title_fontsize=7)
@@ -200,11 +202,15 @@ def plot_entropies(pans_deg, h, chosen, current):
 def plot_bench(rows, growth=None):
     """P-C2: time per evaluation of all actions (log scale), with targets; with ``growth``
     (from :func:`repro.benchmarks.entropy.growth`) also the cost against I and J, log-log."""
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
+
     if growth is None:
         fig, ax = plt.subplots(figsize=(7, 2.6))
     else:
-        fig, (ax_i, ax_j, ax) = plt.subplots(1, 3, figsize=(14, 3.0),
-                                             gridspec_kw={"width_ratios": [1, 1, 2.2]})
+        fig = plt.figure(figsize=(9.5, 5.6))
+        grid = fig.add_gridspec(2, 2, height_ratios=[1.1, 1.0])
+        ax_i, ax_j = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
+        ax = fig.add_subplot(grid[1, :])
         for a, dim in ((ax_i, "I"), (ax_j, "J")):
             sizes = np.asarray(growth[f"sizes_{dim}"], float)
             for name, colour in (("literal", "tab:blue"), ("snapped", "tab:green")):
@@ -216,14 +222,16 @@ def plot_bench(rows, growth=None):
             t0 = growth[f"seconds_{dim}_literal"][0] * 1e3
             a.loglog(sizes, t0 * (sizes / sizes[0]) ** ref, "k:", lw=0.8,
                      label=f"slope {ref:.0f} (paper)")
+            a.set_xticks(sizes)
+            a.xaxis.set_major_formatter(ScalarFormatter())
+            a.xaxis.set_minor_formatter(NullFormatter())
             fixed = (f"J = {growth['J_fixed']}" if dim == "I"
                      else f"I = {growth['I_fixed']}")
             a.set_xlabel(f"{'particles I' if dim == 'I' else 'neighbours J'} ({fixed})")
             a.set_ylabel("CPU ms per evaluation")
             a.legend(fontsize=7)
             a.grid(alpha=0.3, which="both")
-        ax_i.set_title("cost growth of Fig. 1 (worst case |Y_u| = I)", fontsize=8)
-    names = [r.name for r in rows]
+            a.set_title(f"cost growth of Fig. 1 in {dim} (worst case |Y_u| = I)", fontsize=8)
     t = np.array([r.seconds for r in rows])
     ypos = np.arange(len(rows))[::-1]
     ax.barh(ypos, t, color="tab:blue")
@@ -232,7 +240,7 @@ def plot_bench(rows, growth=None):
             ax.plot([r.target_s] * 2, [y - 0.4, y + 0.4], color="tab:red", lw=1.5)
     ax.axvline(0.2, color="k", ls=":", lw=0.8, label="paper: 0.2 s (Pentium IV)")
     ax.set_yticks(ypos)
-    ax.set_yticklabels(names, fontsize=7)
+    ax.set_yticklabels([r.name for r in rows], fontsize=7)
     ax.set_xscale("log")
     ax.set_xlabel("seconds per evaluation of all 22 actions (red: target; this machine)")
     ax.legend(fontsize=7)

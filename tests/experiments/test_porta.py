@@ -52,3 +52,64 @@ def test_episode_records_particles_and_the_trigger_stops_updates():
     assert len(set(ep["pan_deg"])) == 1  # the camera never moved
     np.testing.assert_array_equal(ep["particles"][0], ep["particles"][-1])
     assert sum(ep["weights"][0]) == pytest.approx(1.0)
+
+
+def test_desk_view_differences_use_the_closest_training_point():
+    cfg = porta.default_config()
+    d = porta.desk_view_differences(cfg)
+    imgs, poses = porta.training_set(cfg)
+    robot = porta.test_robot_pose(cfg)
+    p = porta.pans(cfg)
+    assert d["k_desk"] == int(np.argmin(np.abs(np.rad2deg(p) - cfg.initial_pan_deg[0])))
+    # closest training point of each camera pose by brute force over the training set
+    for k in (0, d["k_desk"], len(p) - 1):
+        cam = np.array([robot[0], robot[1], robot[2] + p[k]])
+        diff = poses - cam
+        diff[:, 2] = (diff[:, 2] + np.pi) % (2 * np.pi) - np.pi
+        n = int(np.argmin(((diff / [0.75, 0.75, p[1] - p[0]]) ** 2).sum(1)))
+        assert d["closest"][k] == n
+        assert d["to_train"][k] == pytest.approx(
+            np.abs(porta.test_images(cfg)[k] - imgs[n]).mean())
+    others = np.delete(d["to_train"], d["k_desk"])
+    assert d["train_ratio"] == pytest.approx(d["to_train_desk"] / np.median(others))
+    assert d["same_pose_ratio"] > 1 and d["change"].min() == 0.0
+
+
+def test_final_states_and_median_run():
+    import pandas as pd
+
+    rows = []
+    # three runs: (final spread, final success, final error)
+    for trial, (spread, ok, err) in enumerate([(0.01, True, 10.0), (0.01, False, 80.0),
+                                               (0.5, False, 150.0)]):
+        for image in (1, 2):
+            rows.append({"policy": "entropy", "test": 0, "trial": trial, "seed": 100 + trial,
+                         "image": image, "error_cm": err if image == 2 else 200.0,
+                         "spread_m2": spread if image == 2 else 2.0,
+                         "success": ok if image == 2 else False})
+    runs = porta.final_states(pd.DataFrame(rows[::-1]), trigger_var=0.02)
+    assert list(runs["collapsed"]) == [True, True, False]
+    assert list(runs["collapsed_correct"]) == [True, False, False]
+    assert runs["several_at_start"].all() and list(runs["final_error_cm"]) == [10, 80, 150]
+    assert porta.median_run(runs)["trial"] == 1
+    assert porta.median_run(runs.iloc[:2])["trial"] == 0  # lower middle of an even count
+    assert porta.median_run(runs.iloc[:0]) is None
+
+
+def test_merged_choices_and_the_merging_policy():
+    cfg = porta.PortaConfig(n_particles=40, n_images=3)
+    ch = porta.merged_choices(cfg, 2, tests=(0,))
+    assert len(ch) and set(ch["image"]) <= {1, 2}
+    assert (ch["n_distinct"] <= 40).all() and (ch["offset_range"] >= 0).all()
+    assert ch["same_choice"].dtype == bool
+    # the literal choices are the ones the entropy policy made
+    from repro.runner import trial_seeds
+
+    seed = trial_seeds(2)[0]
+    ep = porta.run_episode(cfg, seed)
+    first = ch[(ch["trial"] == 0) & (ch["image"] == 1)].iloc[0]
+    assert first["chosen_literal"] == int(np.argmin(ep["entropies"][0]))
+    # the merging policy runs, and shares the first image with the literal one
+    rows_m = porta.trial(porta.PortaConfig(n_particles=40, n_images=3, merge_duplicates=True),
+                         seed)
+    assert rows_m[0] == porta.trial(cfg, seed)[0]
