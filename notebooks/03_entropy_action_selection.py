@@ -241,11 +241,11 @@ f2["offset_cm"] = float(100 * np.hypot(*(poses[n_close, :2] - robot0[:2])))
 print({k: round(v, 2) for k, v in f2.items()})
 
 # %% [markdown]
-# In our room the paper's comparison does not single out the desk view: the test pose is
-# about 23 cm from the closest training point, and that viewpoint change alters every view
-# (walls, posters and floor tiles shift in the image) by more than the moved desk items alter
-# the desk view. The moved items do change the desk view most (orange bars), but that
-# difference is hidden under the viewpoint change, which is what the robot actually sees.
+# The blue bars are what the robot sees: the test pose is about 23 cm from the closest
+# training point, and that viewpoint change alters every view (walls, posters and floor tiles
+# shift in the image). In our room it alters them by more than the moved desk items alter the
+# desk view (orange bars), so the paper's comparison does not single out the desk view, even
+# though the moved items change it most.
 
 # %%
 check("P-F2/train_ratio", f2["train_ratio"])
@@ -533,7 +533,7 @@ c1["distinct_after_img1_median"] = float(distinct.median())
 # method of every row of the reproduction table; these numbers appear as context.
 
 # %%
-choices = porta.merged_choices(cfg, n_big, root_seed=1)
+choices = porta.merged_choices(cfg, n_big, root_seed=1, progress=True)
 print(choices.groupby("image")[["n_distinct", "same_choice", "offset_range"]].mean()
       .round(2).to_string())
 cfg_m = porta.PortaConfig(merge_duplicates=True)
@@ -547,6 +547,9 @@ cmp = pd.DataFrame({
                     ("merged", df_mbig), ("random", df_big[df_big["policy"] == "random"]),
                     ("fixed", df_big[df_big["policy"] == "fixed"]))})
 print(cmp.round(3).to_string())
+e_lit, e_mrg = cmp.loc["error after 4 images (cm)", ["Fig. 1 (paper)", "merged"]]
+print(f"after 4 images the merged variant is {'better' if e_mrg < e_lit else 'worse'} than "
+      f"Fig. 1 by {abs(e_mrg - e_lit):.1f} cm on the same seeds")
 
 # %%
 merged = {"merged_same_choice": float(choices["same_choice"].mean()),
@@ -561,12 +564,12 @@ print({k: round(v, 3) for k, v in {**merged, **{k: f3[k] for k in f3 if "merged"
                                    **{k: c1[k] for k in c1 if "merged" in k}}.items()})
 
 # %% [markdown]
-# The duplicates decide almost every choice: with a few dozen distinct states among 150
-# particles, the $\log k$ terms of the copies are larger than the differences between the
-# actions' entropies of the distinct states, so Fig. 1 as printed and the merged variant
-# rarely pick the same pan. In our room the merged variant does not do better for it (see the
-# table above); its choices maximise the information about the few hypotheses left, which
-# here is no help when the truth is not among them.
+# Why the two variants disagree so often: with a few dozen distinct states among 150
+# particles (and a handful after the second image), the $\log k$ terms of the copies are as
+# large as the differences between the actions' entropies (the offset range above, in nats),
+# so the copies rather than the distinct hypotheses decide the choice. Whether merging helps
+# is read off the table: the merged variant picks the pan most informative about the few
+# hypotheses left, which cannot bring back a truth that is not among them.
 
 # %%
 check("P-F3/error_img4_cm_entropy_10runs", f3["error_img4_cm_entropy_10runs"])
@@ -616,12 +619,11 @@ c2 = {"literal_s": rows[0].seconds, "exact_150_ms": rows[1].seconds * 1e3,
 print({k: (round(v, 3) if isinstance(v, float) else v) for k, v in c2.items()})
 
 # %% [markdown]
-# Both exponents of the literal algorithm fall a little short of 2 and 1: besides the
-# $U |Y_u| I J$ terms it does $O(U I)$ work to find the closest training points and a fixed
-# amount per $(y, i)$ pair, lower-order terms that still count at these small sizes. The
-# snapped variant's cost does not move with $J$; its growth in $I$ is flatter than $I^2$ here
-# because its inner step is a table lookup, so the closest-point search dominates at these
-# sizes.
+# Besides the $U |Y_u| I J$ terms the literal algorithm does $O(U I)$ work to find the
+# closest training points and a fixed amount per $(y, i)$ pair; these lower-order terms still
+# count at such small sizes and pull the measured exponents a little below 2 and 1. The
+# snapped variant's inner step is a table lookup, so its growth in $I$ is flatter than $I^2$
+# at these sizes (the closest-point search dominates), and $J$ does not enter it at all.
 
 # %%
 check("P-C2/fast_equals_literal", c2["fast_equals_literal"])

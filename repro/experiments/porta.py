@@ -469,7 +469,8 @@ def median_run(runs, by: str = "final_error_cm"):
     return order.iloc[(len(order) - 1) // 2]
 
 
-def merged_choices(cfg: PortaConfig, n_seeds: int, tests=(0, 1), root_seed: int = 0):
+def merged_choices(cfg: PortaConfig, n_seeds: int, tests=(0, 1), root_seed: int = 0,
+                   progress: bool = False):
     """The paper's H(u) and the merged variant on the same beliefs: one row per decision.
 
     Runs the entropy policy with the paper's (literal) H(u) and, at every decision, also
@@ -483,26 +484,28 @@ def merged_choices(cfg: PortaConfig, n_seeds: int, tests=(0, 1), root_seed: int 
     """
     import pandas as pd
 
+    from repro.progress import progress as bar
     from repro.runner import trial_seeds
 
     cfg = replace(cfg, policy="entropy", merge_duplicates=False)
     app = appearance(cfg)
     fn = entropy_fast if cfg.variant == "exact" else entropy_snapped_fast
     rows = []
-    for t in tests:
+    runs = [(t, i, s) for t in tests for i, s in enumerate(trial_seeds(n_seeds, root_seed))]
+    for t, trial_index, seed in bar(runs, desc="merged vs Fig. 1", disable=not progress,
+                                    leave=False):
         c = replace(cfg, test_index=t)
-        for trial_index, seed in enumerate(trial_seeds(n_seeds, root_seed)):
-            ep = run_episode(c, seed, keep_particles=True)
-            for k, h in enumerate(ep["entropies"]):  # decision k follows image k + 1
-                x, w = ep["particles"][k], ep["weights"][k]
-                shifts = pan_shifts(c, ep["pan_index"][k])
-                hm = entropy_merged(app.entropy, x, w, shifts, fn)
-                off = h - hm
-                rows.append({"test": t, "trial": trial_index, "seed": seed, "image": k + 1,
-                             "n_distinct": int(len(np.unique(x, axis=0))),
-                             "chosen_literal": select_action(h),
-                             "chosen_merged": select_action(hm),
-                             "offset_range": float(off.max() - off.min())})
+        ep = run_episode(c, seed, keep_particles=True)
+        for k, h in enumerate(ep["entropies"]):  # decision k follows image k + 1
+            x, w = ep["particles"][k], ep["weights"][k]
+            shifts = pan_shifts(c, ep["pan_index"][k])
+            hm = entropy_merged(app.entropy, x, w, shifts, fn)
+            off = h - hm
+            rows.append({"test": t, "trial": trial_index, "seed": seed, "image": k + 1,
+                         "n_distinct": int(len(np.unique(x, axis=0))),
+                         "chosen_literal": select_action(h),
+                         "chosen_merged": select_action(hm),
+                         "offset_range": float(off.max() - off.min())})
     df = pd.DataFrame(rows)
     df["same_choice"] = df["chosen_literal"] == df["chosen_merged"]
     return df
