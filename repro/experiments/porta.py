@@ -383,12 +383,19 @@ def run_policies(cfg: PortaConfig, n_seeds: int, tests=(0, 1), policies=POLICIES
     """P-F3 runs: every policy at every test position on the same seeds (serial, cached model).
 
     Returns the tidy DataFrame of :func:`trial` rows (columns policy, test, image, ...).
+    One progress bar over the (policy, test) sweeps.
     """
-    from repro.runner import run_grid
+    import pandas as pd
+
+    from repro.progress import progress as bar
+    from repro.runner import run_trials
 
     configs = [replace(cfg, policy=p, test_index=t) for p in policies for t in tests]
-    appearance(cfg)  # build the training set and model once, before the progress bars
-    return run_grid(trial, configs, n_seeds, root_seed=root_seed, workers=1, progress=progress)
+    appearance(cfg)  # build the training set and model once, before the progress bar
+    frames = [run_trials(trial, c, n_seeds, root_seed=root_seed, workers=1, progress=False)
+              for c in bar(configs, desc=f"{len(configs)} x {n_seeds} runs",
+                           disable=not progress, leave=False)]
+    return pd.concat(frames, ignore_index=True)
 
 
 def success_after(df, moves: int = 3):
