@@ -38,13 +38,13 @@
 # it changes.
 
 # %%
-# %matplotlib inline
 import os
 
 # BLAS on one thread (unless set otherwise): the products here are small (at most 352 x 352),
 # where a second thread only adds synchronisation, and on a shared machine a waiting thread
-# burns CPU. Must come before numpy is imported.
+# burns CPU. Must come before numpy is imported (also by the matplotlib magic below).
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+# %matplotlib inline
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
