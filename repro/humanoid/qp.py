@@ -1,0 +1,308 @@
+"""Velocity-reference walking pattern generator with automatic footsteps (Herdt et al. 2010;
+eq 10 of the paper).
+
+Over a horizon of ``N`` samples of period ``T`` the CoM jerks ``u`` of both axes and the
+positions ``X_f`` of the next footsteps are chosen together by the QP
+
+    min  alpha/2 ||u||^2 + beta/2 ||xdot(k+1) - xdot_r||^2 + gamma/2 ||p(k+1) - p_r(k+1)||^2
+                                                                                      (eq 10)
+    p_r(k+1) = S_c(k+1) x_c(k) + S(k+1) X_f(k)
+
+with the stacked cart-table predictions (``xdot = Pvs x + Pvu u``, ``p = Pzs x + Pzu u``,
+:meth:`repro.humanoid.cart_table.CartTable.prediction`), ``x_c`` the current support foot,
+``S_c`` the (N,) column selecting the samples still on it and ``S`` the (N, m) selection of
+the samples on each of the ``m`` future feet. Constraints (linear because the orientation of
+every foot is fixed inside one QP, as the paper explains after eq 10):
+
+* ZMP in the support polygon: at each sample the ZMP, in the frame of the foot it stands on,
+  lies in the rectangle ``|x| <= a, |y| <= b`` (4 inequalities per sample);
+* footstep placement: each new foot, in the frame of the previous one, lies in a box
+  (forward range, and a lateral range whose sign alternates left/right).
+
+The orientations of the future feet are inputs: the controller sets them from the chosen
+walking direction between QPs (:mod:`repro.humanoid.walk`). The QP is solved with
+``qpsolvers`` and the dense dual active-set solver DAQP (:data:`SOLVER`).
+
+Parameters not in the paper (all ours, **Reconstruction** in the notebook): the NAO-sized
+timing and geometry of :class:`WPGParams`; T = 0.1 s and N = 16 are Herdt et al.'s.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import qpsolvers
+
+from repro.humanoid.cart_table import CartTable
+
+SOLVER = "daqp"
+
+
+@dataclass(frozen=True)
+class WPGParams:
+    """Walking pattern generator parameters.
+
+    Attributes
+    ----------
+    T, N : sampling period (s) and horizon length (Herdt et al. 2010: 0.1 s, 16).
+    step_samples : samples per step (0.8 s single support; no double support, as Herdt).
+    h : CoM height (m; NAO walks with its CoM at about 0.26 m).
+    alpha, beta, gamma : weights of jerk, CoM velocity error and ZMP error (eq 10).
+    foot_half : (a, b) half-length and half-width (m) of the ZMP rectangle under a foot
+        (NAO sole about 0.16 x 0.09 m, shrunk by a safety margin).
+    step_x : (min, max) forward position of a new foot in the previous foot's frame (m).
+    step_y : (min, max) lateral distance of a new foot from the previous one (m).
+    max_turn : largest change of foot orientation between consecutive steps (rad).
+    """
+
+    T: float = 0.1
+    N: int = 16
+    step_samples: int = 8
+    h: float = 0.26
+    alpha: float = 1e-6
+    beta: float = 1.0
+    gamma: float = 1e-3
+    foot_half: tuple = (0.04, 0.025)
+    step_x: tuple = (-0.04, 0.08)
+    step_y: tuple = (0.08, 0.16)
+    max_turn: float = 0.3
+
+    def __post_init__(self):
+        if int(self.N) != self.N or self.N < 2:
+            raise ValueError(f"N: horizon must be a whole number >= 2, got {self.N!r}")
+        if int(self.step_samples) != self.step_samples or self.step_samples < 1:
+            raise ValueError(f"step_samples: must be a whole number >= 1, got "
+                             f"{self.step_samples!r}")
+        if not (self.alpha > 0 and self.beta >= 0 and self.gamma > 0):
+            raise ValueError(f"alpha, gamma must be > 0 and beta >= 0, got {self.alpha!r}, "
+                             f"{self.beta!r}, {self.gamma!r}")
+        if not (self.foot_half[0] > 0 and self.foot_half[1] > 0):
+            raise ValueError(f"foot_half: must be positive, got {self.foot_half!r}")
+
+    @cached_property
+    def model(self) -> CartTable:
+        return CartTable(self.T, self.h)
+
+    @cached_property
+    def pred(self) -> dict[str, np.ndarray]:
+        return self.model.prediction(self.N)
+
+
+@dataclass(frozen=True)
+class Support:
+    """The support the ZMP stands on now and the foot the next step is placed from.
+
+    Attributes
+    ----------
+    foot : (2,) position of the current support foot; theta : its orientation (rad).
+    side : +1 if it is the left foot (the next foot goes to its right), -1 if the right.
+    remaining : samples left on it (1 .. step_samples).
+    centre, half : centre (2,) and half-sizes (2,) of the current ZMP rectangle, in the foot's
+        orientation; the foot's own rectangle except in the initial double support, where
+        the rectangle spans both feet.
+    """
+
+    foot: np.ndarray
+    theta: float
+    side: int
+    remaining: int
+    centre: np.ndarray
+    half: np.ndarray
+
+
+def rot(theta: float) -> np.ndarray:
+    c, s = np.cos(theta), np.sin(theta)
+    return np.array([[c, -s], [s, c]])
+
+
+@dataclass(frozen=True)
+class QP:
+    """One instance of eq 10: ``min 1/2 z^T H z + g^T z  s.t.  G z <= h``.
+
+    ``z = [u_x (N), u_y (N), X_f (m), Y_f (m)]``. ``M, d`` give the cost as
+    ``1/2 ||M z - d||^2`` (plus a constant), the least-squares form of the unconstrained QP.
+    """
+
+    H: np.ndarray
+    g: np.ndarray
+    G: np.ndarray
+    h: np.ndarray
+    M: np.ndarray
+    d: np.ndarray
+    m: int
+    sample_step: np.ndarray
+    thetas: np.ndarray
+
+
+def selection(remaining: int, step_samples: int, N: int) -> tuple[np.ndarray, np.ndarray]:
+    """S_c (N,) and S (N, m): which step each of the samples k+1 .. k+N stands on."""
+    if not 1 <= remaining <= step_samples:
+        raise ValueError(f"remaining: must be in 1..{step_samples}, got {remaining!r}")
+    idx = np.arange(N)
+    step = np.where(idx < remaining, 0, 1 + (idx - remaining) // step_samples)
+    m = int(step.max())
+    Sc = (step == 0).astype(float)
+    S = np.zeros((N, m))
+    if m:
+        S[idx[step > 0], step[step > 0] - 1] = 1.0
+    return Sc, S
+
+
+def build_qp(params: WPGParams, com, support: Support, v_ref, thetas) -> QP:
+    """Assemble eq 10 and its constraints for the current CoM state.
+
+    Parameters
+    ----------
+    com : (3, 2) CoM state, rows (position, velocity, acceleration), columns (x, y).
+    support : the current support (:class:`Support`).
+    v_ref : (2,) reference CoM velocity (m/s), constant over the horizon.
+    thetas : orientations (rad) of the future feet; at least as many as the steps in the
+        horizon (extra entries are ignored).
+    """
+    com = np.asarray(com, float)
+    if com.shape != (3, 2):
+        raise ValueError(f"com: expected a (3, 2) CoM state, got shape {com.shape}")
+    v_ref = np.asarray(v_ref, float)
+    if v_ref.shape != (2,) or not np.all(np.isfinite(v_ref)):
+        raise ValueError(f"v_ref: expected 2 finite velocities, got {v_ref!r}")
+    N, p = params.N, params.pred
+    Sc, S = selection(support.remaining, params.step_samples, N)
+    m = S.shape[1]
+    thetas = np.atleast_1d(np.asarray(thetas, float))
+    if len(thetas) < m:
+        raise ValueError(f"thetas: {m} future feet in the horizon, got {len(thetas)} angles")
+    thetas = thetas[:m]
+    a, b, c = np.sqrt(params.alpha), np.sqrt(params.beta), np.sqrt(params.gamma)
+    n = 2 * N + 2 * m
+    # least-squares rows: jerk, velocity and ZMP residuals of both axes
+    rows, rhs = [], []
+    for ax in range(2):
+        ucol = slice(ax * N, (ax + 1) * N)
+        fcol = slice(2 * N + ax * m, 2 * N + (ax + 1) * m)
+        J = np.zeros((N, n))
+        J[:, ucol] = a * np.eye(N)
+        rows.append(J)
+        rhs.append(np.zeros(N))
+        V = np.zeros((N, n))
+        V[:, ucol] = b * p["Pvu"]
+        rows.append(V)
+        rhs.append(b * (v_ref[ax] - p["Pvs"] @ com[:, ax]))
+        Z = np.zeros((N, n))
+        Z[:, ucol] = c * p["Pzu"]
+        Z[:, fcol] = -c * S
+        rows.append(Z)
+        rhs.append(c * (Sc * support.foot[ax] - p["Pzs"] @ com[:, ax]))
+    M, d = np.vstack(rows), np.concatenate(rhs)
+    H = M.T @ M
+    g = -M.T @ d
+    G, h = _constraints(params, com, support, thetas, Sc, S)
+    sample_step = np.argmax(np.column_stack([Sc, S]), axis=1)
+    return QP(H=H, g=g, G=G, h=h, M=M, d=d, m=m, sample_step=sample_step, thetas=thetas)
+
+
+def _constraints(params, com, support, thetas, Sc, S):
+    N, p = params.N, params.pred
+    m = S.shape[1]
+    n = 2 * N + 2 * m
+    zx0, zy0 = p["Pzs"] @ com[:, 0], p["Pzs"] @ com[:, 1]
+    Pzu = p["Pzu"]
+    G, h = [], []
+    half_f = np.asarray(params.foot_half, float)
+    # ZMP in the rectangle of the foot each sample stands on: for unit vectors (ex, ey) of
+    # the foot frame, -half <= e . (z - centre) <= half
+    all_th = np.concatenate([[support.theta], thetas])
+    for i in range(N):
+        s = 0 if Sc[i] else int(np.argmax(S[i])) + 1
+        th = all_th[s]
+        half = np.asarray(support.half, float) if s == 0 else half_f
+        for k, e in enumerate((np.array([np.cos(th), np.sin(th)]),
+                               np.array([-np.sin(th), np.cos(th)]))):
+            row = np.zeros(n)
+            row[:N] = e[0] * Pzu[i]
+            row[N:2 * N] = e[1] * Pzu[i]
+            const = e[0] * zx0[i] + e[1] * zy0[i]
+            if s == 0:
+                centre = e @ np.asarray(support.centre, float)
+            else:
+                row[2 * N + s - 1] -= e[0]
+                row[2 * N + m + s - 1] -= e[1]
+                centre = 0.0
+            G += [row, -row]
+            h += [half[k] - const + centre, half[k] + const - centre]
+    # footstep placement: foot s in the frame of foot s-1
+    side = support.side
+    for s in range(1, m + 1):
+        th = all_th[s - 1]
+        lat = -side if s % 2 == 1 else side  # +1: the new foot goes to the left
+        lo_y, hi_y = (params.step_y if lat > 0 else (-params.step_y[1], -params.step_y[0]))
+        for e, lo, hi in ((np.array([np.cos(th), np.sin(th)]), *params.step_x),
+                          (np.array([-np.sin(th), np.cos(th)]), lo_y, hi_y)):
+            row = np.zeros(n)
+            row[2 * N + s - 1] = e[0]
+            row[2 * N + m + s - 1] = e[1]
+            if s == 1:
+                prev = e @ np.asarray(support.foot, float)
+            else:
+                row[2 * N + s - 2] -= e[0]
+                row[2 * N + m + s - 2] -= e[1]
+                prev = 0.0
+            G += [row, -row]
+            h += [hi + prev, -lo - prev]
+    return np.array(G), np.array(h)
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A QP solution: jerks (N, 2), future feet (m, 2) and orientations, predicted ZMP and CoM."""
+
+    u: np.ndarray
+    feet: np.ndarray
+    thetas: np.ndarray
+    zmp: np.ndarray
+    com: np.ndarray
+    z: np.ndarray
+
+
+def unpack(params: WPGParams, qp: QP, z, com) -> Plan:
+    N, m, p = params.N, qp.m, params.pred
+    u = np.column_stack([z[:N], z[N:2 * N]])
+    feet = np.column_stack([z[2 * N:2 * N + m], z[2 * N + m:]])
+    com = np.asarray(com, float)
+    zmp = p["Pzs"] @ com + p["Pzu"] @ u
+    pos = p["Pps"] @ com + p["Ppu"] @ u
+    return Plan(u=u, feet=feet, thetas=qp.thetas, zmp=zmp, com=pos, z=np.asarray(z))
+
+
+class InfeasibleQP(RuntimeError):
+    """The walking QP has no solution (the solver reported none)."""
+
+
+def solve(qp: QP, solver: str = SOLVER) -> np.ndarray:
+    """Solve ``qp`` with ``qpsolvers`` (default DAQP); raises :class:`InfeasibleQP`."""
+    z = qpsolvers.solve_qp(qp.H, qp.g, qp.G, qp.h, solver=solver)
+    if z is None:
+        raise InfeasibleQP(f"walking QP: {solver} found no solution")
+    return z
+
+
+def plan(params: WPGParams, com, support: Support, v_ref, thetas, solver: str = SOLVER) -> Plan:
+    """Build and solve eq 10 (:func:`build_qp`, :func:`solve`)."""
+    qp = build_qp(params, com, support, v_ref, thetas)
+    return unpack(params, qp, solve(qp, solver), com)
+
+
+def zmp_margin(params: WPGParams, plan_: Plan, support: Support) -> np.ndarray:
+    """Per sample, the smallest slack of the ZMP to its rectangle (m; >= 0 means inside)."""
+    Sc, S = selection(support.remaining, params.step_samples, params.N)
+    out = np.empty(params.N)
+    for i in range(params.N):
+        s = 0 if Sc[i] else int(np.argmax(S[i])) + 1
+        if s == 0:
+            centre, th, half = np.asarray(support.centre), support.theta, np.asarray(support.half)
+        else:
+            centre, th, half = plan_.feet[s - 1], plan_.thetas[s - 1], np.asarray(params.foot_half)
+        local = rot(th).T @ (plan_.zmp[i] - centre)
+        out[i] = float(np.min(half - np.abs(local)))
+    return out
