@@ -51,7 +51,7 @@ class ControlParams:
     sigma_px, min_points : pixel noise and the lost threshold (part 1).
     """
 
-    lam: float = 1.0
+    lam: float = 2.0
     v_max: float = 0.1
     lam_theta: float = 0.5
     omega_max: float = 0.3

@@ -211,26 +211,24 @@ def _constraints(params, com, support, thetas, Sc, S):
     G, h = [], []
     half_f = np.asarray(params.foot_half, float)
     # ZMP in the rectangle of the foot each sample stands on: for unit vectors (ex, ey) of
-    # the foot frame, -half <= e . (z - centre) <= half
+    # the foot frame, -half <= e . (z - centre) <= half (all samples at once)
     all_th = np.concatenate([[support.theta], thetas])
-    for i in range(N):
-        s = 0 if Sc[i] else int(np.argmax(S[i])) + 1
-        th = all_th[s]
-        half = np.asarray(support.half, float) if s == 0 else half_f
-        for k, e in enumerate((np.array([np.cos(th), np.sin(th)]),
-                               np.array([-np.sin(th), np.cos(th)]))):
-            row = np.zeros(n)
-            row[:N] = e[0] * Pzu[i]
-            row[N:2 * N] = e[1] * Pzu[i]
-            const = e[0] * zx0[i] + e[1] * zy0[i]
-            if s == 0:
-                centre = e @ np.asarray(support.centre, float)
-            else:
-                row[2 * N + s - 1] -= e[0]
-                row[2 * N + m + s - 1] -= e[1]
-                centre = 0.0
-            G += [row, -row]
-            h += [half[k] - const + centre, half[k] + const - centre]
+    step = np.where(Sc > 0, 0, np.argmax(S, axis=1) + 1) if m else np.zeros(N, int)
+    th = all_th[step]
+    halves = np.where((step == 0)[:, None], np.asarray(support.half, float)[None],
+                      half_f[None])
+    for k, (ex, ey) in enumerate(((np.cos(th), np.sin(th)), (-np.sin(th), np.cos(th)))):
+        rows = np.zeros((N, n))
+        rows[:, :N] = ex[:, None] * Pzu
+        rows[:, N:2 * N] = ey[:, None] * Pzu
+        const = ex * zx0 + ey * zy0
+        on_current = step == 0
+        centre = np.where(on_current, ex * support.centre[0] + ey * support.centre[1], 0.0)
+        fut = np.flatnonzero(~on_current)
+        rows[fut, 2 * N + step[fut] - 1] -= ex[fut]
+        rows[fut, 2 * N + m + step[fut] - 1] -= ey[fut]
+        G += [rows, -rows]
+        h += [halves[:, k] - const + centre, halves[:, k] + const - centre]
     # footstep placement: foot s in the frame of foot s-1
     side = support.side
     for s in range(1, m + 1):
@@ -248,9 +246,9 @@ def _constraints(params, com, support, thetas, Sc, S):
                 row[2 * N + s - 2] -= e[0]
                 row[2 * N + m + s - 2] -= e[1]
                 prev = 0.0
-            G += [row, -row]
-            h += [hi + prev, -lo - prev]
-    return np.array(G), np.array(h)
+            G += [row[None], -row[None]]
+            h += [np.array([hi + prev]), np.array([-lo - prev])]
+    return np.vstack(G), np.concatenate(h)
 
 
 @dataclass(frozen=True)
