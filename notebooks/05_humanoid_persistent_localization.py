@@ -40,7 +40,8 @@
 # | H-T1 | Table 1: goodness recomputed from the paper's printed criteria, then our scenarios |
 # | H-F4 | the three predicted views per scenario (Fig. 4) |
 #
-# Part 2 (walking pattern generator, Algorithm 1, Figs. 1 and 7) follows below the items.
+# Part 2 (walking pattern generator, Algorithm 1, Figs. 1 and 7: H-WPG, H-F1, H-F7, H-C1)
+# follows below the items.
 
 # %%
 # %matplotlib inline
@@ -538,13 +539,257 @@ bench_rows = bench_humanoid.run(quick=True)
 print(bench_table(bench_rows))
 
 # %% [markdown]
-# ## Part 2 · Walking pattern generator and Algorithm 1 (H-F1, H-F7, H-C1)
+# ## Part 2 · Walking pattern generator and Algorithm 1 (H-WPG, H-F1, H-F7, H-C1)
 #
-# *To be added:* the cart-table ZMP preview control and the velocity-reference QP with
-# automatic footsteps (sec. 6.1), the target-driven loop of Algorithm 1 (sec. 6.2), the
-# open-loop straight walks with foot slippage of Fig. 1 (H-F1), and target reaching and
-# circle tracking against a centroid-driven controller (Fig. 7, H-F7, H-C1). They build on
-# `repro.humanoid.evaluate.evaluate_pose` and `repro.humanoid.localization.localize` above.
+# The second half of the paper closes the loop: the robot walks with a walking pattern
+# generator (WPG) and, at every step, turns towards the best promising direction while a
+# proportional law drives its centre of mass (CoM) to the target (Algorithm 1).
+#
+# | item | what |
+# |---|---|
+# | H-WPG | the cart-table model (eq 8), Kajita's preview control and Herdt's QP (eq 10) at work |
+# | H-F1 | eight open-loop 1 m straight walks with slippage biased right (Fig. 1) |
+# | H-F7 | target reaching and circle tracking, Algorithm 1 vs the centroid controller (Fig. 7) |
+# | H-C1 | counts over seeds: persistent localization stays localized, the centroid one gets lost |
+#
+# ### The cart-table model (eq 8) and a transcription error
+#
+# With the CoM state $\mathbf x = [x\ \dot x\ \ddot x]^T$, the jerk as input and the ZMP
+# $p = \mathbf c \mathbf x$, $\mathbf c = [1\ 0\ -h/g]$, the paper prints
+# $\mathbf A = [[1, T, T^2/2], [0, 1, T], [0, 0, T]]$. The last entry is wrong: a constant
+# jerk over one period adds $T u$ to the acceleration and keeps the acceleration itself, so
+# it is **1**, as in Kajita et al. (2003). $\mathbf B = [T^3/6, T^2/2, T]^T$ and $\mathbf c$
+# are printed correctly. `repro.humanoid.cart_table` uses the correct matrices (the tests
+# compare one step with the exact integration of a constant jerk).
+
+# %%
+from repro.experiments.humanoid import walking as HW
+from repro.humanoid.cart_table import PRINTED_A33, CartTable
+from repro.runner import run_trials
+
+wpg = HW.WalkConfig().wpg
+ct = CartTable(wpg.T, wpg.h)
+print("A =\n", ct.A.round(4), "\nB =", ct.B.round(6), " c =", ct.c.round(4))
+print(f"printed A[2,2]: {PRINTED_A33}; used: {ct.A[2, 2]:g}")
+
+# %% [markdown]
+# ### Two walking pattern generators (sec. 6.1)
+#
+# * **Kajita's preview control** tracks a ZMP reference built from *given* footsteps: an LQR
+#   on the cart-table model augmented with the integral of the ZMP error, whose gains come
+#   from the discrete algebraic Riccati equation (`scipy.linalg.solve_discrete_are`), plus
+#   preview gains on the next 1.6 s of the reference (Kajita's $Q_e = 1$, $R = 10^{-6}$;
+#   T = 10 ms here).
+# * **Herdt's velocity-reference QP** (eq 10) instead chooses the CoM jerks *and* the next
+#   footsteps over a horizon of N = 16 samples of T = 0.1 s (Herdt's values): it tracks a
+#   reference CoM velocity $\dot{\mathbf x}_r$, keeps the ZMP in the rectangle under the
+#   foot it stands on (4 linear inequalities per sample, with the selection matrices $S_c$,
+#   $S$ of eq 10 deciding which foot each sample stands on) and places each new foot in a
+#   box relative to the previous one. The orientation of every foot is fixed inside one QP
+#   (the constraints would be nonlinear in it, as the paper says); between QPs the controller
+#   sets the orientations of the next feet from the chosen direction. Solved with
+#   `qpsolvers` and the dense active-set solver DAQP; the tests check the unconstrained QP
+#   against its least-squares solution (1e-9), the constrained one against the KKT
+#   conditions and the Clarabel solver, and the ZMP of random instances (hypothesis).
+#
+# **Reconstruction:** the paper gives no WPG parameters. Ours, for a NAO-sized robot: CoM
+# height 0.26 m; steps of 0.8 s (8 samples, single support only, as in Herdt et al.); ZMP
+# rectangle 8 x 5 cm (the NAO sole, 16 x 9 cm, with a margin); a new foot 4 cm back to 8 cm
+# forward and 8-16 cm to the side of the previous one, turned at most 0.3 rad; weights
+# $\alpha = 10^{-6}$ (jerk), $\beta = 1$ (velocity), $\gamma = 10^{-3}$ (ZMP). The first
+# step starts in double support (the rectangle spans both feet).
+
+# %% [markdown]
+# ## H-WPG · The walking pattern generator at work
+#
+# Left: six steps of the QP walking forward at 0.1 m/s and turning at 0.1 rad/s from the
+# third second: footprints with their ZMP rectangles, the ZMP (red) and the CoM (black).
+# Right: preview control on a sequence of given footsteps (lateral axis). The rule (method
+# check): every QP solution keeps the ZMP in its rectangles (slack >= -1e-6 m, DAQP's
+# tolerance) and the preview ZMP settles on the reference within 1 mm.
+
+# %%
+demo = HW.wpg_demo(n_samples=48, v=(0.1, 0.0), yaw_rate=0.0)
+prev = HW.preview_demo()
+fig = HP.plot_wpg(demo, prev)
+savefig(fig, "H-WPG_zmp_com", dpi=80)
+plt.show()
+err = np.abs(np.concatenate([prev["x"]["zmp"] - prev["ref"][:, 0],
+                             prev["y"]["zmp"] - prev["ref"][:, 1]]))
+settled = int(0.5 / prev["T"])
+wpg_res = {"min_zmp_margin_m": float(demo["margins"].min()), "n_qps": len(demo["margins"]),
+           "N": wpg.N, "T": wpg.T, "n_steps": len(demo["footprints"]) - 2,
+           "walk_m": float(demo["com"][-1, 0] - demo["com"][0, 0]), "v_ref": 0.1,
+           "preview_max_err_m": float(err.max()),
+           "preview_settled_err_m": float(max(
+               np.abs(prev["x"]["zmp"] - prev["ref"][:, 0])[-settled:].max(),
+               np.abs(prev["y"]["zmp"] - prev["ref"][:, 1])[-settled:].max())),
+           "a33": float(ct.A[2, 2])}
+print({k: (round(v, 5) if isinstance(v, float) else v) for k, v in wpg_res.items()})
+
+# %%
+check("H-WPG/min_zmp_margin_m", wpg_res["min_zmp_margin_m"])
+check("H-WPG/preview_settled_err_m", wpg_res["preview_settled_err_m"])
+record("H-WPG", wpg_res)
+
+# %% [markdown]
+# ## The simulation and Algorithm 1 (sec. 6.2)
+#
+# The WPG plans in the robot's odometry frame. The true pose is that plan composed with a
+# rigid transform that changes every time a foot lands, because the foot **slips**
+# (`repro.humanoid.walk`): the robot turns about the landing foot by
+# $\delta\theta \sim N(-1.0°, 1.5°)$ and shifts sideways by $\delta s \sim N(-0.3, 0.5)$ cm,
+# independently at each step, negative meaning to the right. **Reconstruction:** the paper
+# shows the drift (Fig. 1: "strong departure towards the right side") but no distribution;
+# ours gives about -13 deg of yaw over 1 m (13 steps) with a spread of about 5 deg between
+# walks. The camera sits above the CoM at NAO's eye height with the torso's yaw (the head is
+# locked, sec. 3). At each landing the robot localizes by PnP from the noisy projections of
+# the visible map points (part 1, lost below 20 points).
+#
+# Algorithm 1 (`repro.humanoid.controller`) at each step, from the *estimated* pose: line 3
+# $\dot{\mathbf x}_r = -\lambda(\mathbf x_{CoM} - \mathbf x_t)$ clipped to the top speed;
+# line 4 the horizon $h = \|\int \dot{\mathbf x}_r dt\|$ over a fixed 10 s (1 m at full
+# speed, the horizon of part 1); lines 5-8 the promising directions and their goodness;
+# line 9 the WPG with $\dot{\mathbf x}_r$ (turned into the odometry frame) and the winner:
+# $\theta_d = \pi/2 - \theta$, $\omega = -\lambda_\theta \theta_d$ from
+# $\dot e = -\lambda_\theta e$. The loop stops when the target is reached (5 cm) or the
+# robot is lost. The **centroid** controller replaces the direction by the bearing of the
+# centroid of the map points on the floor.
+#
+# **Reconstruction:** $\lambda = 2$ 1/s (so the circle's target 3 deg ahead, 5 cm, asks for
+# the top speed), $\lambda_\theta = 0.5$ 1/s, top speed 0.1 m/s (8 cm per 0.8 s step, NAO's
+# range), top yaw rate 0.3 rad/s; 150 s time limit.
+
+# %% [markdown]
+# ## H-F1 · Open-loop straight walks with slippage (Fig. 1)
+#
+# The robot starts 4 m from the wall facing it (parallel to the y axis) and walks 1 m
+# straight ahead open loop; its map is the left cluster of the room (the paper's Fig. 1 map
+# has its points on the left). It localizes at every step and we record whether it stays
+# localized and, if not, its distance from the start when first lost. Eight walks (the first
+# eight seeds), then more walks in groups of eight.
+#
+# The rule (result): reproduced if at most 2 of the first 8 walks stay localized, at most
+# 25% of all walks do, and the mean loss distance of the first 8 is within 0.11 m of the
+# paper's 0.77 m; partly if at most 25% of all walks stay localized or the mean loss
+# distance of all walks is within 0.11 m of 0.77 m.
+
+# %%
+f1_cfg = HW.walk_config()
+n_f1 = 8 * scaled(3)
+df_f1 = run_trials(HW.open_loop_trial, f1_cfg, n_seeds=n_f1, root_seed=1)
+f1 = HW.summarise_f1(df_f1)
+print({k: (round(v, 3) if isinstance(v, float) else v) for k, v in f1.items()})
+
+# %%
+seeds_f1 = df_f1["seed"].tolist()[:8]
+runs_f1 = [HW.closed_loop_example(f1_cfg, s)[0] for s in seeds_f1]
+fig = HP.plot_open_loop(runs_f1, HW.left_cluster_points(H.room()),
+                        df_f1["localized"].tolist()[:8])
+savefig(fig, "H-F1_open_loop_walks", dpi=80)
+plt.show()
+
+# %%
+check("H-F1/n_walks", f1["n_walks"])
+record("H-F1", f1)
+
+# %% [markdown]
+# ## H-F7 · Target reaching and circle tracking (Fig. 7)
+#
+# The whole two-cluster map; the robot starts 4 m from the wall between the clusters,
+# initialised facing the left or the right cluster. Tasks: reach the target at (4, 4.5)
+# (2.5 m ahead, 1.5 m before the wall), and follow the circle of radius 1 m centred at
+# (4, 3) through the start, counter-clockwise, with the target 3 deg ahead of the robot
+# (one lap). **Reconstruction:** the paper gives neither the target nor the circle; ours
+# keep the robot inside the room and bring it close enough to the wall that the view of
+# the gap between the clusters has too few points. Trajectories of the first seed with
+# orientation arrows every 20 positions (WPG samples), as in Fig. 7; the centroid is the
+# star.
+#
+# The rule (result): reproduced if all four persistent runs (two tasks x two
+# initialisations) succeed and all four centroid runs are lost; partly if at least two of
+# each.
+
+# %%
+seed_f7 = int(np.random.SeedSequence(2).spawn(1)[0].generate_state(1)[0])
+keys_f7 = [(task, ctl, init) for ctl in ("persistent", "centroid")
+           for task in ("reach", "circle") for init in ("left", "right")]
+runs_f7, pts_all = {}, H.room().map_points
+for key in keys_f7:
+    cfg_k = HW.walk_config(task=key[0], controller=key[1], init=key[2])
+    runs_f7[key] = HW.closed_loop_example(cfg_k, seed_f7)[0]
+fig = HP.plot_fig7(runs_f7, pts_all, {"reach": HW.REACH_TARGET,
+                                       "circle": (HW.CIRCLE["centre"], HW.CIRCLE["radius"])},
+                   pts_all[:, :2].mean(axis=0))
+savefig(fig, "H-F7_trajectories", dpi=80)
+plt.show()
+
+# %%
+cp = HW.WalkConfig().control
+ok = {k: r.outcome in ("reached", "completed") for k, r in runs_f7.items()}
+f7 = {"pers_success": sum(v for k, v in ok.items() if k[1] == "persistent"),
+      "cent_lost": sum(r.outcome == "lost" for k, r in runs_f7.items() if k[1] == "centroid"),
+      "pers_outcomes": ", ".join(f"{k[0]} {k[2]} {r.outcome}" for k, r in runs_f7.items()
+                                 if k[1] == "persistent"),
+      "cent_outcomes": ", ".join(f"{k[0]} {k[2]} {r.outcome}" for k, r in runs_f7.items()
+                                 if k[1] == "centroid"),
+      "target": str(HW.REACH_TARGET), "circle_centre": str(HW.CIRCLE["centre"]),
+      "circle_radius": HW.CIRCLE["radius"], "lam": cp.lam, "lam_theta": cp.lam_theta,
+      "v_max": cp.v_max, "seed": seed_f7}
+f7
+
+# %%
+record("H-F7", f7)
+
+# %% [markdown]
+# ## H-C1 · Counts over seeds
+#
+# Each task and controller over `scaled(20)` seeds (slippage and pixel noise from the
+# seed), the initialisation alternating left/right with the seed's parity. Success = the
+# target reached (reach) or the lap completed (circle) without being lost.
+#
+# The rule (result): reproduced if persistent succeeds in >= 90% of the runs of each task
+# and centroid is lost in >= 90% of each; partly if in at least one task persistent's
+# success rate exceeds centroid's by at least 30 points.
+
+# %%
+n_c1 = scaled(20)
+frames = []
+for task in ("reach", "circle"):
+    for ctl in ("persistent", "centroid"):
+        d = run_trials(HW.closed_loop_trial,
+                       HW.walk_config(task=task, controller=ctl, init="alternate"),
+                       n_seeds=n_c1, root_seed=3)
+        frames.append(d.assign(task=task, controller=ctl))
+df_c1 = pd.concat(frames, ignore_index=True)
+df_c1.groupby(["task", "controller"])[["success", "lost"]].mean()
+
+# %%
+g = df_c1.groupby(["task", "controller"])
+c1 = {"n_seeds": n_c1,
+      "pers_reach": float(g["success"].mean()["reach", "persistent"]),
+      "pers_circle": float(g["success"].mean()["circle", "persistent"]),
+      "pers_lost_reach": float(g["lost"].mean()["reach", "persistent"]),
+      "pers_lost_circle": float(g["lost"].mean()["circle", "persistent"]),
+      "cent_lost_reach": float(g["lost"].mean()["reach", "centroid"]),
+      "cent_lost_circle": float(g["lost"].mean()["circle", "centroid"]),
+      "cent_lost_dist_m": float(df_c1[(df_c1["controller"] == "centroid") & df_c1["lost"]]
+                                ["net_m"].median())}
+check("H-C1/n_seeds", c1["n_seeds"])
+record("H-C1", c1)
+c1
+
+# %% [markdown]
+# ## Performance: one QP and one control cycle
+#
+# `repro/benchmarks/humanoid.py` times one WPG QP (N = 16: assembling eq 10 and solving it
+# with DAQP; target 1 ms) and one full control cycle of Algorithm 1 (PnP localization,
+# directions, three views, QP; target 5 ms with 305 map points), each against the same
+# computation with the QP solved by scipy's generic SLSQP, in the same run. Timings depend
+# on the machine and its load: printed, not checked.
+
+# %%
+print(bench_table(bench_humanoid.run_wpg(quick=True)))
 
 # %% [markdown]
 # ## Reproduction table
@@ -567,6 +812,17 @@ print(bench_table(bench_rows))
 #   not; partly if one of the two.
 # * **H-F4** (result): reproduced if $d > 1$ in all six predicted views; partly in at least
 #   half.
+# * **H-WPG** (method check, n/a): every QP solution keeps the ZMP in its support rectangles
+#   (slack >= -1e-6 m), preview control settles within 1 mm, and the model uses A[2,2] = 1.
+# * **H-F1** (result): reproduced if <= 2 of the first 8 open-loop walks stay localized,
+#   <= 25% of all walks do, and the mean loss distance of the first 8 is within 0.11 m of
+#   0.77 m; partly if <= 25% of all walks stay localized or the mean loss distance of all
+#   walks is within 0.11 m of 0.77 m.
+# * **H-F7** (result): reproduced if all 4 persistent runs of the first seed succeed and all
+#   4 centroid runs are lost; partly if >= 2 of each.
+# * **H-C1** (result): reproduced if persistent succeeds in >= 90% and centroid is lost in
+#   >= 90% of the runs of each task; partly if persistent's success rate exceeds centroid's
+#   by >= 30 points in at least one task.
 
 # %%
 write_claims("H")
@@ -591,6 +847,15 @@ summary = {
     "H-T1-sim ours S1 f l/m/r": [round(t1s[f"s1_f_{k}"], 2) for k in "lmr"],
     "H-T1-sim ours S2 f l/m/r": [round(t1s[f"s2_f_{k}"], 2) for k in "lmr"],
     "H-F4 views with d > 1": f"{f4['n_views_d_gt1']}/{f4['n_views']}",
+    "H-WPG ZMP inside every QP solution": wpg_res["min_zmp_margin_m"] >= -1e-6,
+    "H-F1 localized of first 8 / all (%)": (f1["localized_first"],
+                                             round(100 * f1["frac_localized"])),
+    "H-F1 lost after, first 8 (m)": round(f1["lost_mean_first_m"], 2),
+    "H-F7 persistent ok / centroid lost (of 4)": (f7["pers_success"], f7["cent_lost"]),
+    "H-C1 persistent reach / circle (%)": (round(100 * c1["pers_reach"]),
+                                           round(100 * c1["pers_circle"])),
+    "H-C1 centroid lost reach / circle (%)": (round(100 * c1["cent_lost_reach"]),
+                                              round(100 * c1["cent_lost_circle"])),
     "verdicts": dict(zip(rows_h["item"], rows_h["verdict"], strict=True)),
 }
 for key, value in summary.items():

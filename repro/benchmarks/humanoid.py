@@ -54,4 +54,60 @@ def run(quick: bool = False) -> list[BenchRow]:
                          "per-point Python loops (CPU time)",
                          cpu_per_call(lambda: evaluate_pose_literal(pts, POSE, NAO, 1.0), 2),
                          target_s=2e-3))
+    return rows + run_wpg(quick)
+
+
+# --------------------------------------------------------------------------- part 2
+
+def _wpg_case():
+    from repro.humanoid.qp import Support, WPGParams
+    p = WPGParams()
+    com = np.array([[0.01, 0.04], [0.05, -0.02], [0.0, 0.0]])
+    sup = Support(foot=np.array([0.0, 0.05]), theta=0.1, side=1, remaining=5,
+                  centre=np.array([0.0, 0.05]), half=np.asarray(p.foot_half))
+    return p, com, sup
+
+
+def slsqp_solve(qp):
+    """The same QP by scipy's generic SLSQP (the baseline)."""
+    from scipy.optimize import minimize
+    res = minimize(lambda z: 0.5 * z @ qp.H @ z + qp.g @ z, np.zeros(len(qp.g)),
+                   jac=lambda z: qp.H @ z + qp.g, method="SLSQP",
+                   constraints=[{"type": "ineq", "fun": lambda z: qp.h - qp.G @ z,
+                                 "jac": lambda z: -qp.G}], options={"maxiter": 500})
+    return res.x
+
+
+def run_wpg(quick: bool = False) -> list[BenchRow]:
+    """One WPG QP (N = 16, build + DAQP) and one full control cycle of Algorithm 1."""
+    from repro.humanoid.controller import persistent_heading
+    from repro.humanoid.localization import localize
+    from repro.humanoid.qp import build_qp, plan
+    from repro.paths import DATA
+    from repro.world import load_world
+
+    p, com, sup = _wpg_case()
+    v, th = [0.1, 0.03], [0.2, 0.3, 0.3]
+    rows = [BenchRow("WPG QP (eq 10), N = 16, build + DAQP", per_call(
+        lambda: plan(p, com, sup, v, th)), "same QP by scipy SLSQP",
+        per_call(lambda: slsqp_solve(build_qp(p, com, sup, v, th)), repeats=3), target_s=1e-3)]
+    world = load_world(DATA / "worlds" / "humanoid_room.json")
+    pts = np.vstack([world.map_points, map_points(200, seed=1)])
+    rng = np.random.default_rng(0)
+
+    def cycle():
+        loc = localize(world, pts, POSE, NAO, rng)
+        heading, _ = persistent_heading(pts, loc.pose, NAO, 1.0)
+        plan(p, com, sup, v, th)
+        return heading
+
+    def cycle_slsqp():
+        loc = localize(world, pts, POSE, NAO, rng)
+        heading, _ = persistent_heading(pts, loc.pose, NAO, 1.0)
+        slsqp_solve(build_qp(p, com, sup, v, th))
+        return heading
+
+    rows.append(BenchRow(f"control cycle (PnP, directions, 3 views, QP), {len(pts)} points",
+                         per_call(cycle, repeats=3), "same cycle with the SLSQP QP",
+                         per_call(cycle_slsqp, repeats=3), target_s=5e-3))
     return rows

@@ -200,3 +200,98 @@ def plot_table1(t1, ours):
     axes[1].legend(fontsize=7)
     fig.tight_layout()
     return fig
+
+
+# --------------------------------------------------------------------------- part 2
+
+def _foot_patch(ax, x, y, th, half, **kw):
+    from matplotlib.patches import Polygon
+    c, s = np.cos(th), np.sin(th)
+    R = np.array([[c, -s], [s, c]])
+    corners = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]]) * np.asarray(half)
+    ax.add_patch(Polygon(corners @ R.T + [x, y], closed=True, **kw))
+
+
+def plot_wpg(demo: dict, preview: dict):
+    """The WPG at work: footprints with their ZMP rectangles, the ZMP and the CoM (QP), and
+    Kajita's preview control on a given footstep sequence (ZMP reference, ZMP, CoM)."""
+    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 3.8))
+    half = demo["params"].foot_half
+    for x, y, th, side in demo["footprints"]:
+        _foot_patch(a, x, y, th, half, fill=False,
+                    color="tab:blue" if side > 0 else "tab:orange", lw=1.2)
+    a.plot(demo["zmp"][:, 0], demo["zmp"][:, 1], ".-", color="tab:red", ms=3, lw=0.8,
+           label="ZMP")
+    a.plot(demo["com"][:, 0], demo["com"][:, 1], "-", color="k", lw=1.2, label="CoM")
+    a.set_aspect("equal")
+    a.set_xlabel("x (m)")
+    a.set_ylabel("y (m)")
+    a.legend(fontsize=7)
+    a.set_title("velocity-reference QP (eq 10): footprints (left blue, right orange)", fontsize=9)
+    t = np.arange(len(preview["ref"])) * preview["T"]
+    b.plot(t, preview["ref"][:, 1], "k--", lw=1, label="ZMP reference (footsteps)")
+    b.plot(t, preview["y"]["zmp"], color="tab:red", lw=1, label="ZMP")
+    b.plot(t, preview["y"]["x"][:, 0], color="tab:blue", lw=1.2, label="CoM")
+    b.set_xlabel("t (s)")
+    b.set_ylabel("lateral y (m)")
+    b.legend(fontsize=7)
+    b.set_title("Kajita preview control, lateral axis", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def _trajectory(ax, r, points, *, every: int = 20, colour="tab:blue"):
+    cam = np.array(r.walker.log["camera"])
+    ax.scatter(points[:, 0], points[:, 1], s=4, color="0.6")
+    ax.plot(cam[:, 0], cam[:, 1], color=colour, lw=1)
+    for x, y, th in cam[::every]:
+        ax.arrow(x, y, 0.25 * np.cos(th), 0.25 * np.sin(th), head_width=0.06, color="k",
+                 lw=0.6, length_includes_head=True)
+    ax.set_aspect("equal")
+
+
+def plot_open_loop(runs, points, localized):
+    """Fig. 1 analogue: the open-loop straight walks (camera positions), where each was lost."""
+    fig, ax = plt.subplots(figsize=(6, 5))
+    ax.scatter(points[:, 0], points[:, 1], s=5, color="0.5", label="map points")
+    for r, ok in zip(runs, localized, strict=True):
+        cam = np.array(r.walker.log["camera"])
+        ax.plot(cam[:, 0], cam[:, 1], color="tab:green" if ok else "tab:red", lw=1)
+        lost = [s for s in r.steps if s["lost"]]
+        if lost:
+            ax.plot(lost[0]["x"], lost[0]["y"], "x", color="tab:red", ms=7)
+    ax.plot([], [], color="tab:red", label="lost (x: first loss)")
+    ax.plot([], [], color="tab:green", label="localized throughout")
+    ax.set_aspect("equal")
+    ax.legend(fontsize=7, loc="lower left")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title("open-loop 1 m straight walks with slippage", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def plot_fig7(runs: dict, points, targets: dict, centroid):
+    """Fig. 7 analogue: trajectories with orientation arrows every 20 positions.
+
+    ``runs`` maps (task, controller, init) to a Run; one panel each."""
+    keys = list(runs)
+    fig, axes = plt.subplots(2, len(keys) // 2, figsize=(3.2 * len(keys) // 2, 6.4))
+    for ax, key in zip(axes.ravel(), keys, strict=True):
+        r = runs[key]
+        task, ctl, init = key
+        _trajectory(ax, r, points, colour="tab:blue" if ctl == "persistent" else "tab:red")
+        if task == "reach":
+            ax.plot(*targets["reach"], "k+", ms=12, mew=2)
+        else:
+            c, rad = targets["circle"]
+            a = np.linspace(0, 2 * np.pi, 100)
+            ax.plot(c[0] + rad * np.cos(a), c[1] + rad * np.sin(a), "k:", lw=0.8)
+        if ctl == "centroid":
+            ax.plot(*centroid, "k*", ms=10)
+        ax.set_xlim(0, 8)
+        ax.set_ylim(1.5, 6.2)
+        ax.set_title(f"{task}, {ctl}, init {init}: {r.outcome}", fontsize=8)
+        ax.tick_params(labelsize=7)
+    fig.tight_layout()
+    return fig

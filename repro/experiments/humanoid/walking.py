@@ -46,7 +46,7 @@ class WalkConfig:
     slippage: Slippage = field(default_factory=Slippage)
     task: str = "straight"  # "straight" (H-F1), "reach" or "circle"
     controller: str = "open-loop"  # or "persistent", "centroid"
-    init: str = "middle"  # initial heading: "middle" (start pose), "left", "right"
+    init: str = "middle"  # initial heading: "middle" (start pose), "left", "right", "alternate"
     distance: float = 1.0  # open-loop walk length (m)
 
 
@@ -82,10 +82,17 @@ def task_of(cfg: WalkConfig) -> Task:
     raise ValueError(f"task: expected 'straight', 'reach' or 'circle', got {cfg.task!r}")
 
 
+def _init(cfg: WalkConfig, seed: int) -> str:
+    """'alternate': left for even seeds, right for odd ones."""
+    if cfg.init == "alternate":
+        return "left" if seed % 2 == 0 else "right"
+    return cfg.init
+
+
 def _walk(cfg: WalkConfig, seed: int) -> tuple[Run, np.ndarray]:
     w = room(cfg.world)
     pts = left_cluster_points(w) if cfg.task == "straight" else w.map_points
-    return run(task_of(cfg), cfg.controller, w, pts, init_pose(w, cfg.init), cfg.camera,
+    return run(task_of(cfg), cfg.controller, w, pts, init_pose(w, _init(cfg, seed)), cfg.camera,
                np.random.default_rng(seed), wpg=cfg.wpg, cp=cfg.control,
                slippage=cfg.slippage), pts
 
@@ -125,6 +132,7 @@ def closed_loop_trial(cfg: WalkConfig, seed: int) -> dict:
     r, _ = _walk(cfg, seed)
     out = _summary(r, cfg)
     out["success"] = r.outcome in ("reached", "completed")
+    out["init"] = _init(cfg, seed)
     return out
 
 
