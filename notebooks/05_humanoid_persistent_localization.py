@@ -658,7 +658,7 @@ record("H-WPG", wpg_res)
 #
 # **Reconstruction:** $\lambda = 2$ 1/s (so the circle's target 3 deg ahead, 5 cm, asks for
 # the top speed), $\lambda_\theta = 0.5$ 1/s, top speed 0.1 m/s (8 cm per 0.8 s step, NAO's
-# range), top yaw rate 0.3 rad/s; 150 s time limit.
+# range), top yaw rate 0.3 rad/s; time limit 150 s (300 s for the circle).
 
 # %% [markdown]
 # ## H-F1 · Open-loop straight walks with slippage (Fig. 1)
@@ -700,7 +700,9 @@ record("H-F1", f1)
 # initialised facing the left or the right cluster. Tasks: reach the target at (4, 4.5)
 # (2.5 m ahead, 1.5 m before the wall), and follow the circle of radius 1 m centred at
 # (4, 3) through the start, counter-clockwise, with the target 3 deg ahead of the robot
-# (one lap). **Reconstruction:** the paper gives neither the target nor the circle; ours
+# (one lap, at most 300 s: the robot walks partly sideways, facing the map points rather
+# than the tangent, and NAO's sideways steps are short). **Reconstruction:** the paper
+# gives neither the target nor the circle; ours
 # keep the robot inside the room and bring it close enough to the wall that the view of
 # the gap between the clusters has too few points. Trajectories of the first seed with
 # orientation arrows every 20 positions (WPG samples), as in Fig. 7; the centroid is the
@@ -735,7 +737,7 @@ f7 = {"pers_success": sum(v for k, v in ok.items() if k[1] == "persistent"),
                                  if k[1] == "centroid"),
       "target": str(HW.REACH_TARGET), "circle_centre": str(HW.CIRCLE["centre"]),
       "circle_radius": HW.CIRCLE["radius"], "lam": cp.lam, "lam_theta": cp.lam_theta,
-      "v_max": cp.v_max, "seed": seed_f7}
+      "v_max": cp.v_max, "circle_max_time": HW.CIRCLE_MAX_TIME, "seed": seed_f7}
 f7
 
 # %%

@@ -245,7 +245,7 @@ def _trajectory(ax, r, points, *, every: int = 20, colour="tab:blue"):
     ax.scatter(points[:, 0], points[:, 1], s=4, color="0.6")
     ax.plot(cam[:, 0], cam[:, 1], color=colour, lw=1)
     for x, y, th in cam[::every]:
-        ax.arrow(x, y, 0.25 * np.cos(th), 0.25 * np.sin(th), head_width=0.06, color="k",
+        ax.arrow(x, y, 0.18 * np.cos(th), 0.18 * np.sin(th), head_width=0.05, color="k",
                  lw=0.6, length_includes_head=True)
     ax.set_aspect("equal")
 
@@ -276,7 +276,7 @@ def plot_fig7(runs: dict, points, targets: dict, centroid):
 
     ``runs`` maps (task, controller, init) to a Run; one panel each."""
     keys = list(runs)
-    fig, axes = plt.subplots(2, len(keys) // 2, figsize=(3.2 * len(keys) // 2, 6.4))
+    fig, axes = plt.subplots(2, len(keys) // 2, figsize=(3.6 * len(keys) // 2, 6.0))
     for ax, key in zip(axes.ravel(), keys, strict=True):
         r = runs[key]
         task, ctl, init = key

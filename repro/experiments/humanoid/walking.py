@@ -27,12 +27,16 @@ from repro.humanoid.walk import NO_SLIP, Slippage, Walker
 
 __all__ = [
     "WalkConfig", "walk_config", "left_cluster_points", "init_pose", "REACH_TARGET", "CIRCLE",
+    "CIRCLE_MAX_TIME",
     "task_of", "open_loop_trial", "closed_loop_trial", "closed_loop_example", "summarise_f1",
     "wpg_demo", "preview_demo",
 ]
 
 REACH_TARGET = (4.0, 4.5)  # 2.5 m ahead of the start, 1.5 m before the wall (our choice)
 CIRCLE = {"centre": (4.0, 3.0), "radius": 1.0}  # through the start pose (our choice)
+# a lap takes a few minutes: the robot walks partly sideways (it faces the map points, not
+# the tangent), and sideways NAO steps are short
+CIRCLE_MAX_TIME = 300.0
 
 
 @dataclass(frozen=True)
@@ -92,15 +96,17 @@ def _init(cfg: WalkConfig, seed: int) -> str:
 def _walk(cfg: WalkConfig, seed: int) -> tuple[Run, np.ndarray]:
     w = room(cfg.world)
     pts = left_cluster_points(w) if cfg.task == "straight" else w.map_points
+    cp = replace(cfg.control, max_time=CIRCLE_MAX_TIME) if cfg.task == "circle" else cfg.control
     return run(task_of(cfg), cfg.controller, w, pts, init_pose(w, _init(cfg, seed)), cfg.camera,
-               np.random.default_rng(seed), wpg=cfg.wpg, cp=cfg.control,
+               np.random.default_rng(seed), wpg=cfg.wpg, cp=cp,
                slippage=cfg.slippage), pts
 
 
 def _summary(r: Run, cfg: WalkConfig) -> dict:
     traj = np.array([[s["x"], s["y"]] for s in r.steps])
     start = traj[0]
-    out = {"outcome": r.outcome, "lost": r.outcome == "lost", "t": r.t, "steps": len(r.steps),
+    out = {"outcome": r.outcome, "n_visible_start": int(r.steps[0]["n_visible"]),
+           "lost": r.outcome == "lost", "t": r.t, "steps": len(r.steps),
            "path_m": r.distance, "lost_distance_m": r.lost_distance,
            "final_x": traj[-1, 0], "final_y": traj[-1, 1],
            "net_m": float(np.hypot(*(traj[-1] - start)))}
@@ -166,6 +172,7 @@ def summarise_f1(df, n_group: int = 8) -> dict:
         "lateral_end_mean_m": float(df["lateral_end_m"].mean()),
         "yaw_end_mean_deg": float(df["yaw_end_deg"].mean()),
         "frac_right": float((df["lateral_end_m"] < 0).mean()),
+        "n_visible_start": int(df["n_visible_start"].median()),
     }
 
 
