@@ -776,7 +776,9 @@ c1 = {"n_seeds": n_c1,
       "cent_lost_reach": float(g["lost"].mean()["reach", "centroid"]),
       "cent_lost_circle": float(g["lost"].mean()["circle", "centroid"]),
       "cent_lost_dist_m": float(df_c1[(df_c1["controller"] == "centroid") & df_c1["lost"]]
-                                ["net_m"].median())}
+                                ["net_m"].median()),
+      "pers_switch_frac": float(df_c1[(df_c1["controller"] == "persistent") & df_c1["lost"]]
+                                ["switch_before_loss"].mean())}
 check("H-C1/n_seeds", c1["n_seeds"])
 record("H-C1", c1)
 c1

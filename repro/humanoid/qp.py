@@ -30,7 +30,7 @@ timing and geometry of :class:`WPGParams`; T = 0.1 s and N = 16 are Herdt et al.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 import qpsolvers
@@ -150,6 +150,34 @@ def selection(remaining: int, step_samples: int, N: int) -> tuple[np.ndarray, np
     return Sc, S
 
 
+@lru_cache(maxsize=64)
+def _least_squares_matrix(params: WPGParams, remaining: int) -> tuple[np.ndarray, np.ndarray]:
+    """``M`` of the cost ``1/2 ||M z - d||^2`` and the Hessian ``M^T M``: they depend on the
+    phase of the step only (rows: jerk, velocity and ZMP residuals of x, then of y)."""
+    N, p = params.N, params.pred
+    _, S = selection(remaining, params.step_samples, N)
+    m = S.shape[1]
+    a, b, c = np.sqrt(params.alpha), np.sqrt(params.beta), np.sqrt(params.gamma)
+    n = 2 * N + 2 * m
+    rows = []
+    for ax in range(2):
+        ucol = slice(ax * N, (ax + 1) * N)
+        fcol = slice(2 * N + ax * m, 2 * N + (ax + 1) * m)
+        J = np.zeros((N, n))
+        J[:, ucol] = a * np.eye(N)
+        V = np.zeros((N, n))
+        V[:, ucol] = b * p["Pvu"]
+        Z = np.zeros((N, n))
+        Z[:, ucol] = c * p["Pzu"]
+        Z[:, fcol] = -c * S
+        rows += [J, V, Z]
+    M = np.vstack(rows)
+    M.setflags(write=False)
+    H = M.T @ M
+    H.setflags(write=False)
+    return M, H
+
+
 def build_qp(params: WPGParams, com, support: Support, v_ref, thetas) -> QP:
     """Assemble eq 10 and its constraints for the current CoM state.
 
@@ -174,28 +202,13 @@ def build_qp(params: WPGParams, com, support: Support, v_ref, thetas) -> QP:
     if len(thetas) < m:
         raise ValueError(f"thetas: {m} future feet in the horizon, got {len(thetas)} angles")
     thetas = thetas[:m]
-    a, b, c = np.sqrt(params.alpha), np.sqrt(params.beta), np.sqrt(params.gamma)
-    n = 2 * N + 2 * m
-    # least-squares rows: jerk, velocity and ZMP residuals of both axes
-    rows, rhs = [], []
-    for ax in range(2):
-        ucol = slice(ax * N, (ax + 1) * N)
-        fcol = slice(2 * N + ax * m, 2 * N + (ax + 1) * m)
-        J = np.zeros((N, n))
-        J[:, ucol] = a * np.eye(N)
-        rows.append(J)
-        rhs.append(np.zeros(N))
-        V = np.zeros((N, n))
-        V[:, ucol] = b * p["Pvu"]
-        rows.append(V)
-        rhs.append(b * (v_ref[ax] - p["Pvs"] @ com[:, ax]))
-        Z = np.zeros((N, n))
-        Z[:, ucol] = c * p["Pzu"]
-        Z[:, fcol] = -c * S
-        rows.append(Z)
-        rhs.append(c * (Sc * support.foot[ax] - p["Pzs"] @ com[:, ax]))
-    M, d = np.vstack(rows), np.concatenate(rhs)
-    H = M.T @ M
+    M, H = _least_squares_matrix(params, support.remaining)
+    b, c = np.sqrt(params.beta), np.sqrt(params.gamma)
+    zero = np.zeros(N)
+    d = np.concatenate([
+        part for ax in range(2) for part in (
+            zero, b * (v_ref[ax] - p["Pvs"] @ com[:, ax]),
+            c * (Sc * support.foot[ax] - p["Pzs"] @ com[:, ax]))])
     g = -M.T @ d
     G, h = _constraints(params, com, support, thetas, Sc, S)
     sample_step = np.argmax(np.column_stack([Sc, S]), axis=1)
@@ -279,7 +292,8 @@ class InfeasibleQP(RuntimeError):
 
 def solve(qp: QP, solver: str = SOLVER) -> np.ndarray:
     """Solve ``qp`` with ``qpsolvers`` (default DAQP); raises :class:`InfeasibleQP`."""
-    z = qpsolvers.solve_qp(qp.H, qp.g, qp.G, qp.h, solver=solver)
+    # the Hessian is cached read-only per step phase and DAQP wants a writable buffer
+    z = qpsolvers.solve_qp(qp.H.copy(), qp.g, qp.G, qp.h, solver=solver)
     if z is None:
         raise InfeasibleQP(f"walking QP: {solver} found no solution")
     return z

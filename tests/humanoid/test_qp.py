@@ -20,7 +20,7 @@ def _state(remaining=5):
 def test_unconstrained_qp_is_least_squares():
     com, sup = _state()
     qp = build_qp(P, com, sup, [0.08, 0.02], [0.2, 0.3, 0.3])
-    z_qp = qpsolvers.solve_qp(qp.H, qp.g, solver="daqp")
+    z_qp = qpsolvers.solve_qp(qp.H.copy(), qp.g, solver="daqp")
     z_ls = np.linalg.lstsq(qp.M, qp.d, rcond=None)[0]
     np.testing.assert_allclose(z_qp, z_ls, atol=1e-9, rtol=0)
 
@@ -28,14 +28,14 @@ def test_unconstrained_qp_is_least_squares():
 def test_constrained_solution_satisfies_kkt_and_agrees_with_second_backend():
     com, sup = _state()
     qp = build_qp(P, com, sup, [0.1, 0.06], [0.3, 0.6, 0.6])
-    prob = qpsolvers.Problem(qp.H, qp.g, qp.G, qp.h)
+    prob = qpsolvers.Problem(qp.H.copy(), qp.g, qp.G, qp.h)
     sol = qpsolvers.solve_problem(prob, solver="daqp")
     z, lam = sol.x, sol.z
     assert np.all(qp.G @ z <= qp.h + 1e-9)
     assert np.all(lam >= -1e-9)
     np.testing.assert_allclose(qp.H @ z + qp.g + qp.G.T @ lam, 0, atol=1e-8)
     assert np.max(np.abs(lam * (qp.G @ z - qp.h))) < 1e-9
-    z2 = qpsolvers.solve_qp(qp.H, qp.g, qp.G, qp.h, solver="clarabel")
+    z2 = qpsolvers.solve_qp(qp.H.copy(), qp.g, qp.G, qp.h, solver="clarabel")
     obj = lambda x: 0.5 * x @ qp.H @ x + qp.g @ x  # noqa: E731
     assert abs(obj(z) - obj(z2)) < 1e-7
     np.testing.assert_allclose(z[2 * P.N:], z2[2 * P.N:], atol=1e-4)

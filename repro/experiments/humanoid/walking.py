@@ -139,6 +139,11 @@ def closed_loop_trial(cfg: WalkConfig, seed: int) -> dict:
     out = _summary(r, cfg)
     out["success"] = r.outcome in ("reached", "completed")
     out["init"] = _init(cfg, seed)
+    # did the commanded heading jump by more than 30 deg in the last 3 steps before a loss
+    # (the winning direction switching to the other cluster)?
+    heads = [s["heading"] for s in r.steps if "heading" in s][-4:]
+    jumps = np.abs(np.angle(np.exp(1j * np.diff(heads)))) if len(heads) > 1 else np.zeros(1)
+    out["switch_before_loss"] = bool(r.outcome == "lost" and jumps.max() > np.radians(30))
     return out
 
 
