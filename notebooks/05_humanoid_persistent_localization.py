@@ -788,9 +788,10 @@ c1
 #
 # `repro/benchmarks/humanoid.py` times one WPG QP (N = 16: assembling eq 10 and solving it
 # with DAQP; target 1 ms) and one full control cycle of Algorithm 1 (PnP localization,
-# directions, three views, QP; target 5 ms with 305 map points), each against the same
-# computation with the QP solved by scipy's generic SLSQP, in the same run. Timings depend
-# on the machine and its load: printed, not checked.
+# directions, three views, QP; target 5 ms with 305 map points). Baselines in the same run:
+# the same QP solved by scipy's generic SLSQP (one call here, it takes seconds), and the
+# same cycle with the per-point Python evaluation of part 1. Timings depend on the machine
+# and its load: printed, not checked.
 
 # %%
 print(bench_table(bench_humanoid.run_wpg(quick=True)))

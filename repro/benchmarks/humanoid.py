@@ -54,7 +54,8 @@ def run(quick: bool = False) -> list[BenchRow]:
                          "per-point Python loops (CPU time)",
                          cpu_per_call(lambda: evaluate_pose_literal(pts, POSE, NAO, 1.0), 2),
                          target_s=2e-3))
-    return rows + run_wpg(quick)
+    # the walking rows (part 2) are timed by run_wpg; `python -m repro bench` runs both
+    return rows if quick else rows + run_wpg(quick)
 
 
 # --------------------------------------------------------------------------- part 2
@@ -79,7 +80,8 @@ def slsqp_solve(qp):
 
 
 def run_wpg(quick: bool = False) -> list[BenchRow]:
-    """One WPG QP (N = 16, build + DAQP) and one full control cycle of Algorithm 1."""
+    """One WPG QP (N = 16, build + DAQP; baseline the same QP by SLSQP) and one full control
+    cycle of Algorithm 1 (baseline: the same cycle with the per-point evaluation of part 1)."""
     from repro.humanoid.controller import persistent_heading
     from repro.humanoid.localization import localize
     from repro.humanoid.qp import build_qp, plan
@@ -88,9 +90,19 @@ def run_wpg(quick: bool = False) -> list[BenchRow]:
 
     p, com, sup = _wpg_case()
     v, th = [0.1, 0.03], [0.2, 0.3, 0.3]
+
+    def slow(fn):
+        # SLSQP takes 0.1-3 s per call here: one timed call in quick mode, else 3 repeats
+        if quick:
+            t0 = time.perf_counter()
+            fn()
+            return time.perf_counter() - t0
+        return per_call(fn, repeats=3, min_time=0.0)
+
+    note = "baseline: one call" if quick else ""
     rows = [BenchRow("WPG QP (eq 10), N = 16, build + DAQP", per_call(
         lambda: plan(p, com, sup, v, th)), "same QP by scipy SLSQP",
-        per_call(lambda: slsqp_solve(build_qp(p, com, sup, v, th)), repeats=3), target_s=1e-3)]
+        slow(lambda: slsqp_solve(build_qp(p, com, sup, v, th))), target_s=1e-3, note=note)]
     world = load_world(DATA / "worlds" / "humanoid_room.json")
     pts = np.vstack([world.map_points, map_points(200, seed=1)])
     rng = np.random.default_rng(0)
@@ -101,13 +113,13 @@ def run_wpg(quick: bool = False) -> list[BenchRow]:
         plan(p, com, sup, v, th)
         return heading
 
-    def cycle_slsqp():
+    def cycle_literal():
         loc = localize(world, pts, POSE, NAO, rng)
-        heading, _ = persistent_heading(pts, loc.pose, NAO, 1.0)
-        slsqp_solve(build_qp(p, com, sup, v, th))
-        return heading
+        ev = evaluate_pose_literal(pts, loc.pose, NAO, 1.0)
+        plan(p, com, sup, v, th)
+        return ev
 
     rows.append(BenchRow(f"control cycle (PnP, directions, 3 views, QP), {len(pts)} points",
-                         per_call(cycle, repeats=3), "same cycle with the SLSQP QP",
-                         per_call(cycle_slsqp, repeats=3), target_s=5e-3))
+                         per_call(cycle, repeats=3), "same cycle, per-point Python views",
+                         per_call(cycle_literal, repeats=3, min_time=0.0), target_s=5e-3))
     return rows
