@@ -784,6 +784,28 @@ record("H-C1", c1)
 c1
 
 # %% [markdown]
+# ### What the counts show
+#
+# Read with the rows of the reproduction table below. The centroid controller faces the gap
+# between the two clusters, so as it approaches the wall the view empties and it is lost,
+# as in the paper's Fig. 7c and f. Algorithm 1 keeps a cluster in view while it walks
+# towards it, but it has no memory: when the goodness of the *other* cluster's direction
+# becomes the largest, the robot turns towards it at its top yaw rate and the view sweeps
+# the empty gap between the clusters for a few steps. The H-C1 row gives the share of the
+# persistent losses that follow such a jump of the chosen direction. In the paper's room
+# the clusters may be closer in angle, or PTAM's map may grow into the gap while the robot
+# walks (our map is fixed); neither can be checked from the text. The paper gives no gains
+# for the turn ($\lambda_\theta$, $\omega$ limit); ours were set before the runs and not
+# changed. Two settings were changed after a first smoke run of one seed, both because the
+# circle could not be completed, not to change a verdict: $\lambda$ from 1 to 2 1/s (so
+# the target 3 deg ahead asks for the top speed) and the circle's time limit from 150 to
+# 300 s.
+#
+# For H-F1, our open-loop walks are lost much sooner than the paper's 0.77 m: the left
+# cluster seen from the start gives only a few more points than the lost threshold of 20
+# (the H-F1 row states how many), so a few degrees of drift to the right are enough.
+
+# %% [markdown]
 # ## Performance: one QP and one control cycle
 #
 # `repro/benchmarks/humanoid.py` times one WPG QP (N = 16: assembling eq 10 and solving it

@@ -9,4 +9,9 @@ Modules, one job each:
 ``criteria``    eccentricity, dispersion, population and the goodness f = C w (eqs 5-7)
 ``evaluate``    directions + views + goodness for one camera pose (Algorithm 1, lines 5-8)
 ``literal``     per-point Python versions of the above, the slow obviously-correct reference
+``cart_table``  the cart-table ZMP model (eq 8, Kajita et al. 2003)
+``preview``     Kajita's ZMP preview control (LQR + preview gains from the Riccati equation)
+``qp``          Herdt's velocity-reference QP with automatic footsteps (eq 10)
+``walk``        walking simulation: CoM, footsteps, foot slippage, the camera pose
+``controller``  Algorithm 1 (target-driven, persistent localization) and the centroid baseline
 """
