@@ -40,8 +40,7 @@
 # | H-T1 | Table 1: goodness recomputed from the paper's printed criteria, then our scenarios |
 # | H-F4 | the three predicted views per scenario (Fig. 4) |
 #
-# Part 2 (walking pattern generator, Algorithm 1, Figs. 1 and 7: H-WPG, H-F1, H-F7, H-C1)
-# follows below the items.
+# Part 2 (walking pattern generator, Algorithm 1, Figs. 1 and 7) follows below the items.
 
 # %%
 # %matplotlib inline
