@@ -799,6 +799,9 @@ c1
 # circle could not be completed, not to change a verdict: $\lambda$ from 1 to 2 1/s (so
 # the target 3 deg ahead asks for the top speed) and the circle's time limit from 150 to
 # 300 s.
+# The part 2 rules in `data/reference/H.json` were written after that smoke run (one seed
+# of each walk, which already showed the early H-F1 losses) and before any count over
+# seeds; they were not changed afterwards.
 #
 # For H-F1, our open-loop walks are lost much sooner than the paper's 0.77 m: the left
 # cluster seen from the start gives only a few more points than the lost threshold of 20
