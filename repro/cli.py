@@ -73,6 +73,14 @@ def _claims(args) -> int:
     from repro.claims import ClaimRuleError, claims_markdown, verify_table
     from repro.reference import CLAIMS_FILE
 
+    for letter in args.write or ():
+        try:
+            from repro.claims import write_claims
+
+            write_claims(letter)
+        except (ReferenceFileError, ClaimRuleError) as exc:
+            raise CLIError(str(exc)) from None
+        print(f"rendered the {letter} rows from their rules and results/")
     if args.check:
         try:
             problems = verify_table(CLAIMS_FILE)
@@ -180,6 +188,9 @@ def build_parser() -> argparse.ArgumentParser:
     wc.set_defaults(func=_world)
     c = sub.add_parser("claims", help="print the reproduction table as Markdown")
     c.add_argument("--readme", action="store_true", help="write it into README.md")
+    c.add_argument("--write", action="append", metavar="LETTER",
+                   help="re-render paper LETTER's rows from its rules and results/ into the "
+                        "table (repeatable)")
     c.add_argument("--check", action="store_true",
                    help="re-render every row from its rule and the recorded results and list "
                         "the rows that do not follow (exit 1 if any)")
