@@ -1,0 +1,246 @@
+"""Parzen (kernel density) observation model of Kröse, Vlassis and Bunschoten (2002), sec. 4.
+
+From a training set of positions x_n (2-D) and feature vectors y_n (q-D),
+
+    p(x, y) = 1/N sum_n g_y(y - y_n) g_x(x - x_n)                                   (6)
+    p(x)    = 1/N sum_n g_x(x - x_n)                                                (7)
+    g_y(y)  = (2 pi)^(-q/2) h^(-q) exp(-|y|^2 / 2h^2),
+    g_x(x)  = (2 pi h^2)^(-1) exp(-|x|^2 / 2h^2)                                    (8)
+
+with one width h for both kernels (as in the paper's experiments), and
+
+    p(y | x) = p(x, y) / p(x)                                                       (5)
+
+the observation model used by Markov localization.
+
+The posterior over positions given an observation y, with the Parzen p(x) of eq 7 as the prior,
+has a **closed form**: it is the Gaussian mixture
+
+    p(x | y) = p(x, y) / p(y) = sum_n w_n(y) g_x(x - x_n),
+    w_n(y) = g_y(y - y_n) / sum_m g_y(y - y_m),
+
+because p(y) = int p(x, y) dx = 1/N sum_n g_y(y - y_n).  With any other prior (a Markov
+belief on a grid) the product p(y|x) b(x) has no closed form and is normalised on the grid.
+
+Everything is computed in log space (log-sum-exp), so very small or very large h give finite
+numbers instead of 0/0.  ``exclude`` removes one training sample from the model: the
+leave-one-out model that sec. 5.1's risk is estimated with.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["ParzenModel", "sq_dists", "log_gaussian_kernel", "lse"]
+
+
+def lse(a: np.ndarray, axis: int = -1, keepdims: bool = False) -> np.ndarray:
+    """log sum exp along ``axis`` (a lean ``scipy.special.logsumexp`` for real arrays).
+
+    Rows that are all -inf give -inf (not NaN).
+    """
+    m = np.max(a, axis=axis, keepdims=True)
+    m = np.where(np.isfinite(m), m, 0.0)
+    out = np.log(np.sum(np.exp(a - m), axis=axis, keepdims=True)) + m
+    return out if keepdims else np.squeeze(out, axis=axis)
+
+
+def sq_dists(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Squared Euclidean distances (M, N) between the rows of ``a`` (M, k) and ``b`` (N, k)."""
+    d2 = (a * a).sum(1)[:, None] + (b * b).sum(1)[None, :] - 2.0 * (a @ b.T)
+    return np.maximum(d2, 0.0)
+
+
+def log_gaussian_kernel(d2: np.ndarray, h: float, dim: int) -> np.ndarray:
+    """log of an isotropic ``dim``-D Gaussian kernel of width ``h`` at squared distance ``d2``.
+
+    ``log g(u) = -dim/2 log(2 pi) - dim log h - |u|^2 / 2h^2`` (eq 8 for dim = q and dim = 2).
+    """
+    return -0.5 * dim * np.log(2.0 * np.pi) - dim * np.log(h) - d2 / (2.0 * h * h)
+
+
+def _check_h(h) -> float:
+    try:
+        h = float(h)
+    except (TypeError, ValueError):
+        raise ValueError(f"kernel width h must be a number, got {h!r}") from None
+    if not np.isfinite(h) or h <= 0.0 or h * h == 0.0 or not np.isfinite(1.0 / (h * h)):
+        raise ValueError(f"kernel width h must be positive and finite (h^2 representable), "
+                         f"got {h!r}")
+    return h
+
+
+@dataclass(frozen=True)
+class ParzenModel:
+    """Kernel density model of eqs 6-8 over training pairs (x_n, y_n) with one width h.
+
+    Attributes
+    ----------
+    positions : numpy.ndarray, shape (N, 2)
+        Training positions x_n (m).
+    features : numpy.ndarray, shape (N, q)
+        Training features y_n (e.g. PCA features, Y = Z V).
+    h : float
+        Kernel width, the same for g_x and g_y (Kröse et al., sec. 4).
+    """
+
+    positions: np.ndarray
+    features: np.ndarray
+    h: float
+
+    def __post_init__(self):
+        x = np.asarray(self.positions, float)
+        y = np.asarray(self.features, float)
+        if y.ndim == 1:
+            y = y[:, None]
+        if x.ndim != 2 or x.shape[1] != 2:
+            raise ValueError(f"positions must have shape (N, 2), got {x.shape}")
+        if y.ndim != 2 or y.shape[0] != x.shape[0]:
+            raise ValueError(f"features must have shape (N, q) with N = {x.shape[0]} rows, "
+                             f"got {y.shape}")
+        if x.shape[0] < 1:
+            raise ValueError("a Parzen model needs at least one training sample")
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+            raise ValueError("positions and features must be finite")
+        object.__setattr__(self, "positions", x)
+        object.__setattr__(self, "features", y)
+        object.__setattr__(self, "h", _check_h(self.h))
+
+    @property
+    def n(self) -> int:
+        return int(self.positions.shape[0])
+
+    @property
+    def q(self) -> int:
+        return int(self.features.shape[1])
+
+    # ----------------------------------------------------------------- kernels
+    def _y(self, y) -> np.ndarray:
+        y = np.asarray(y, float)
+        y = y.reshape(1, -1) if y.ndim == 1 else y
+        if y.ndim != 2 or y.shape[1] != self.q:
+            raise ValueError(f"observations must have q = {self.q} features, got shape {y.shape}")
+        if not np.all(np.isfinite(y)):
+            raise ValueError("observations contain NaN or inf")
+        return y
+
+    def _x(self, x) -> np.ndarray:
+        x = np.asarray(x, float)
+        x = x.reshape(1, -1) if x.ndim == 1 else x
+        if x.ndim != 2 or x.shape[1] != 2:
+            raise ValueError(f"positions must have shape (M, 2), got {x.shape}")
+        if not np.all(np.isfinite(x)):
+            raise ValueError("positions contain NaN or inf")
+        return x
+
+    def log_gy(self, y) -> np.ndarray:
+        """log g_y(y_i - y_n), shape (M, N), for observations ``y`` (M, q)."""
+        return log_gaussian_kernel(sq_dists(self._y(y), self.features), self.h, self.q)
+
+    def log_gx(self, x) -> np.ndarray:
+        """log g_x(x_i - x_n), shape (M, N), for positions ``x`` (M, 2)."""
+        return log_gaussian_kernel(sq_dists(self._x(x), self.positions), self.h, 2)
+
+    def _mask(self, a: np.ndarray, exclude) -> np.ndarray:
+        if exclude is None:
+            return a
+        idx = int(exclude)
+        if not 0 <= idx < self.n:
+            raise ValueError(f"exclude must index a training sample in [0, {self.n}), got "
+                             f"{exclude!r}")
+        if self.n < 2:
+            raise ValueError("cannot leave the only training sample out")
+        a = a.copy()
+        a[..., idx] = -np.inf
+        return a
+
+    def _log_norm(self, exclude) -> float:
+        return float(np.log(self.n - (exclude is not None)))
+
+    # ----------------------------------------------------------------- densities
+    def log_joint(self, x, y, exclude: int | None = None) -> np.ndarray:
+        """log p(x_i, y_i) of eq 6 for paired rows of ``x`` (M, 2) and ``y`` (M, q)."""
+        x, y = self._x(x), self._y(y)
+        if x.shape[0] != y.shape[0]:
+            raise ValueError(f"x and y must have the same number of rows, got {x.shape[0]} "
+                             f"and {y.shape[0]}")
+        a = self._mask(self.log_gx(x) + self.log_gy(y), exclude)
+        return lse(a, axis=1) - self._log_norm(exclude)
+
+    def log_marginal_x(self, x, exclude: int | None = None) -> np.ndarray:
+        """log p(x) of eq 7 at the rows of ``x`` (M, 2)."""
+        return lse(self._mask(self.log_gx(x), exclude), axis=1) - self._log_norm(exclude)
+
+    def log_marginal_y(self, y, exclude: int | None = None) -> np.ndarray:
+        """log p(y) = log int p(x, y) dx = log 1/N sum_n g_y(y - y_n), at the rows of ``y``."""
+        return lse(self._mask(self.log_gy(y), exclude), axis=1) - self._log_norm(exclude)
+
+    def log_likelihood(self, y, x, exclude: int | None = None,
+                       log_gx: np.ndarray | None = None) -> np.ndarray:
+        """log p(y | x) = log p(x, y) - log p(x) (eq 5) for one observation ``y`` at many ``x``.
+
+        Parameters
+        ----------
+        y : array_like, shape (q,)
+            One observation.
+        x : array_like, shape (G, 2)
+            Positions (e.g. the cells of a localization grid).
+        log_gx : numpy.ndarray, shape (G, N), optional
+            Precomputed :meth:`log_gx` of ``x`` (constant over a run on a fixed grid).
+
+        Returns
+        -------
+        numpy.ndarray, shape (G,)
+        """
+        lgx = self.log_gx(x) if log_gx is None else log_gx
+        lgy = self.log_gy(y)[0]
+        num = lse(self._mask(lgx + lgy[None, :], exclude), axis=1)
+        den = lse(self._mask(lgx, exclude), axis=1)
+        return num - den
+
+    def log_posterior_weights(self, y, exclude: int | None = None) -> np.ndarray:
+        """log w_n(y) of the closed-form posterior p(x|y) = sum_n w_n(y) g_x(x - x_n).
+
+        Returns
+        -------
+        numpy.ndarray, shape (M, N)
+            ``logsumexp`` of each row is 0; the excluded sample (leave-one-out) has -inf.
+        """
+        a = self._mask(self.log_gy(y), exclude)
+        return a - lse(a, axis=1, keepdims=True)
+
+    def posterior_weights(self, y, exclude: int | None = None) -> np.ndarray:
+        """Mixture weights w_n(y), shape (M, N), rows summing to one."""
+        return np.exp(self.log_posterior_weights(y, exclude))
+
+    def log_posterior_density(self, y, x, exclude: int | None = None) -> np.ndarray:
+        """log p(x | y) of the closed form (prior p(x) of eq 7) at positions ``x`` (G, 2)."""
+        lw = self.log_posterior_weights(y, exclude)[0]
+        return lse(self.log_gx(x) + lw[None, :], axis=1)
+
+    def posterior_grid(self, y, cells, log_prior: np.ndarray | None = None,
+                       exclude: int | None = None,
+                       log_gx: np.ndarray | None = None) -> np.ndarray:
+        """Posterior probabilities over grid cells: p(y|x) b(x), normalised to sum to one.
+
+        Parameters
+        ----------
+        y : array_like, shape (q,)
+        cells : array_like, shape (G, 2)
+            Cell centres.
+        log_prior : numpy.ndarray, shape (G,), optional
+            log b(x) of the prior belief (default: uniform over the cells). Cells with prior
+            -inf keep probability 0.
+        """
+        ll = self.log_likelihood(y, cells, exclude=exclude, log_gx=log_gx)
+        if log_prior is not None:
+            log_prior = np.asarray(log_prior, float)
+            if log_prior.shape != ll.shape:
+                raise ValueError(f"log_prior must have shape {ll.shape}, got {log_prior.shape}")
+            ll = ll + log_prior
+        z = lse(ll)
+        if not np.isfinite(z):
+            raise ValueError("the prior gives zero probability to every cell")
+        return np.exp(ll - z)
