@@ -178,7 +178,8 @@ class ParzenModel:
         return lse(self._mask(self.log_gy(y), exclude), axis=1) - self._log_norm(exclude)
 
     def log_likelihood(self, y, x, exclude: int | None = None,
-                       log_gx: np.ndarray | None = None) -> np.ndarray:
+                       log_gx: np.ndarray | None = None,
+                       log_px: np.ndarray | None = None) -> np.ndarray:
         """log p(y | x) = log p(x, y) - log p(x) (eq 5) for one observation ``y`` at many ``x``.
 
         Parameters
@@ -189,6 +190,8 @@ class ParzenModel:
             Positions (e.g. the cells of a localization grid).
         log_gx : numpy.ndarray, shape (G, N), optional
             Precomputed :meth:`log_gx` of ``x`` (constant over a run on a fixed grid).
+        log_px : numpy.ndarray, shape (G,), optional
+            Precomputed :meth:`log_marginal_x` of ``x`` (with the same ``exclude``), likewise.
 
         Returns
         -------
@@ -197,8 +200,9 @@ class ParzenModel:
         lgx = self.log_gx(x) if log_gx is None else log_gx
         lgy = self.log_gy(y)[0]
         num = lse(self._mask(lgx + lgy[None, :], exclude), axis=1)
-        den = lse(self._mask(lgx, exclude), axis=1)
-        return num - den
+        if log_px is None:
+            return num - lse(self._mask(lgx, exclude), axis=1)
+        return num - self._log_norm(exclude) - (np.asarray(log_px, float))
 
     def log_posterior_weights(self, y, exclude: int | None = None) -> np.ndarray:
         """log w_n(y) of the closed-form posterior p(x|y) = sum_n w_n(y) g_x(x - x_n).

@@ -9,7 +9,7 @@ import numpy as np
 __all__ = ["KroseConfig", "default_config", "H_GRID"]
 
 #: kernel widths scanned for K-F3 and for choosing h per q (log-spaced)
-H_GRID = tuple(float(v) for v in np.round(np.geomspace(0.004, 0.4, 31), 6))
+H_GRID = tuple(float(v) for v in np.round(np.geomspace(0.001, 0.4, 27), 6))
 
 #: fields that change the rendered data (training set, test runs, grid)
 _DATA_FIELDS = ("world", "width", "height", "vfov_deg", "step_m", "speed", "n_people",
@@ -32,8 +32,11 @@ class KroseConfig:
     q_max : int
         Largest number of features studied (q = 1 .. q_max).
     h_grid : tuple of float
-        Kernel widths scanned (K-F3); the width used for q is the best of these for PCA
-        features by the leave-one-out training risk.
+        Kernel widths scanned (K-F3); the width used for q is chosen from these for PCA
+        features by the leave-one-out training risk (see ``h_tolerance``).
+    h_tolerance : float
+        The width used for q is the largest in ``h_grid`` whose leave-one-out risk is within
+        this fraction of the minimum (prefer the smoother model where the risk is flat).
     step_m, speed : test run: distance between images (m) and driving speed (m/s).
     n_people : walkers in the test runs.
     heading_sigma_deg : compass error (deg) left in the aligned test panoramas and odometry.
@@ -52,6 +55,7 @@ class KroseConfig:
     n_components: int = 30
     q_max: int = 10
     h_grid: tuple = H_GRID
+    h_tolerance: float = 0.01
     step_m: float = 0.4
     speed: float = 0.5
     n_people: int = 4
