@@ -43,7 +43,8 @@ def lse(a: np.ndarray, axis: int = -1, keepdims: bool = False) -> np.ndarray:
     """
     m = np.max(a, axis=axis, keepdims=True)
     m = np.where(np.isfinite(m), m, 0.0)
-    out = np.log(np.sum(np.exp(a - m), axis=axis, keepdims=True)) + m
+    with np.errstate(divide="ignore"):
+        out = np.log(np.sum(np.exp(a - m), axis=axis, keepdims=True)) + m
     return out if keepdims else np.squeeze(out, axis=axis)
 
 
@@ -217,7 +218,9 @@ class ParzenModel:
 
     def posterior_weights(self, y, exclude: int | None = None) -> np.ndarray:
         """Mixture weights w_n(y), shape (M, N), rows summing to one."""
-        return np.exp(self.log_posterior_weights(y, exclude))
+        a = self._mask(self.log_gy(y), exclude)
+        w = np.exp(a - a.max(axis=1, keepdims=True))
+        return w / w.sum(axis=1, keepdims=True)
 
     def log_posterior_density(self, y, x, exclude: int | None = None) -> np.ndarray:
         """log p(x | y) of the closed form (prior p(x) of eq 7) at positions ``x`` (G, 2)."""
@@ -244,7 +247,8 @@ class ParzenModel:
             if log_prior.shape != ll.shape:
                 raise ValueError(f"log_prior must have shape {ll.shape}, got {log_prior.shape}")
             ll = ll + log_prior
-        z = lse(ll)
-        if not np.isfinite(z):
+        top = ll.max()
+        if not np.isfinite(top):
             raise ValueError("the prior gives zero probability to every cell")
-        return np.exp(ll - z)
+        p = np.exp(ll - top)
+        return p / p.sum()

@@ -69,7 +69,9 @@ def loo_log_weights(features, h: float) -> np.ndarray:
 def expected_losses(log_w: np.ndarray, true_positions, train_positions, h: float) -> np.ndarray:
     """E[|x - x*_i|^2 | y_i] = sum_n w_in |x_n - x*_i|^2 + 2 h^2 for every row i of ``log_w``."""
     d2 = sq_dists(np.asarray(true_positions, float), np.asarray(train_positions, float))
-    return (np.exp(log_w) * d2).sum(axis=1) + 2.0 * _check_h(h) ** 2
+    w = np.exp(log_w - log_w.max(axis=1, keepdims=True))
+    w /= w.sum(axis=1, keepdims=True)
+    return (w * d2).sum(axis=1) + 2.0 * _check_h(h) ** 2
 
 
 def loo_risk(features, positions, h: float, per_sample: bool = False):

@@ -57,9 +57,11 @@ class PositionGrid:
 
     @property
     def cell(self) -> float:
-        """Grid spacing (m)."""
-        return float(self.xs[1] - self.xs[0]) if len(self.xs) > 1 else float(
-            self.ys[1] - self.ys[0]) if len(self.ys) > 1 else 1.0
+        """Grid spacing (m) (1.0 for a single cell)."""
+        for c in (self.xs, self.ys):
+            if len(c) > 1:
+                return float(c[1] - c[0])
+        return 1.0
 
     @property
     def cells(self) -> np.ndarray:
