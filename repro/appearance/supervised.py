@@ -92,12 +92,15 @@ def loo_risk_and_grad(z, x, w, h: float, d2x: np.ndarray | None = None
     u = z @ w
     wts = _loo_softmax(u, h)
     dx = sq_dists(x, x) if d2x is None else d2x
-    r = (wts * dx).sum(axis=1)
+    r = np.einsum("ij,ij->i", wts, dx)
     risk = float(r.mean() + 2.0 * h * h)
-    c = -wts * (dx - r[:, None]) / (2.0 * h * h * n)
-    lap = -(c + c.T)
-    lap[np.diag_indices(n)] += c.sum(axis=1) + c.sum(axis=0)
-    grad = 2.0 * z.T @ (lap @ u)
+    # c_nm = -w_nm (D_nm - r_n) / (2 h^2 N), built in place in one (N, N) buffer
+    c = np.subtract(dx, r[:, None])
+    c *= wts
+    c *= -1.0 / (2.0 * h * h * n)
+    # L U = diag(rowsum + colsum) U - C U - C^T U, without forming L
+    lu = (c.sum(axis=1) + c.sum(axis=0))[:, None] * u - c @ u - c.T @ u
+    grad = 2.0 * (z.T @ lu)
     return risk, grad
 
 
