@@ -91,9 +91,8 @@ class KroseConfig:
 
     def data_key(self) -> KroseConfig:
         """The config with only the fields that change the rendered data (for caching)."""
-        base = KroseConfig()
-        return replace(base, **{f.name: getattr(self, f.name) for f in fields(self)
-                                if f.name in _DATA_FIELDS})
+        keep = {f.name: getattr(self, f.name) for f in fields(self) if f.name in _DATA_FIELDS}
+        return replace(KroseConfig(markov_q=1), **keep)
 
 
 def default_config() -> KroseConfig:

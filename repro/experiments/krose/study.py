@@ -39,7 +39,7 @@ def _model_key(cfg: KroseConfig) -> KroseConfig:
     """Fields the trained models depend on (data + K + h grid + optimiser)."""
     from dataclasses import replace
 
-    return replace(cfg.data_key(), n_components=cfg.n_components, q_max=cfg.q_max,
+    return replace(cfg.data_key(), markov_q=1, n_components=cfg.n_components, q_max=cfg.q_max,
                    h_grid=tuple(cfg.h_grid), h_tolerance=cfg.h_tolerance, maxiter=cfg.maxiter)
 
 
