@@ -1,0 +1,91 @@
+"""Summaries of the Kröse et al. (2002) trials: the numbers recorded for K-F2, K-C1 and K-M2.
+
+Inputs are the tidy DataFrames of :func:`repro.experiments.krose.study.risk_trial` and
+:func:`~repro.experiments.krose.study.markov_trial` rows with a ``seed`` column (as returned
+by :func:`repro.runner.run_trials`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["risk_curves", "c1_summary", "markov_summary", "seed_tolerance"]
+
+
+def risk_curves(df: pd.DataFrame) -> pd.DataFrame:
+    """Per q and method: training LOO risk, and the test risk's median / quartiles over seeds."""
+    g = df.groupby(["q", "method"])
+    out = pd.DataFrame({
+        "train_loo": g["train_loo"].first(),
+        "test_median": g["test_risk"].median(),
+        "test_q25": g["test_risk"].quantile(0.25),
+        "test_q75": g["test_risk"].quantile(0.75),
+        "test_sem": g["test_risk"].std(ddof=1) / np.sqrt(g["test_risk"].count()),
+        "h": g["h"].first(),
+    })
+    return out.reset_index()
+
+
+def _paired(df: pd.DataFrame, value: str) -> pd.DataFrame:
+    """(seed, q) x method table of ``value``."""
+    return df.pivot_table(index=["seed", "q"], columns="method", values=value)
+
+
+def c1_summary(df: pd.DataFrame) -> dict:
+    """K-C1: is the supervised projection's test risk below PCA's, per q and per (q, seed)?
+
+    Relative change = (R_supervised - R_pca) / R_pca (negative: supervised better).
+    """
+    p = _paired(df, "test_risk")
+    rel = (p["supervised"] - p["pca"]) / p["pca"]
+    med = p.groupby("q").median()
+    rel_med_q = ((med["supervised"] - med["pca"]) / med["pca"])
+    train = df.groupby(["q", "method"])["train_loo"].first().unstack()
+    rel_train = (train["supervised"] - train["pca"]) / train["pca"]
+    qs = sorted(df["q"].unique())
+    q5 = 5 if 5 in qs else qs[len(qs) // 2]
+    return {
+        "n_seeds": int(df["seed"].nunique()),
+        "n_q": len(qs),
+        "n_q_better": int((med["supervised"] < med["pca"]).sum()),
+        "frac_pairs_better": float((rel < 0).mean()),
+        "n_q_better_train": int((train["supervised"] < train["pca"]).sum()),
+        "risk_sup_q5": float(med.loc[q5, "supervised"]),
+        "risk_pca_q5": float(med.loc[q5, "pca"]),
+        "median_rel_change_test": float(np.median(rel_med_q)),
+        "median_rel_change_train": float(np.median(rel_train)),
+        "rel_change_test_by_q": [float(v) for v in rel_med_q.loc[qs]],
+        "rel_change_train_by_q": [float(v) for v in rel_train.loc[qs]],
+    }
+
+
+def markov_summary(df: pd.DataFrame) -> dict:
+    """K-M2: mean position error over the second half of each run, median over runs."""
+    half = df[df["step"] >= df.groupby("seed")["step"].transform("max") / 2]
+    per = half.groupby(["seed", "method"])["error_m"].mean().unstack()
+    final = df[df["step"] == df.groupby("seed")["step"].transform("max")]
+    fin = final.groupby(["seed", "method"])["error_m"].first().unstack()
+    return {
+        "n_seeds_markov": int(per.shape[0]),
+        "markov_err_pca": float(per["pca"].median()),
+        "markov_err_sup": float(per["supervised"].median()),
+        "markov_frac_sup_better": float((per["supervised"] < per["pca"]).mean()),
+        "markov_final_pca": float(fin["pca"].median()),
+        "markov_final_sup": float(fin["supervised"].median()),
+        "markov_err_pca_sem": float(per["pca"].std(ddof=1) / np.sqrt(len(per))),
+        "markov_err_sup_sem": float(per["supervised"].std(ddof=1) / np.sqrt(len(per))),
+    }
+
+
+def seed_tolerance(values, factor: float = 3.0, floor: float = 0.0) -> float:
+    """Tolerance for an accepted value that is a mean or median over seeds.
+
+    ``factor`` standard errors of the mean over the seeds (std / sqrt(n)), at least ``floor``:
+    a change of the code that moves the value by more than the seed-to-seed spread allows
+    fails the check; rerunning with other or more seeds (REPRO_SCALE) does not.
+    """
+    v = np.asarray(values, float)
+    if v.size < 2:
+        raise ValueError("need values from at least 2 seeds to set a tolerance")
+    return float(max(factor * v.std(ddof=1) / np.sqrt(v.size), floor))
