@@ -59,9 +59,16 @@ def _inputs(z, x, w):
 
 
 def _loo_softmax(u: np.ndarray, h: float) -> np.ndarray:
-    """Row-wise softmax of -|u_n - u_m|^2 / 2h^2 over m != n (zero diagonal), in place."""
-    a = sq_dists(u, u)
-    a *= -1.0 / (2.0 * h * h)
+    """Row-wise softmax of -|u_n - u_m|^2 / 2h^2 over m != n (zero diagonal).
+
+    Built in one (N, N) buffer from the Gram matrix: -|u_n - u_m|^2 / 2h^2 =
+    (g_nm - g_nn / 2 - g_mm / 2) / h^2 with g = U U^T.
+    """
+    a = u @ u.T
+    half = 0.5 * np.diag(a).copy()
+    a -= half[:, None]
+    a -= half[None, :]
+    a *= 1.0 / (h * h)
     np.fill_diagonal(a, -np.inf)
     a -= a.max(axis=1, keepdims=True)
     np.exp(a, out=a)

@@ -39,6 +39,15 @@ def risk_problem(n: int = 400, d: int = 2048, q: int = 5, seed: int = 0):
     return z, x, w, 0.05
 
 
+def _cpu_per_call(fn, n: int = 20) -> float:
+    """CPU seconds per call (process time): what one core spends, whatever the machine's load."""
+    fn()
+    t0 = time.process_time()
+    for _ in range(n):
+        fn()
+    return (time.process_time() - t0) / n
+
+
 def _fit_seconds(q: int = 5) -> tuple[float, object, int, int]:
     """Seconds to fit the supervised projection on the notebook's training set (one fit)."""
     cfg = KroseConfig()
@@ -62,21 +71,40 @@ def run(quick: bool = False) -> list[BenchRow]:
 def _run(quick: bool) -> list[BenchRow]:
     z, x, w, h = risk_problem()
     d2x = sq_dists(x, x)  # constant during a fit, as in fit_supervised
-    r_fast, g_fast = loo_risk_and_grad(z, x, w, h, d2x=d2x)
+    mt, rep = (0.05, 3) if quick else (0.2, 7)
+
+    def best(fn) -> float:
+        # best of ``rep`` repeats (each >= mt seconds): robust to other load on the machine
+        return min(per_call(fn, min_time=mt, repeats=1) for _ in range(rep))
+
+    t_fast = best(lambda: loo_risk_and_grad(z, x, w, h, d2x=d2x))
+    cpu = _cpu_per_call(lambda: loo_risk_and_grad(z, x, w, h, d2x=d2x), 5 if quick else 20)
+    # the literal loop takes seconds at N = 400; quick mode compares at N = 100
+    n_lit = 100 if quick else len(z)
+    zl, xl = z[:n_lit] - z[:n_lit].mean(axis=0), x[:n_lit]
+    r_fast, g_fast = loo_risk_and_grad(zl, xl, w, h)
     t0 = time.perf_counter()
-    r_lit, g_lit = loo_risk_and_grad_literal(z, x, w, h)
+    r_lit, g_lit = loo_risk_and_grad_literal(zl, xl, w, h)
     t_lit = time.perf_counter() - t0
     same = bool(abs(r_fast - r_lit) <= 1e-10 * abs(r_lit)
                 and np.allclose(g_fast, g_lit, rtol=1e-8, atol=1e-10 * np.abs(g_lit).max()))
-    mt, rep = (0.05, 3) if quick else (0.2, 7)
-    t_fast = min(per_call(lambda: loo_risk_and_grad(z, x, w, h, d2x=d2x), min_time=mt,
-                          repeats=1) for _ in range(rep))
+    d2l = sq_dists(xl, xl)
+    t_fast_l = t_fast if n_lit == len(z) else best(
+        lambda: loo_risk_and_grad(zl, xl, w, h, d2x=d2l))
     t_fit, fit, n, k = _fit_seconds()
-    base = "literal double loop over sample pairs"
-    return [
-        BenchRow("LOO risk + gradient, N = 400, d = 2048, q = 5", t_fast, base, t_lit,
-                 target_s=10e-3, note=f"same risk and gradient as the literal loop: {same}"),
-        BenchRow(f"supervised projection fit to convergence (N = {n}, K = {k}, q = 5; "
-                 f"{fit.n_iter} iterations)", t_fit, target_s=30.0,
-                 note=f"converged: {fit.converged}"),
-    ]
+    base = f"literal double loop over sample pairs, N = {n_lit}"
+    rows = [BenchRow("LOO risk + gradient, N = 400, d = 2048, q = 5", t_fast,
+                     base if n_lit == len(z) else None, t_lit if n_lit == len(z) else None,
+                     target_s=10e-3, note=f"CPU time {cpu * 1e3:.1f} ms per call; position "
+                                          "distances precomputed, as in a fit")]
+    if n_lit != len(z):
+        rows.append(BenchRow(f"LOO risk + gradient, N = {n_lit}, d = 2048, q = 5", t_fast_l,
+                             base, t_lit, note=f"same risk and gradient: {same}"))
+    else:
+        rows[0] = BenchRow(rows[0].name, t_fast, base, t_lit, target_s=10e-3,
+                           note=f"CPU time {cpu * 1e3:.1f} ms per call; same risk and "
+                                f"gradient as the literal loop: {same}")
+    rows.append(BenchRow(f"supervised projection fit to convergence (N = {n}, K = {k}, q = 5; "
+                         f"{fit.n_iter} iterations)", t_fit, target_s=30.0,
+                         note=f"converged: {fit.converged}"))
+    return rows
