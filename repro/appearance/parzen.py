@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ParzenModel", "sq_dists", "log_gaussian_kernel", "lse"]
+__all__ = ["ParzenModel", "GridLikelihood", "sq_dists", "log_gaussian_kernel", "lse"]
 
 
 def lse(a: np.ndarray, axis: int = -1, keepdims: bool = False) -> np.ndarray:
@@ -252,3 +252,58 @@ class ParzenModel:
             raise ValueError("the prior gives zero probability to every cell")
         p = np.exp(ll - top)
         return p / p.sum()
+
+
+class GridLikelihood:
+    """log p(y | x) of eq 5 at fixed positions (a localization grid) for many observations.
+
+    Equal to :meth:`ParzenModel.log_likelihood` to rounding, but faster when the kernel is
+    narrow compared with the spacing of the training positions: for each position x_i only
+    the training samples with log g_x(x_i - x_n) within ``span`` nats of the row's largest
+    are summed (precomputed once, a sparse row).  For every observation the mass left out
+    is bounded by (N - k_i) * max_n g_x * max_n g_y; a row whose bound is not below 1e-16
+    of the kept sum is recomputed over all N samples, so the result is exact for any h.
+
+    Parameters
+    ----------
+    model : ParzenModel
+    x : array_like, shape (G, 2)
+        The fixed positions.
+    span : float
+        Width (nats) of the kept band of log g_x per row.
+    """
+
+    def __init__(self, model: ParzenModel, x, span: float = 1000.0):
+        self.model = model
+        self.log_gx = model.log_gx(x)
+        top = self.log_gx.max(axis=1)
+        keep = self.log_gx >= top[:, None] - float(span)
+        self._rows, self._cols = np.nonzero(keep)  # row-major: rows sorted
+        self._vals = self.log_gx[self._rows, self._cols]
+        counts = keep.sum(axis=1)
+        self._start = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        # bound on the left-out mass (log), before adding max_n log g_y
+        with np.errstate(divide="ignore"):
+            self._left = np.log(model.n - counts) + top - float(span)
+        self._log_sx = lse(self.log_gx, axis=1)  # log sum_n g_x (eq 7 without 1/N)
+
+    def __call__(self, y, rows: np.ndarray | None = None) -> np.ndarray:
+        """log p(y | x_i) for one observation ``y`` (q,), shape (G,).
+
+        ``rows`` (boolean mask of the G positions) restricts the exact recomputation to those
+        positions; the others are returned as NaN.
+        """
+        lgy = self.model.log_gy(y)[0]
+        v = self._vals + lgy[self._cols]
+        vmax = np.maximum.reduceat(v, self._start)
+        ssum = np.add.reduceat(np.exp(v - vmax[self._rows]), self._start)
+        log_num = np.log(ssum) + vmax
+        unsure = self._left + lgy.max() - log_num > -37.0  # e^-37 ~ 1e-16
+        if rows is not None:
+            unsure &= rows
+        if unsure.any():
+            log_num[unsure] = lse(self.log_gx[unsure] + lgy[None, :], axis=1)
+        out = log_num - self._log_sx
+        if rows is not None:
+            out[~rows] = np.nan
+        return out

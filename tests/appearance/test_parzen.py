@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from sklearn.neighbors import KernelDensity
 
-from repro.appearance.parzen import ParzenModel, lse
+from repro.appearance.parzen import GridLikelihood, ParzenModel, lse
 
 
 def _data(seed, n=40, q=3):
@@ -120,3 +120,21 @@ def test_bad_shapes_and_values_are_rejected():
         model.log_marginal_x(x[:2], exclude=40)
     with pytest.raises(ValueError, match="zero probability"):
         model.posterior_grid(y[0], x[:3], log_prior=np.full(3, -np.inf))
+
+
+@settings(max_examples=40, deadline=None)
+@given(log_h=st.floats(-3, 1), seed=st.integers(0, 2**31), far=st.floats(0, 50))
+def test_grid_likelihood_equals_the_log_space_eq5_for_any_h(log_h, seed, far):
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(0, 5, (30, 2))
+    y = rng.normal(size=(30, 2))
+    model = ParzenModel(x, y, 10.0 ** log_h)
+    cells = rng.uniform(-1, 6, (40, 2))
+    lik = GridLikelihood(model, cells)
+    obs = rng.normal(size=2) + far  # far: every g_y underflows against some cells
+    full = model.log_likelihood(obs, cells)
+    np.testing.assert_allclose(lik(obs), full, rtol=1e-9, atol=1e-9)
+    rows = rng.uniform(size=40) < 0.5
+    part = lik(obs, rows)
+    np.testing.assert_allclose(part[rows], full[rows], rtol=1e-9, atol=1e-9)
+    assert np.all(np.isnan(part[~rows]))

@@ -185,6 +185,8 @@ def test_run(cfg: KroseConfig, seed: int) -> dict:
         ``headings`` (T,) true headings; ``compass_error`` (T,) rad;
         ``odometry`` (T, 2) world-frame displacement reported for the step that led to image t
         (row 0 is zero); ``images`` (T, H, W) grey panoramas with pixel noise;
+        for diagnostics the same views without noise: ``images_unchanged`` (no people, nothing
+        moved), ``images_moved`` (objects moved), ``images_people`` (objects moved, people);
         ``people_change`` (T,) fraction of pixels that people change (> 8 grey levels) and
         ``moves_change`` (T,) the same for the moved objects; ``people`` (T, P, 2).
     """
@@ -214,7 +216,8 @@ def _test_run(cfg: KroseConfig, seed: int) -> dict:
     n_steps = int(np.floor(total / cfg.step_m))
     steps_per_move = max(1, int(round(cfg.step_m / cfg.speed / world.dt)))
     out = {k: [] for k in ("positions", "headings", "compass_error", "odometry", "images",
-                           "people_change", "moves_change", "people")}
+                           "images_unchanged", "images_moved", "images_people", "people_change",
+                           "moves_change", "people")}
     for k in range(n_steps + 1):
         if k > 0:
             target = _along(path, k * cfg.step_m)
@@ -245,6 +248,9 @@ def _test_run(cfg: KroseConfig, seed: int) -> dict:
         out["compass_error"].append(err)
         out["odometry"].append(u)
         out["images"].append(np.clip(noisy, 0.0, 255.0))
+        out["images_unchanged"].append(before_moves)
+        out["images_moved"].append(clean)
+        out["images_people"].append(img)
         out["people_change"].append(float((np.abs(img - clean) > 8).mean()))
         out["moves_change"].append(float((np.abs(clean - before_moves) > 8).mean()))
         out["people"].append(np.array([p.position for p in world.people if p.name != ROBOT]))

@@ -19,7 +19,7 @@ import functools
 import numpy as np
 import pandas as pd
 
-from repro.appearance.parzen import ParzenModel
+from repro.appearance.parzen import GridLikelihood, ParzenModel
 from repro.appearance.pca import PCA, fit_pca
 from repro.appearance.risk import heldout_risk, loo_risk
 from repro.appearance.supervised import SupervisedProjection, fit_supervised
@@ -29,7 +29,7 @@ from repro.experiments.krose.config import KroseConfig
 
 __all__ = [
     "training_data", "pca", "features", "h_scan", "best_h", "supervised", "test_data",
-    "risk_trial", "markov_trial", "trial", "METHODS", "test_h_scan",
+    "risk_trial", "markov_trial", "trial", "METHODS", "test_h_scan", "change_trial", "CHANGES",
 ]
 
 METHODS = ("pca", "supervised")
@@ -138,6 +138,31 @@ def risk_trial(cfg: KroseConfig, seed: int) -> list[dict]:
     return rows
 
 
+CHANGES = (("unchanged", "images_unchanged"), ("+ moved objects", "images_moved"),
+           ("+ people", "images_people"), ("+ pixel noise (test images)", "images"))
+
+
+def change_trial(cfg: KroseConfig, seed: int, qs=(3, 5, 10)) -> list[dict]:
+    """Test risk of one run's positions with the changes added one at a time (diagnostic).
+
+    The same off-grid views rendered with nothing changed, then with the moved objects, then
+    with the people, then with pixel noise (the real test images); the compass error is in all.
+    Rows: change, q, method, test_risk.
+    """
+    z, x = training_data(cfg)
+    run = scene.test_run(cfg, seed)
+    hs = best_h(cfg)
+    rows = []
+    for name, key in CHANGES:
+        zt = scene.normalise(run[key])
+        for q in qs:
+            for method in METHODS:
+                r = heldout_risk(features(cfg, method, q, z), x, features(cfg, method, q, zt),
+                                 run["positions"], hs[q])
+                rows.append({"change": name, "q": q, "method": method, "test_risk": r})
+    return rows
+
+
 def test_h_scan(cfg: KroseConfig, seed: int, qs=(1, 2, 3, 5, 10)) -> pd.DataFrame:
     """Test-set risk of PCA features over ``cfg.h_grid`` for one run (K-F3's test curves)."""
     z, x = training_data(cfg)
@@ -170,15 +195,17 @@ def markov_trial(cfg: KroseConfig, seed: int, keep_beliefs: bool = False) -> lis
     rows = []
     for method in METHODS:
         model = ParzenModel(x, features(cfg, method, q, z), h)
-        lgx = model.log_gx(cells)
-        lpx = model.log_marginal_x(cells)
+        lik = GridLikelihood(model, cells)
         yt = features(cfg, method, q, zt)
         bel = markov.uniform()
         for t in range(len(xt)):
             if t > 0:
                 bel = markov.predict(bel, run["odometry"][t])
-            bel = markov.update(bel, model.log_likelihood(yt[t], cells, log_gx=lgx,
-                                                           log_px=lpx))
+            # cells whose belief has underflowed to exactly 0 stay 0: skip their likelihood
+            active = bel[grid.free] > 0.0
+            ll = lik(yt[t], active)
+            ll[~active] = 0.0
+            bel = markov.update(bel, ll)
             est = markov.mean(bel)
             row = {"method": method, "step": t, "error_m": float(np.hypot(*(est - xt[t]))),
                    "exp_sq_error": markov.expected_sq_error(bel, xt[t]),
