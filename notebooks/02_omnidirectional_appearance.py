@@ -12,7 +12,7 @@
 # ---
 
 # %% [markdown]
-# # 02 · Omnidirectional vision for appearance-based localization (Kröse, Vlassis and Bunschoten 2002)
+# # 02 · Omnidirectional appearance-based localization (Kröse, Vlassis, Bunschoten 2002)
 #
 # A robot with a **panoramic camera** does not build a geometric map. It keeps a set of
 # panoramic images taken at known positions and models the images *as a function of the
@@ -30,7 +30,7 @@
 # | item | what |
 # |---|---|
 # | K-F1 | eigenimages of the panoramic training set and the variance kept against q |
-# | K-F2 | expected localization error against q, PCA vs supervised, training (leave-one-out) and test |
+# | K-F2 | expected localization error against q, PCA vs supervised, training (LOO) and test |
 # | K-F3 | effect of the kernel width h, with the best h for each q |
 # | K-M1 | method check: closed-form risk against numerical integration, gradient, leave-one-out |
 # | K-M2 | the model in use: grid Markov localization along a test run, PCA vs supervised |
@@ -38,8 +38,6 @@
 
 # %%
 # %matplotlib inline
-import time
-
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
@@ -235,8 +233,10 @@ record("K-F1", {"n_train": n_train, "d": d_pix, "spacing": 0.5, "var_q1": var[1]
 # %% [markdown]
 # ## The posterior for one test image
 #
-# The closed-form $p(x \mid y)$ of one panorama from the test run above, with PCA features
-# (q = 5) and with the supervised projection (q = 5, fitted below), on the map.
+# The closed-form $p(x \mid y) = \sum_n w_n(y)\, g_x(x - x_n)$ of the test image above (the
+# one with the most people in view), with PCA features (q = 5) and with the supervised
+# projection (q = 5, fitted below): the weight $w_n$ of every training position. The width
+# $h$ chosen in K-F3 is small, so each $g_x$ is a narrow bump around its training position.
 
 # %%
 hs = study.best_h(cfg)
@@ -245,14 +245,21 @@ z_run0 = scene.normalise(run0["images"])
 panels = []
 for method in study.METHODS:
     model = ParzenModel(train_pos, study.features(cfg, method, 5, z_train), hs[5])
-    y0 = study.features(cfg, method, 5, z_run0[t_show])
-    gx, gy = np.meshgrid(grid.xs, grid.ys)
-    dens = np.exp(model.log_posterior_density(y0, np.column_stack([gx.ravel(), gy.ravel()])))
-    panels.append((f"p(x | y), {method} features, q = 5, h = {hs[5]:.3f}", grid.xs, grid.ys,
-                   dens.reshape(gx.shape), run0["positions"][t_show]))
+    w_post = model.posterior_weights(study.features(cfg, method, 5, z_run0[t_show]))[0]
+    e_loss = float(w_post @ ((train_pos - run0["positions"][t_show]) ** 2).sum(1)
+                   + 2 * hs[5] ** 2)
+    panels.append((f"{method} features, q = 5, h = {hs[5]:.3f}: E|x - x*|² = {e_loss:.2f} m²",
+                   w_post, run0["positions"][t_show]))
 fig = kplot.plot_posterior(world_test, panels, train_pos)
 savefig(fig, "K-model_posterior")
 plt.show()
+print("largest weight:", {p[0].split()[0]: f"{p[1].max():.6f}" for p in panels})
+
+# %% [markdown]
+# At the width chosen by the training risk the posterior is nearly a point mass on one
+# training position: with 5 features the model acts almost as a nearest-neighbour rule, and
+# the squared-error risk rewards that (a posterior spread over two places pays for its
+# spread). K-F3 shows the whole range of widths.
 
 # %% [markdown]
 # ## K-M1 · The expected localization error: closed form, numerical integral, leave-one-out
@@ -319,7 +326,7 @@ print({k: f"{v:.2e}" for k, v in m1.items()})
 # %%
 check("K-M1/max_rel_err_numerical", m1["max_rel_err_numerical"])
 check("K-M1/grad_rel_err", m1["grad_rel_err"])
-record("K-M1", m1)
+record("K-M1", m1, digits=16)
 
 # %% [markdown]
 # ## K-F3 · The kernel width h
@@ -509,13 +516,15 @@ record("K-C1", c1)
 # %% [markdown]
 # What the curves say. On the training set the supervised projection cuts the leave-one-out
 # risk at every q, often several-fold: the optimiser does what it is asked. On the test runs
-# most of that gain is gone or reversed. The diagnostic locates the loss: at the same
-# off-grid positions with nothing changed the two projections are close; the moved objects,
-# the people and the pixel noise then hurt the supervised features far more than PCA's. The
-# supervised columns pick the small image details that separate neighbouring grid points in
-# the training set ($q(K - q)$ free directions, 125 for q = 5, fitted to 217 images), and
-# those are the details a changed scene disturbs; the leading principal components describe
-# the large-scale appearance of the rooms and survive the changes.
+# most of that gain is gone or reversed. The diagnostic shows where it goes. With nothing
+# changed, at the same off-grid positions, the two projections are within a factor of about
+# 1.4 of each other (the supervised one better at q = 3, worse at q = 5, equal at q = 10).
+# The moved objects and the people then hurt the supervised features more than PCA's
+# (at q = 5 the moved objects alone do not), and the people hurt both: they are the largest
+# change in the images. The supervised columns pick the image details that separate
+# neighbouring grid points of the training set ($q(K - q)$ free directions, 125 for q = 5,
+# fitted to 217 images), and such details are what a changed scene disturbs; the leading
+# principal components describe the large-scale appearance of the rooms.
 
 # %% [markdown]
 # ## Performance

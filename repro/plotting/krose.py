@@ -89,20 +89,27 @@ def plot_components(pca, sup, image_shape, n_show=3):
 
 
 def plot_posterior(world, panels, train_pos):
-    """Closed-form p(x | y) over the map for one test image, one panel per projection.
+    """The closed-form p(x | y) = sum_n w_n(y) g_x(x - x_n) for one test image, per projection.
 
-    ``panels``: list of (title, xs, ys, density (ny, nx), true position).
+    ``panels``: list of (title, weights w (N,), true position).  Each training position is
+    drawn with its mixture weight (colour, log scale; size grows with the weight); g_x is a
+    Gaussian of width h around each.
     """
-    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 3.6))
-    for ax, (title, xs, ys, dens, truth) in zip(np.atleast_1d(axes), panels, strict=True):
-        ax.pcolormesh(xs, ys, dens / dens.max(), cmap="magma_r", shading="auto", vmin=0,
-                      vmax=1, rasterized=True)
+    from matplotlib.colors import LogNorm
+
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 3.8))
+    for ax, (title, w, truth) in zip(np.atleast_1d(axes), panels, strict=True):
         draw_world(world, ax=ax, people=False, lights=False)
-        ax.scatter(train_pos[:, 0], train_pos[:, 1], marker="+", s=6, color="0.5", lw=0.5)
-        ax.plot(*truth, "c*", ms=12, mec="k", label="true position")
+        ax.scatter(train_pos[:, 0], train_pos[:, 1], marker="+", s=6, color="0.6", lw=0.5)
+        show = w > 1e-4
+        order = np.argsort(w[show])
+        sc = ax.scatter(train_pos[show][order, 0], train_pos[show][order, 1],
+                        c=w[show][order], s=15 + 150 * np.sqrt(w[show][order]), cmap="viridis",
+                        norm=LogNorm(1e-4, 1.0), edgecolor="k", lw=0.4, zorder=4)
+        ax.plot(*truth, "r*", ms=12, mec="k", label="true position", zorder=5)
         ax.set_title(title, fontsize=9)
         ax.legend(fontsize=7, loc="upper right")
-    fig.tight_layout()
+    fig.colorbar(sc, ax=np.atleast_1d(axes).tolist(), shrink=0.8, label="weight w_n(y)")
     return fig
 
 
@@ -205,7 +212,7 @@ def plot_markov(world, markov_df, seed, train_pos):
         ax.plot(d["est_x"], d["est_y"], ".-", color=style["color"], ms=3, lw=0.7,
                 label=f"posterior mean, {style['label']}")
     ax.plot(truth["true_x"].iloc[0], truth["true_y"].iloc[0], "go", ms=7, label="start")
-    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.12), ncol=2)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(0.0, -0.16), ncol=2)
     ax.set_title(f"run with seed {seed} (unknown start)", fontsize=9)
     for m, style in METHOD_STYLE.items():
         g = markov_df[markov_df["method"] == m].groupby("step")["error_m"]
