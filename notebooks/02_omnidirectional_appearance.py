@@ -43,7 +43,6 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import check_grad
 from threadpoolctl import threadpool_limits
-from tqdm.auto import tqdm
 
 from repro.appearance.parzen import ParzenModel, sq_dists
 from repro.appearance.risk import (
@@ -59,14 +58,15 @@ from repro.claims import render_rows, write_claims
 from repro.experiments.krose import KroseConfig, analysis, scene, study
 from repro.plotting import krose as kplot
 from repro.plotting.common import savefig
+from repro.progress import progress
 from repro.reference import check, record
-from repro.runner import run_trials, scaled, trial_seeds
+from repro.runner import scaled, trial_seeds
 
 plt.rcParams["figure.dpi"] = 80
 threadpool_limits(1, user_api="blas")  # one core per notebook: small matrices, shared machine
 N_SEEDS = scaled(8)  # test runs (people, odometry, compass and pixel noise differ per seed)
 ROOT_SEED = 11
-SEEDS = trial_seeds(N_SEEDS, ROOT_SEED)  # the seeds run_trials gives the same runs
+SEEDS = trial_seeds(N_SEEDS, ROOT_SEED)  # as python -m repro run krose --root-seed 11
 cfg = KroseConfig()
 cfg
 
@@ -342,7 +342,7 @@ record("K-M1", m1, digits=16)
 scan = study.h_scan(cfg)
 best = study.best_h(cfg, tolerance=0.0)
 test_scan = pd.concat([study.test_h_scan(cfg, s).assign(seed=s)
-                       for s in tqdm(SEEDS, desc="K-F3 test runs", leave=False)])
+                       for s in progress(SEEDS, desc="K-F3 test runs", leave=False)])
 piv = scan.pivot(index="h", columns="q", values="loo_risk")
 end_ratio = {q: float(min(piv[q].iloc[0], piv[q].iloc[-1]) / piv[q].min()) for q in piv}
 interior = {q: piv[q].idxmin() not in (piv.index[0], piv.index[-1]) for q in piv}
@@ -374,7 +374,7 @@ record("K-F3", f3)
 
 # %%
 fits = {}
-for q in tqdm(range(1, cfg.q_max + 1), desc="supervised fits", leave=False):
+for q in progress(range(1, cfg.q_max + 1), desc="supervised fits", leave=False):
     fits[q] = study.supervised(cfg, q)
 fit_tab = pd.DataFrame({q: {"h": f.h, "LOO PCA start": f.risk_start, "LOO supervised": f.risk,
                             "iterations": f.n_iter, "converged": f.converged}
@@ -395,12 +395,11 @@ plt.show()
 # %% [markdown]
 # ## K-F2 · Expected localization error against q, PCA vs supervised
 #
-# Every projection and q on the same test runs (`study.risk_trial`, one row per run, q and
-# projection).
+# Every projection and q on the same test runs (`study.risk_trial`: one row per run, q and
+# projection; `python -m repro run krose --seeds 8 --root-seed 11` runs the same trials).
 
 # %%
-risk_df = run_trials(study.risk_trial, cfg, N_SEEDS, root_seed=ROOT_SEED, workers=1,
-                     desc="K-F2 test runs")
+risk_df = study.over_seeds(study.risk_trial, cfg, SEEDS, desc="K-F2 test runs")
 curves = analysis.risk_curves(risk_df)
 fig = kplot.plot_risk_vs_q(curves)
 savefig(fig, "K-F2_risk_vs_q")
@@ -420,8 +419,7 @@ f2 = {"loo_pca_q1": cv.loc[(1, "pca"), "train_loo"], "loo_pca_q10": cv.loc[(10, 
       "test_sup_q1": cv.loc[(1, "supervised"), "test_median"],
       "test_sup_q10": cv.loc[(10, "supervised"), "test_median"],
       "min_rel_gain_loo": min(rel_gain_loo), "max_rel_gain_loo": max(rel_gain_loo),
-      "n_seeds_f2": N_SEEDS, "fit_seconds_max": max(fit_seconds.values()),
-      "fit_seconds_total": sum(fit_seconds.values())}
+      "n_seeds_f2": N_SEEDS}
 per_seed = risk_df.pivot_table(index="seed", columns=["method", "q"], values="test_risk")
 tol = {k: analysis.seed_tolerance(per_seed[(m, q)])
        for k, (m, q) in {"test_pca_q10": ("pca", 10), "test_sup_q10": ("supervised", 10),
@@ -447,8 +445,7 @@ record("K-F2", f2)
 # paper's 2-D $x$ does.
 
 # %%
-markov_df = run_trials(study.markov_trial, cfg, N_SEEDS, root_seed=ROOT_SEED, workers=1,
-                       desc="K-M2 Markov runs")
+markov_df = study.over_seeds(study.markov_trial, cfg, SEEDS, desc="K-M2 Markov runs")
 m2 = analysis.markov_summary(markov_df)
 per_run = markov_df[markov_df["step"] >= markov_df["step"].max() / 2].groupby(
     ["seed", "method"])["error_m"].mean().unstack()
@@ -502,8 +499,7 @@ check("K-C1/n_q_better", c1["n_q_better"])
 # people, then the pixel noise (the real test images). Median over the runs.
 
 # %%
-chg = run_trials(study.change_trial, cfg, N_SEEDS, root_seed=ROOT_SEED, workers=1,
-                 desc="changes one at a time")
+chg = study.over_seeds(study.change_trial, cfg, SEEDS, desc="changes one at a time")
 chg_tab = chg.pivot_table(index=["q", "change"], columns="method", values="test_risk",
                           aggfunc="median", sort=False)
 chg_tab["supervised / PCA"] = chg_tab["supervised"] / chg_tab["pca"]

@@ -30,6 +30,7 @@ from repro.experiments.krose.config import KroseConfig
 __all__ = [
     "training_data", "pca", "features", "h_scan", "best_h", "supervised", "test_data",
     "risk_trial", "markov_trial", "trial", "METHODS", "test_h_scan", "change_trial", "CHANGES",
+    "over_seeds",
 ]
 
 METHODS = ("pca", "supervised")
@@ -215,6 +216,17 @@ def markov_trial(cfg: KroseConfig, seed: int, keep_beliefs: bool = False) -> lis
                 row["belief"] = bel
             rows.append(row)
     return rows
+
+
+def over_seeds(fn, cfg: KroseConfig, seeds, desc: str | None = None) -> pd.DataFrame:
+    """Rows of ``fn(cfg, seed)`` for every seed, serially (the trained models stay cached),
+    with a ``seed`` column and a progress bar (:func:`repro.progress.progress`)."""
+    from repro.progress import progress
+
+    rows = []
+    for s in progress(list(seeds), desc=desc or fn.__name__, leave=False):
+        rows += [{"seed": int(s), **r} for r in fn(cfg, int(s))]
+    return pd.DataFrame(rows)
 
 
 def trial(config: KroseConfig, seed: int) -> list[dict]:
