@@ -92,18 +92,16 @@ def _run(quick: bool) -> list[BenchRow]:
     t_fast_l = t_fast if n_lit == len(z) else best(
         lambda: loo_risk_and_grad(zl, xl, w, h, d2x=d2l))
     t_fit, fit, n, k = _fit_seconds()
+    cpu_note = f"CPU time {cpu * 1e3:.1f} ms per call; position distances precomputed"
     base = f"literal double loop over sample pairs, N = {n_lit}"
-    rows = [BenchRow("LOO risk + gradient, N = 400, d = 2048, q = 5", t_fast,
-                     base if n_lit == len(z) else None, t_lit if n_lit == len(z) else None,
-                     target_s=10e-3, note=f"CPU time {cpu * 1e3:.1f} ms per call; position "
-                                          "distances precomputed, as in a fit")]
-    if n_lit != len(z):
-        rows.append(BenchRow(f"LOO risk + gradient, N = {n_lit}, d = 2048, q = 5", t_fast_l,
-                             base, t_lit, note=f"same risk and gradient: {same}"))
+    if n_lit == len(z):
+        rows = [BenchRow("LOO risk + gradient, N = 400, d = 2048, q = 5", t_fast, base, t_lit,
+                         target_s=10e-3, note=f"{cpu_note}; same as the literal loop: {same}")]
     else:
-        rows[0] = BenchRow(rows[0].name, t_fast, base, t_lit, target_s=10e-3,
-                           note=f"CPU time {cpu * 1e3:.1f} ms per call; same risk and "
-                                f"gradient as the literal loop: {same}")
+        rows = [BenchRow("LOO risk + gradient, N = 400, d = 2048, q = 5", t_fast,
+                         target_s=10e-3, note=cpu_note),
+                BenchRow(f"LOO risk + gradient, N = {n_lit}, d = 2048, q = 5", t_fast_l, base,
+                         t_lit, note=f"same as the literal loop: {same}")]
     rows.append(BenchRow(f"supervised projection fit to convergence (N = {n}, K = {k}, q = 5; "
                          f"{fit.n_iter} iterations)", t_fit, target_s=30.0,
                          note=f"converged: {fit.converged}"))
