@@ -365,7 +365,9 @@ record("K-F3", f3)
 # %% [markdown]
 # Narrow kernels approach a nearest-neighbour rule and the leave-one-out risk flattens;
 # wide kernels average over positions all over the building and the risk climbs steeply.
-# On the test runs the best width is of the same order.
+# The test-run curves have the same shape, flat toward small widths, with their minimum at or
+# below the training one. So the width matters on one side only: too wide is bad, too narrow
+# costs little.
 
 # %% [markdown]
 # ## The supervised projection, q = 1..10
@@ -388,6 +390,10 @@ savefig(fig, "K-F2_supervised_components")
 plt.show()
 
 # %% [markdown]
+# The fits converge in a few hundred iterations; at q = 6 the optimiser stops early in a
+# poorer local minimum (its training risk stays above that of q = 5), a reminder that the
+# leave-one-out risk is not convex in W and the result depends on the start.
+#
 # The supervised columns stay inside the span of the first 30 eigenimages but mix them:
 # they are less smooth than the first eigenimages, as they pick the image details that
 # separate nearby positions.
@@ -516,8 +522,7 @@ record("K-C1", c1)
 # changed, at the same off-grid positions, the two projections are within a factor of about
 # 1.4 of each other (the supervised one better at q = 3, worse at q = 5, equal at q = 10).
 # The moved objects and the people then hurt the supervised features more than PCA's
-# (at q = 5 the moved objects alone do not), and the people hurt both: they are the largest
-# change in the images. The supervised columns pick the image details that separate
+# (at q = 5 the moved objects alone do not), and the people hurt both the most. The supervised columns pick the image details that separate
 # neighbouring grid points of the training set ($q(K - q)$ free directions, 125 for q = 5,
 # fitted to 217 images), and such details are what a changed scene disturbs; the leading
 # principal components describe the large-scale appearance of the rooms.
