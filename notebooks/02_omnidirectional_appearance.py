@@ -522,10 +522,11 @@ record("K-C1", c1)
 # changed, at the same off-grid positions, the two projections are within a factor of about
 # 1.4 of each other (the supervised one better at q = 3, worse at q = 5, equal at q = 10).
 # The moved objects and the people then hurt the supervised features more than PCA's
-# (at q = 5 the moved objects alone do not), and the people hurt both the most. The supervised columns pick the image details that separate
-# neighbouring grid points of the training set ($q(K - q)$ free directions, 125 for q = 5,
-# fitted to 217 images), and such details are what a changed scene disturbs; the leading
-# principal components describe the large-scale appearance of the rooms.
+# (at q = 5 the moved objects alone do not), and the people hurt both the most. The
+# supervised columns pick the image details that separate neighbouring grid points of the
+# training set ($q(K - q)$ free directions, 125 for q = 5, fitted to 217 images), and such
+# details are what a changed scene disturbs; the leading principal components describe the
+# large-scale appearance of the rooms.
 
 # %% [markdown]
 # ## Performance
