@@ -1,0 +1,68 @@
+"""Experiments of Kluge 2002: tracking people in a station with a wheelchair's laser.
+
+- :mod:`.worlds`: the station, the parking place and bare scenes;
+- :mod:`.scene`: the wheelchair, its laser, trackers, guide following (one control cycle);
+- :mod:`.trials`: the runs of T-C1, T-A2, T-F4, T-F3 and T-A1;
+- :mod:`.failures`: the scripted failure cases of section 6 (T-C3);
+- :mod:`.analysis`: scoring of the runs against the ground truth.
+
+Everything is importable from this package (``from repro.experiments import kluge as K``).
+"""
+
+from repro.experiments.kluge.analysis import (
+    config_dict,
+    contact_events,
+    following_stats,
+    guide_on_track,
+    paired_differences,
+    pedestrian_coverage,
+    person_tracks,
+    tc1_summary,
+)
+from repro.experiments.kluge.failures import failure_merge, failure_occlusion, failure_shift
+from repro.experiments.kluge.scene import CycleLog, Scene, SceneConfig
+from repro.experiments.kluge.trials import (
+    run_obstruction,
+    run_station,
+    trial_following,
+    trial_guide,
+    trial_tc1,
+)
+from repro.experiments.kluge.worlds import (
+    PARKING_ROUTE,
+    ROOT,
+    STATION,
+    bare_spec,
+    parking_spec,
+    person_entry,
+    station_spec,
+)
+
+__all__ = [
+    "SceneConfig",
+    "Scene",
+    "CycleLog",
+    "ROOT",
+    "STATION",
+    "PARKING_ROUTE",
+    "station_spec",
+    "parking_spec",
+    "bare_spec",
+    "person_entry",
+    "run_station",
+    "trial_tc1",
+    "trial_following",
+    "trial_guide",
+    "run_obstruction",
+    "failure_occlusion",
+    "failure_shift",
+    "failure_merge",
+    "following_stats",
+    "contact_events",
+    "guide_on_track",
+    "pedestrian_coverage",
+    "person_tracks",
+    "paired_differences",
+    "tc1_summary",
+    "config_dict",
+]

@@ -1,0 +1,249 @@
+"""Summaries of Kluge 2002 runs against the simulation's ground truth (scoring only: nothing
+here feeds back into the robot).
+
+- :func:`contact_events` / :func:`following_stats`: T-A2, every contact of the wheelchair and
+  how well the guide was followed and re-acquired;
+- :func:`pedestrian_coverage` / :func:`person_tracks`: T-F4, which pedestrians got a track;
+- :func:`paired_differences` / :func:`tc1_summary`: T-C1, flow minus greedy per seed.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+
+import numpy as np
+import pandas as pd
+
+__all__ = [
+    "contact_events",
+    "following_stats",
+    "guide_on_track",
+    "pedestrian_coverage",
+    "person_tracks",
+    "paired_differences",
+    "tc1_summary",
+    "config_dict",
+]
+
+
+def config_dict(cfg) -> dict:
+    """A scene config as plain JSON types (with the derived local-search radius)."""
+    d = asdict(cfg)
+    d["gate"] = cfg.gate
+    return json.loads(json.dumps(d, default=str))
+
+
+def contact_events(contacts: list[dict], dt: float) -> list[dict]:
+    """Merge the per-step contact records of a scene into events: one event per object and
+    run of consecutive world steps (gap <= 1.5 dt) in contact.
+
+    Returns a list of dicts: ``name``, ``kind``, ``t_start``, ``t_end``, ``steps``,
+    ``min_clearance`` (m, negative = overlap) and ``max_toward`` (the largest component of the
+    robot's velocity toward the object during the event, m/s).
+    """
+    events: list[dict] = []
+    open_ev: dict[str, dict] = {}
+    for c in sorted(contacts, key=lambda c: (c["t"], c["name"])):
+        ev = open_ev.get(c["name"])
+        if ev is not None and c["t"] - ev["t_end"] <= 1.5 * dt:
+            ev["t_end"] = c["t"]
+            ev["steps"] += 1
+            ev["min_clearance"] = min(ev["min_clearance"], c["clearance"])
+            ev["max_toward"] = max(ev["max_toward"], c["toward"])
+            continue
+        ev = {"name": c["name"], "kind": c["kind"], "t_start": c["t"], "t_end": c["t"],
+              "steps": 1, "min_clearance": c["clearance"], "max_toward": c["toward"]}
+        events.append(ev)
+        open_ev[c["name"]] = ev
+    return events
+
+
+def guide_on_track(sc) -> np.ndarray:
+    """Per cycle: True where the robot's guide track lies on the true guide (its centre of
+    gravity within the CLEAR-MOT distance of the guide's centre)."""
+    out = np.zeros(len(sc.log), dtype=bool)
+    for k, c in enumerate(sc.log):
+        if c.guide_track < 0 or "guide" not in c.gt_names:
+            continue
+        ids = c.ids[sc.lead_method]
+        j = np.flatnonzero(ids == c.guide_track)
+        if j.size:
+            g = c.gt_pos[c.gt_names.index("guide")]
+            out[k] = np.linalg.norm(c.cog[j[0]] - g) <= sc.cfg.mot_max_dist
+    return out
+
+
+def following_stats(sc, toward_speed: float = 0.1) -> dict:
+    """T-A2 summary of a guide-following run (plain numbers, so it pickles and records).
+
+    Contacts: every event of :func:`contact_events` (people, the guide, pillars, walls),
+    counted in full; ``contact_events_robot_toward`` is the subset in which the robot moved
+    toward the object at more than ``toward_speed`` m/s.  Guide: fraction of cycles with a
+    guide track and with the track on the true guide, true robot-guide distance, losses and
+    re-acquisitions (correct = the re-acquired track lies on the true guide).
+    """
+    ev = contact_events(sc.contacts, sc.world.dt)
+    on = guide_on_track(sc)
+    gi = [c.gt_names.index("guide") for c in sc.log] if sc.guide is not None else []
+    dist = [float(np.linalg.norm(c.gt_pos[i] - c.pose[:2])) for c, i in zip(sc.log, gi,
+                                                                             strict=True)]
+    reacq = [e for e in sc.guide_events if e["kind"] == "reacquired"]
+    reacq_ok = sum(1 for e in reacq if on[e["cycle"]])
+    gaps = [e["gap_s"] for e in reacq]
+    rav_empty = sum(1 for c in sc.log if c.vo is not None and c.vo["rav_empty"])
+    n = max(len(sc.log), 1)
+    end_guide = (float(np.linalg.norm(sc.guide.position - sc.pose[:2]))
+                 if sc.guide is not None else float("nan"))
+    return {
+        "n_cycles": len(sc.log),
+        "contact_events": len(ev),
+        "contact_events_people": sum(1 for e in ev if e["kind"] == "person"
+                                     and e["name"] != "guide"),
+        "contact_events_guide": sum(1 for e in ev if e["name"] == "guide"),
+        "contact_events_static": sum(1 for e in ev if e["kind"] != "person"),
+        "contact_events_robot_toward": sum(1 for e in ev if e["max_toward"] > toward_speed),
+        "contact_steps": sum(e["steps"] for e in ev),
+        "min_clearance_m": min((e["min_clearance"] for e in ev), default=0.0),
+        "guide_tracked_frac": float(np.mean([c.guide_track >= 0 for c in sc.log])) if sc.log
+        else 0.0,
+        "guide_on_true_frac": float(on.sum() / n),
+        "median_guide_dist_m": float(np.median(dist)) if dist else float("nan"),
+        "end_guide_dist_m": end_guide,
+        "guide_losses": sum(1 for e in sc.guide_events if e["kind"] == "lost"),
+        "reacquisitions": len(reacq),
+        "reacquisitions_correct": reacq_ok,
+        "reacquisitions_wrong": len(reacq) - reacq_ok,
+        "reacquire_max_gap_s": max(gaps, default=0.0),
+        "guide_given_up": sum(1 for e in sc.guide_events if e["kind"] == "given_up"),
+        "rav_empty_cycles": rav_empty,
+    }
+
+
+def person_tracks(sc, method: str = "flow", max_extent: float = 1.2, min_len: int = 3) -> int:
+    """Number of person-sized tracks with at least ``min_len`` cycles."""
+    return sum(1 for tr in sc.trackers[method].tracks.values()
+               if len(tr) >= min_len and np.median(tr.extent) <= max_extent)
+
+
+def _longest_run(ids: list[int]) -> tuple[int, int, int]:
+    """(length, start, track id) of the longest run of one track id (>= 0) in ``ids``."""
+    best = (0, 0, -1)
+    k = 0
+    while k < len(ids):
+        j = k
+        while j < len(ids) and ids[j] == ids[k]:
+            j += 1
+        if ids[k] >= 0 and j - k > best[0]:
+            best = (j - k, k, ids[k])
+        k = j
+    return best
+
+
+def pedestrian_coverage(sc, method: str = "flow", min_cycles: int = 5) -> dict:
+    """T-F4: which pedestrians were tracked, and how their tracked paths run.
+
+    A pedestrian (a person other than the guide) counts as *seen* if visible (>= 2 beams) in
+    at least ``min_cycles`` cycles, and as *tracked* if one track stays on it (nearest
+    person-sized object within the CLEAR-MOT distance) for ``min_cycles`` consecutive cycles.
+    The longest such run is classified against the robot's overall direction of travel:
+    *parallel* (within 30 deg, either way), *crossing* (more than 60 deg) or *oblique*;
+    runs shorter than 0.5 m are *standing*.  Static pillars: the drift of each pillar track's
+    centre of gravity (max distance from its first value), although the pillar never moves.
+    """
+    cfg = sc.cfg
+    names = [n for n, k in zip(sc.world.circles().name, sc.world.circles().kind, strict=True)
+             if k == "person" and n != "guide"]
+    pillars = [n for n, k in zip(sc.world.circles().name, sc.world.circles().kind, strict=True)
+               if k == "pillar"]
+    ids = {n: [] for n in names + pillars}
+    pos = {n: [] for n in names}
+    for c in sc.log:
+        small = c.extent <= cfg.hyp_max_extent
+        for n in ids:
+            i = c.gt_names.index(n)
+            tid = -1
+            if c.gt_visible[i] and small.any():
+                d = np.where(small, np.linalg.norm(c.cog - c.gt_pos[i], axis=1), np.inf)
+                j = int(np.argmin(d))
+                if d[j] <= cfg.mot_max_dist:
+                    tid = int(c.ids[method][j])
+            ids[n].append(tid)
+            if n in pos:
+                pos[n].append(c.gt_pos[i].copy())
+    travel = sc.log[-1].pose[:2] - sc.log[0].pose[:2]
+    u = travel / max(np.linalg.norm(travel), 1e-9)
+    seen = tracked = 0
+    kinds = {"parallel": 0, "crossing": 0, "oblique": 0, "standing": 0}
+    for n in names:
+        vis = sum(1 for c in sc.log if c.gt_visible[c.gt_names.index(n)])
+        if vis < min_cycles:
+            continue
+        seen += 1
+        length, start, _ = _longest_run(ids[n])
+        if length < min_cycles:
+            continue
+        tracked += 1
+        disp = pos[n][start + length - 1] - pos[n][start]
+        if np.linalg.norm(disp) < 0.5:
+            kinds["standing"] += 1
+            continue
+        cos = abs(float(disp @ u)) / float(np.linalg.norm(disp))
+        kinds["parallel" if cos >= np.cos(np.radians(30)) else
+              "crossing" if cos <= np.cos(np.radians(60)) else "oblique"] += 1
+    tracks = sc.trackers[method].tracks
+    drift = []
+    for n in pillars:
+        for tid in {t for t in ids[n] if t >= 0}:
+            p = np.asarray(tracks[tid].cog)
+            if len(p) >= min_cycles:
+                drift.append(float(np.linalg.norm(p - p[0], axis=1).max()))
+    return {"pedestrians_seen": seen, "pedestrians_tracked": tracked,
+            "frac_pedestrians_tracked": tracked / seen if seen else float("nan"),
+            **{f"tracked_{k}": v for k, v in kinds.items()},
+            "pillar_tracks": len(drift),
+            "pillar_drift_median_m": float(np.median(drift)) if drift else float("nan")}
+
+
+def paired_differences(df: pd.DataFrame, metrics=("mota", "num_switches", "num_fragmentations"),
+                       a: str = "flow", b: str = "greedy") -> pd.DataFrame:
+    """Per scan rate and seed: ``metric(a) - metric(b)`` for each metric (same scans, so the
+    comparison is paired).  Columns ``scan_hz``, ``seed``, one per metric, and ``<metric>_b``
+    (the baseline's value, for relative changes)."""
+    rows = []
+    for (hz, seed), g in df.groupby(["scan_hz", "seed"], sort=True):
+        by = g.set_index("method")
+        r = {"scan_hz": float(hz), "seed": int(seed)}
+        for m in metrics:
+            r[m] = float(by.loc[a, m] - by.loc[b, m])
+            r[f"{m}_b"] = float(by.loc[b, m])
+        rows.append(r)
+    return pd.DataFrame(rows)
+
+
+def tc1_summary(df: pd.DataFrame) -> dict:
+    """T-C1 numbers for the record, per scan rate ``<h>hz``: seeds, mean metrics of flow,
+    greedy and global greedy, and the paired per-seed differences flow - greedy (lists, in
+    seed order) with their medians and the seeds in which the flow is better."""
+    out: dict = {}
+    d = paired_differences(df)
+    for hz, g in d.groupby("scan_hz"):
+        s = f"{hz:g}hz"
+        sub = df[df.scan_hz == hz]
+        out[f"n_seeds_{s}"] = int(len(g))
+        for m in ("mota", "num_switches", "num_fragmentations"):
+            for meth in ("flow", "greedy", "greedy_global"):
+                vals = sub[sub.method == meth][m]
+                if len(vals):
+                    out[f"{m}_{meth}_{s}"] = float(vals.mean())
+            out[f"d_{m}_{s}"] = [float(x) for x in g[m]]
+            out[f"median_d_{m}_{s}"] = float(g[m].median())
+        rel = -g["num_switches"] / g["num_switches_b"].where(g["num_switches_b"] > 0)
+        out[f"median_switch_reduction_{s}"] = float(rel.median())
+        out[f"seeds_flow_fewer_switches_{s}"] = int((g["num_switches"] < 0).sum())
+        out[f"seeds_flow_more_switches_{s}"] = int((g["num_switches"] > 0).sum())
+        out[f"seeds_flow_fewer_frag_{s}"] = int((g["num_fragmentations"] < 0).sum())
+        out[f"seeds_flow_more_frag_{s}"] = int((g["num_fragmentations"] > 0).sum())
+        out[f"seeds_flow_higher_mota_{s}"] = int((g["mota"] > 0).sum())
+        out[f"objects_per_scan_{s}"] = float(sub["objects_per_scan"].mean())
+    return out
