@@ -15,7 +15,7 @@ from repro.bench import BenchRow, per_call
 from repro.tracking.association import flow_assign, flow_assign_networkx
 from repro.tracking.segmentation import segment_scan
 
-__all__ = ["run", "synthetic_scan", "crowd_pair", "cost_growth"]
+__all__ = ["run", "synthetic_scan", "crowd_pair", "cost_growth", "growth_exponent"]
 
 
 def synthetic_scan(n_objects: int = 20, seed: int = 0, n_beams: int = 361, max_range=10.0):
@@ -57,9 +57,11 @@ def _cycle(ranges, angles, prev_cog, gate):
 
 
 def cost_growth(sizes=(10, 20, 50, 100, 200, 500, 1000), gate: float = 1.0,
-                networkx_up_to: int = 200, min_time: float = 0.05):
-    """Seconds per association for growing object counts: fast flow and networkx reference.
-    Returns a list of dicts (n, flow_s, networkx_s or None, identical or None)."""
+                networkx_up_to: int = 1000, min_time: float = 0.05):
+    """Seconds per association for growing object counts at a constant density (crowd_pair):
+    the fast flow (as the tracker calls it) and the networkx reference on the literal network,
+    in the same run.  Returns a list of dicts (n, flow_s, networkx_s or None, identical or
+    None; identical = the two assignments are equal pair for pair)."""
     out = []
     for n in sizes:
         old, new = crowd_pair(n, seed=n)
@@ -75,6 +77,17 @@ def cost_growth(sizes=(10, 20, 50, 100, 200, 500, 1000), gate: float = 1.0,
             row["identical"] = bool(np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]))
         out.append(row)
     return out
+
+
+def growth_exponent(n, seconds) -> float:
+    """Slope ``b`` of the least-squares line ``log t = a + b log n`` (cost ~ n^b)."""
+    n = np.asarray(n, dtype=float)
+    t = np.asarray(seconds, dtype=float)
+    if n.shape != t.shape or n.size < 2:
+        raise ValueError(f"need >= 2 (n, seconds) pairs of equal length, got {n.size}, {t.size}")
+    if np.any(n <= 0) or np.any(t <= 0):
+        raise ValueError("object counts and times must be > 0 for a log-log fit")
+    return float(np.polyfit(np.log(n), np.log(t), 1)[0])
 
 
 def run() -> list[BenchRow]:
