@@ -14,6 +14,10 @@
 # %% [markdown]
 # # 04 · Tracking multiple moving objects in a crowded station (Kluge 2002)
 #
+# *B. Kluge: "Tracking multiple moving objects in populated, public environments".  In
+# G. D. Hager, H. I. Christensen, H. Bunke, R. Klein (eds.), Sensor Based Intelligent Robots,
+# LNCS 2238, Springer, 2002.*
+#
 # A robotic wheelchair with a SICK laser (180°, 361 beams, 0.5° apart) tracks the people
 # around it in the railway station of Ulm, detects people who deliberately obstruct it and
 # accompanies a guide.  The surviving text of the paper (end of section 3, sections 4-7) says:
@@ -32,7 +36,12 @@
 #
 # Sections 1-3 (the tracker itself) are missing from every available source, so the method
 # below is a reconstruction, marked as such.  Everything runs in a pymunk station world with a
-# crowd; ground truth (who is where) comes from the simulation.
+# crowd; the ground truth (who is where) comes from the simulation and is used for scoring
+# only, with one exception stated in T-A2 (the user points at the guide once, at the start).
+#
+# The code: `repro.tracking` (segmentation, association, tracker, CLEAR-MOT scoring,
+# obstruction detection, velocity obstacles), `repro.experiments.kluge` (worlds, the scene,
+# the runs and their scoring) and `repro.plotting.kluge`.
 
 # %%
 # %matplotlib inline
@@ -43,13 +52,17 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from repro.benchmarks.tracking import cost_growth, crowd_pair, synthetic_scan
+from repro.bench import per_call
+from repro.benchmarks.tracking import cost_growth, crowd_pair, growth_exponent, synthetic_scan
+from repro.claims import render_rows, write_claims
 from repro.experiments import kluge as K
+from repro.paths import figures_dir
 from repro.plotting import kluge as KP
-from repro.plotting.common import FIGURES, savefig
+from repro.plotting.common import savefig
 from repro.reference import check, record
 from repro.runner import run_trials, scaled
 from repro.tracking.association import (
+    DENSE_LIMIT,
     assignment_cost,
     brute_force_assign,
     cost_matrix,
@@ -113,6 +126,42 @@ SUMMARY = {}
 # objects in scan order each take the nearest still-free new object within the same radius.
 
 # %% [markdown]
+# ## The rules, stated before the runs
+#
+# Every row of the reproduction table is computed from the results this notebook records
+# (`results/T-*.json`) by a rule written beforehand in `data/reference/T.json` (`"_claims"`);
+# the last section renders them.  In words:
+#
+# * **T-M1** (method check, n/a): the fast flow must equal the brute-force optimum on every
+#   small case, as networkx does.  An exact optimiser is optimal on its own objective, so this
+#   checks the code, not a claim about the world.
+# * **T-C1** ("considerably more robust"): paired, flow minus greedy on the same scans of each
+#   seed at the paper's 3 Hz.  *Reproduced* if the flow has fewer ID switches in ≥ 80 % of the
+#   seeds, the median per-seed reduction of ID switches is ≥ 20 % ("considerably") and the
+#   median fragmentation difference is ≤ 0; *partly* if the first and the last hold.
+# * **T-C2**: the paper's ~50 ms on a Pentium II measures 2002 hardware and is reported as
+#   context only.  Judged are the algorithmic points: the association's cost grows as $n^b$
+#   over 10-1000 objects at constant density with $b = 1.0 \pm 0.3$ (log-log fit; expected
+#   linear because the gated network falls apart into small components), its assignments equal
+#   networkx's `max_flow_min_cost` on the literal network at every size, and networkx takes
+#   ≥ 50× longer at 1000 objects in the same run.  *Partly*: identical assignments and a
+#   smaller exponent than networkx's.
+# * **T-A2**: 10 station runs; *reproduced* if in every run the guide's track lies on the
+#   true guide in ≥ 90 % of the cycles and the wheelchair ends within 3 m of the guide, with
+#   **no contact at all** (every contact with a person, the guide, a pillar or a wall
+#   counts, whoever moved); *partly* if that following holds in ≥ 80 % of the runs.  A lost
+#   guide is re-acquired only from the tracker's estimate.
+# * **T-F4** (result): ≥ 80 % of the pedestrians seen in ≥ 5 scans keep one track for ≥ 5
+#   consecutive scans, crossing and parallel paths both occur, and the static pillars' tracks
+#   drift (median > 5 cm); *partly* if ≥ 50 % are tracked.  **T-F4/setup** (configuration
+#   sanity check, n/a): the 247 cycles and the end point near (30, -10) are our settings.
+# * **T-F3**: *reproduced* if the median run lasts ≥ 1000 cycles and every early end is an
+#   occlusion; *partly* if the median run lasts ≥ 200 cycles and some run ends by occlusion.
+# * **T-A1**: every blocker run detected with the full escalation, no false alarm, and
+#   passers-by did enter the area; *partly*: ≥ 80 % of blocker runs detected, ≤ 1 false alarm.
+# * **T-C3**: each failure of section 6 happens in its scripted scene; *partly*: two of three.
+
+# %% [markdown]
 # ## T-M1 · Correspondence by network flows vs the greedy search
 #
 # First on small random cases against brute force (every partial matching enumerated), then a
@@ -133,7 +182,8 @@ for _ in range(n_cases):
     n_opt_flow += f[0] == best[0] and abs(f[1] - best[1]) < 1e-9
     n_opt_greedy += g[0] == best[0] and abs(g[1] - best[1]) < 1e-9
     n_same_nx += x[0] == best[0] and abs(x[1] - best[1]) < 1e-5
-tm1 = {"flow_optimal_frac": n_opt_flow / n_cases, "greedy_optimal_frac": n_opt_greedy / n_cases,
+tm1 = {"n_cases": n_cases, "flow_optimal_frac": n_opt_flow / n_cases,
+       "greedy_optimal_frac": n_opt_greedy / n_cases,
        "networkx_optimal_frac": n_same_nx / n_cases}
 print(tm1)
 
@@ -169,15 +219,17 @@ SUMMARY["T-M1 greedy optimal (frac)"] = tm1["greedy_optimal_frac"]
 # 0.2 m in front of a person's centre).  MOTP is the mean matched distance in metres.
 
 # %% [markdown]
-# ## T-C1 · Flow vs greedy over 20 seeds (CLEAR-MOT)
+# ## T-C1 · Flow vs greedy over 20 seeds (CLEAR-MOT), paired
 #
-# The same scans are tracked by both methods in every trial, so the comparison is paired.
-# Each trial is 30 s of the station with 40 pedestrians and the guide (20 s at 15 Hz).  The
-# claim is tested at the paper's 3 Hz over 20 seeds; 10 seeds at 1 Hz and 6 at 15 Hz show how
-# the difference depends on the displacement between scans (the local-search radius scales
-# with it).  `REPRO_SCALE=k` multiplies the seed counts.  Besides the paper's baseline
-# (sequential greedy, `greedy`) we also score a stronger greedy that takes the globally
-# closest pairs first (`greedy_global`), to see where the flow's advantage comes from.
+# The same scans are tracked by both methods in every trial, so the comparison is **paired**:
+# for each seed we take flow minus greedy.  Each trial is 30 s of the station with 40
+# pedestrians and the guide (20 s at 15 Hz).  The claim is tested at the paper's 3 Hz over 20
+# seeds; 10 seeds at 1 Hz and 6 at 15 Hz show how the difference depends on the displacement
+# between scans (the local-search radius scales with it).  `REPRO_SCALE=k` multiplies the
+# seed counts.  Besides the paper's baseline (sequential greedy, `greedy`) we also score a
+# stronger greedy that takes the globally closest pairs first (`greedy_global`), to see where
+# the flow's advantage comes from.  Robustness is read from the ID switches (a track jumps to
+# another person), the fragmentations (a person's track is interrupted) and MOTA.
 
 # %%
 METHODS = ("flow", "greedy", "greedy_global")
@@ -188,103 +240,103 @@ df3 = run_trials(K.trial_tc1, cfg3, n_seeds=scaled(20), root_seed=1, workers=2)
 df1 = run_trials(K.trial_tc1, cfg1, n_seeds=scaled(10), root_seed=3, workers=2)
 df15 = run_trials(K.trial_tc1, cfg15, n_seeds=scaled(6), root_seed=2, workers=2)
 tc1 = pd.concat([df1, df3, df15], ignore_index=True)
-agg = tc1.groupby(["scan_hz", "method"])[
+tc1.groupby(["scan_hz", "method"])[
     ["mota", "motp", "num_switches", "num_fragmentations", "objects_per_scan"]
-].agg(["mean", "std"])
-agg.round(3)
+].mean().round(3)
+
+# %% [markdown]
+# Per seed at 3 Hz: the greedy's counts and the paired differences flow minus greedy.
 
 # %%
-piv = df3.pivot_table(index="seed", columns="method", values="num_switches")
-d_sw = piv["greedy"] - piv["flow"]
-piv_m = df3.pivot_table(index="seed", columns="method", values="mota")
-tc1_res = {
-    "mota_flow": float(piv_m["flow"].mean()), "mota_greedy": float(piv_m["greedy"].mean()),
-    "switches_flow": float(piv["flow"].mean()), "switches_greedy": float(piv["greedy"].mean()),
-    "switch_reduction_pct": float(100 * d_sw.sum() / piv["greedy"].sum()),
-    "seeds_flow_fewer_switches": int((d_sw > 0).sum()),
-    "seeds_greedy_fewer_switches": int((d_sw < 0).sum()),
-    "objects_per_scan": float(df3["objects_per_scan"].mean()),
-    "mota_greedy_global": float(df3.query("method == 'greedy_global'").mota.mean()),
-}
-for hz, d in ((1, df1), (15, df15)):
-    pm = d.pivot_table(index="seed", columns="method", values="mota")
-    ps = d.pivot_table(index="seed", columns="method", values="num_switches")
-    tc1_res[f"mota_flow_{hz}hz"] = float(pm["flow"].mean())
-    tc1_res[f"mota_greedy_{hz}hz"] = float(pm["greedy"].mean())
-    tc1_res[f"mota_greedy_global_{hz}hz"] = float(pm["greedy_global"].mean())
-    tc1_res[f"switch_reduction_pct_{hz}hz"] = float(
-        100 * (ps["greedy"] - ps["flow"]).sum() / ps["greedy"].sum())
-print(tc1_res)
-fig = KP.plot_tc1(tc1)
+diffs = K.paired_differences(tc1)
+d3 = diffs[diffs.scan_hz == 3.0]
+pd.DataFrame({"switches greedy": d3["num_switches_b"].to_numpy(),
+              "switches flow - greedy": d3["num_switches"].to_numpy(),
+              "fragm. greedy": d3["num_fragmentations_b"].to_numpy(),
+              "fragm. flow - greedy": d3["num_fragmentations"].to_numpy(),
+              "MOTA flow - greedy": d3["mota"].round(4).to_numpy()})
+
+# %%
+tc1_res = K.tc1_summary(tc1)
+print({k: round(v, 4) if isinstance(v, float) else v for k, v in tc1_res.items()
+       if not isinstance(v, list)})
+fig = KP.plot_tc1(diffs)
 savefig(fig, "T-C1_clear_mot")
 
 # %%
-check("T-C1/switch_reduction_pct", tc1_res["switch_reduction_pct"])
-check("T-C1/mota_flow_minus_greedy", tc1_res["mota_flow"] - tc1_res["mota_greedy"])
-check("T-C1/seeds_flow_fewer_switches", tc1_res["seeds_flow_fewer_switches"])
-check("T-C1/mota_flow_minus_greedy_1hz", tc1_res["mota_flow_1hz"] - tc1_res["mota_greedy_1hz"])
+check("T-C1/median_switch_reduction_3hz", tc1_res["median_switch_reduction_3hz"])
+check("T-C1/seeds_flow_fewer_switches_3hz", tc1_res["seeds_flow_fewer_switches_3hz"])
+check("T-C1/median_d_num_fragmentations_3hz", tc1_res["median_d_num_fragmentations_3hz"])
+check("T-C1/median_switch_reduction_1hz", tc1_res["median_switch_reduction_1hz"])
 record("T-C1", tc1_res)
-SUMMARY["T-C1 MOTA flow 3Hz"] = tc1_res["mota_flow"]
-SUMMARY["T-C1 MOTA greedy 3Hz"] = tc1_res["mota_greedy"]
-SUMMARY["T-C1 ID-switch reduction %"] = tc1_res["switch_reduction_pct"]
-SUMMARY["T-C1 MOTA flow 1Hz"] = tc1_res["mota_flow_1hz"]
-SUMMARY["T-C1 MOTA greedy 1Hz"] = tc1_res["mota_greedy_1hz"]
-SUMMARY["T-C1 MOTA greedy_global 1Hz"] = tc1_res["mota_greedy_global_1hz"]
+SUMMARY["T-C1 3Hz median switch reduction"] = tc1_res["median_switch_reduction_3hz"]
+SUMMARY["T-C1 3Hz seeds flow fewer switches"] = tc1_res["seeds_flow_fewer_switches_3hz"]
+SUMMARY["T-C1 3Hz median d fragmentations"] = tc1_res["median_d_num_fragmentations_3hz"]
+SUMMARY["T-C1 3Hz median d MOTA"] = tc1_res["median_d_mota_3hz"]
+SUMMARY["T-C1 1Hz median switch reduction"] = tc1_res["median_switch_reduction_1hz"]
+SUMMARY["T-C1 1Hz median d MOTA"] = tc1_res["median_d_mota_1hz"]
 
 # %% [markdown]
-# At the paper's 3 Hz the flow association is better than greedy in almost every seed (see
-# `seeds_flow_fewer_switches`), but by a few percent of the ID switches and under one MOTA
-# point: more robust, not "considerably".  Most switches in our simulation come from
-# occlusions in the crowd (a hidden person's track ends, and both methods lose it alike), and
-# with 0.4 m of motion per scan people rarely come close enough for the greedy choice to go
-# wrong.  At 1 Hz (1.2 m per scan, 2.3 m search radius) the greedy search fails much more
-# often and the flow's advantage becomes large; at 15 Hz the two are indistinguishable.  The
-# globally greedy variant matches the flow at 3 Hz: the sequential greedy's weakness is its
-# order (an early object takes a later object's correspondent), which any global rule fixes;
-# only at 1 Hz, where many correspondences compete inside the larger search radius, is the
-# optimal flow also ahead of the global greedy.  The
-# paper's "considerably" may reflect a denser scene, slower effective scan rate in its
-# predecessor, or differences in that predecessor we cannot know.
+# Most switches and fragmentations in our simulation come from occlusions in the crowd (a
+# hidden person's track ends, and both methods lose it alike), and with 0.4 m of motion per
+# scan people rarely come close enough for the greedy choice to go wrong; the per-seed
+# differences above show how often and by how much the flow is ahead.  At 1 Hz (1.2 m per
+# scan, 2.3 m search radius) many correspondences compete inside the search radius; at 15 Hz
+# the two methods are indistinguishable.  The globally greedy variant shows where a
+# difference comes from: the sequential greedy's weakness is its order (an early object takes
+# a later object's correspondent), which any global rule fixes.  The paper's "considerably"
+# may reflect a denser scene, a slower effective scan rate in its predecessor, or differences
+# in that predecessor we cannot know.
 
 # %% [markdown]
-# ## T-C2 · Cycle time and its growth
+# ## T-C2 · Cycle time and the growth of the association's cost
 #
-# One cycle = segment a 361-beam scan with about 20 objects + flow association.  Measured in
-# this run (`python -m repro bench tracking` measures the same, with the networkx baseline).
-# The association of $n$ objects: dense assignment up to 150 objects, component-wise above
-# (the gated network falls apart into many small connected components); networkx's network
-# simplex on the literal network is the reference, and the assignments are compared.
+# The paper's ~50 ms per cycle on a Pentium II 333 MHz measures 2002 hardware and language:
+# we report our cycle time as context and do not judge it.  What carries over is algorithmic:
+# how the cost of the association grows with the number of objects, and whether the fast
+# solver computes the same flow as a generic one.  The association of $n$ objects at a
+# constant density (`crowd_pair`): one dense assignment up to 150 objects, component-wise
+# above (the gated network falls apart into many small connected components); networkx's
+# network simplex on the literal network is the reference, in the same run, and the
+# assignments are compared pair for pair.  Expected exponent, stated before running:
+# $b = 1.0 \pm 0.3$.  `python -m repro bench tracking` measures the same.
 
 # %%
-from repro.bench import per_call  # noqa: E402
-
 r0, a0 = synthetic_scan(20, seed=1)
 r1, a1 = synthetic_scan(20, seed=2)
 prev = segment_scan(r0, a0, max_range=10.0).cog
 n_obj = len(segment_scan(r1, a1, max_range=10.0))
 t_cycle = per_call(lambda: flow_assign(prev, segment_scan(r1, a1, max_range=10.0).cog, 1.0))
-growth = cost_growth(sizes=(10, 20, 50, 100, 200, 500, 1000), networkx_up_to=500)
-print(f"cycle with {n_obj} objects: {t_cycle * 1e3:.3f} ms")
-pd.DataFrame(growth)
+growth = cost_growth(sizes=(10, 20, 50, 100, 200, 500, 1000), networkx_up_to=1000)
+g = pd.DataFrame(growth)
+fits = {"flow": growth_exponent(g.n, g.flow_s), "networkx": growth_exponent(g.n, g.networkx_s)}
+g
 
 # %%
-fig = KP.plot_cost_growth(growth)
+fig = KP.plot_cost_growth(growth, fits)
 savefig(fig, "T-C2_cost_growth")
-g500 = next(r for r in growth if r["n"] == 500)
-tc2 = {"cycle_ms": t_cycle * 1e3, "assoc_500_ms": g500["flow_s"] * 1e3,
-       "networkx_ratio_500": g500["networkx_s"] / g500["flow_s"],
-       "identical_all": all(r["identical"] for r in growth if r["identical"] is not None),
-       "objects_per_scan_station": tc1_res["objects_per_scan"]}
-print(tc2)
+small, large = g[g.n <= 100], g[g.n >= 200]
+by_n = g.set_index("n")
+tc2 = {"exp_flow": fits["flow"], "exp_networkx": fits["networkx"],
+       "exp_flow_small": growth_exponent(small.n, small.flow_s),
+       "exp_flow_large": growth_exponent(large.n, large.flow_s),
+       "networkx_ratio_500": float(by_n.networkx_s[500] / by_n.flow_s[500]),
+       "networkx_ratio_1000": float(by_n.networkx_s[1000] / by_n.flow_s[1000]),
+       "identical_all": bool(g.identical.all()),
+       "dense_limit": int(round(DENSE_LIMIT ** 0.5)),
+       "cycle_ms": t_cycle * 1e3, "cycle_objects": n_obj}
+print({k: round(v, 3) if isinstance(v, float) else v for k, v in tc2.items()})
 
 # %%
-# wall-clock times are reported, not checked (they depend on the machine); the ratio against
-# networkx is measured in the same run
-check("T-C2/networkx_ratio_500", tc2["networkx_ratio_500"])
+# times are reported, not checked (they depend on the machine); the checks are on the
+# exponent and on the ratio against networkx measured in the same run
+check("T-C2/exp_flow", tc2["exp_flow"])
+check("T-C2/networkx_ratio_1000", tc2["networkx_ratio_1000"])
 check("T-C2/identical_all", float(tc2["identical_all"]))
-check("T-C2/objects_per_scan_station", tc2["objects_per_scan_station"])
+check("T-C2/objects_per_scan_station", tc1_res["objects_per_scan_3hz"])
 record("T-C2", tc2)
-SUMMARY["T-C2 objects per scan"] = tc2["objects_per_scan_station"]
+SUMMARY["T-C2 identical to networkx"] = float(tc2["identical_all"])
+SUMMARY["T-C2 objects per scan"] = tc1_res["objects_per_scan_3hz"]
 
 # %% [markdown]
 # ## T-A2 · Guide following by velocity obstacles
@@ -295,76 +347,132 @@ SUMMARY["T-C2 objects per scan"] = tc2["objects_per_scan_station"]
 # any scan point of a tracked object, each moving with its track's velocity (walls: at rest);
 # $v$ is the velocity of $RAV = RV \setminus CV$ closest to
 # $v_g = v_{guide} + k\,(x_{guide} + R(\varphi_{guide})\,\delta - x_{robot})$, with the desired
-# position $\delta$ = 0.6 m behind and 1 m to the right of the guide, $k$ = 0.8 1/s.
+# position $\delta$ = 0.6 m behind and 1 m to the right of the guide, $k$ = 0.8 1/s.  The
+# guide's position and velocity are those of its **track** (the tracker's estimate).
 #
 # **Reconstruction:** the paper gives only the idea (details in its ref. [9]); the horizon,
 # grid, gains and offset are our choices.  The velocity is holonomic (a simplification of the
 # wheelchair's kinematics); the heading follows the velocity but keeps the guide within ±60°.
-# The guide is indicated once ("it is sufficient to indicate the guiding person") and
-# re-indicated, as a user would, when its track is lost.
+#
+# **Reconstruction: indicating and re-acquiring the guide.**  "It is sufficient to indicate
+# the guiding person" (section 4.2): the user points at the guide once, at the start (the
+# track nearest the person pointed at; the only use of the ground truth by the robot).  When
+# the guide's track ends (an occlusion, a merge), the robot waits ($v_g = 0$) and re-acquires
+# the guide from its own last estimate: the nearest track *born after* that estimate, within
+# 1 m of the estimated position extrapolated with the estimated velocity, for up to 3 s;
+# after that it gives the guide up.  Whether a re-acquisition picked the right person is
+# scored afterwards from the ground truth.
+#
+# **Contacts** are read from the ground truth at every world step (15 Hz): every overlap of
+# the wheelchair's disc (0.35 m) with a person, the guide, a pillar or a wall counts; one
+# contact event is one object touched over consecutive steps.
+#
+# Ten runs of 247 cycles with 40 pedestrians (independent seeds), and one run (seed 0, the
+# run of T-F4) in detail.
 
 # %%
 cfg_f4 = K.SceneConfig(n_people=40, n_cycles=247, record_points=True)
 sc_f4 = K.run_station(cfg_f4, seed=0, progress=lambda it: tqdm(it, desc="station"))
-fol = K.following_stats(sc_f4)
-fol["rav_empty_cycles"] = sum(1 for c2 in sc_f4.log if c2.vo is not None and c2.vo["rav_empty"])
+cfg_a2 = K.SceneConfig(n_people=40, n_cycles=247, methods=("flow",))
+df_a2 = run_trials(K.trial_following, cfg_a2, n_seeds=scaled(10), root_seed=5, workers=2)
+df_a2["followed"] = (df_a2.guide_on_true_frac >= 0.9) & (df_a2.end_guide_dist_m <= 3.0)
+df_a2[["followed", "guide_on_true_frac", "median_guide_dist_m", "end_guide_dist_m",
+       "contact_events", "contact_events_robot_toward", "guide_losses", "reacquisitions",
+       "reacquisitions_wrong", "guide_given_up", "rav_empty_cycles"]].round(3)
+
+# %% [markdown]
+# The contacts of the detailed run: who, when, for how many world steps, how deep (negative
+# clearance, m), and the largest component of the wheelchair's velocity toward the object
+# during the contact (m/s).
+
+# %%
+pd.DataFrame(K.contact_events(sc_f4.contacts, sc_f4.world.dt)).round(3)
+
+# %%
 # one cycle of the controller in detail: the cycle in which closest to half of the reachable
 # velocities collide, while the guide was tracked
 k_vo = min((k for k, c in enumerate(sc_f4.log) if c.vo is not None and c.guide_track >= 0),
            key=lambda k: (abs(sc_f4.log[k].vo["cv"].mean() - 0.5), k))
 c = sc_f4.log[k_vo]
 info = c.vo
-g = c.gt_pos[c.gt_names.index("guide")]
-fig = KP.plot_vo(info, info["v_goal"], info["v"], c.pose[:2], info["obst_pts"], guide_pos=g)
+fig = KP.plot_vo(info, info["v_goal"], info["v"], c.pose[:2], info["obst_pts"],
+                 guide_pos=c.gt_pos[c.gt_names.index("guide")])
 savefig(fig, "T-A2_velocity_obstacles")
-print(f"cycle {k_vo}: {info['cv'].mean():.0%} of RV collide; "
-      f"RAV empty in {fol['rav_empty_cycles']} of {len(sc_f4.log)} cycles")
-print(fol)
+print(f"cycle {k_vo}: {info['cv'].mean():.0%} of RV collide")
 
 # %%
-check("T-A2/guide_tracked_frac", fol["guide_tracked_frac"])
-check("T-A2/median_guide_dist_m", fol["median_guide_dist_m"])
-check("T-A2/contacts_robot_moving_toward", fol["contacts_robot_moving_toward"])
-record("T-A2", fol)
-SUMMARY["T-A2 guide tracked frac"] = fol["guide_tracked_frac"]
-SUMMARY["T-A2 contacts (robot moving toward)"] = fol["contacts_robot_moving_toward"]
+ta2 = {"n_seeds": len(df_a2), "n_cycles_run": cfg_a2.n_cycles,
+       "runs_followed": int(df_a2.followed.sum()),
+       "median_guide_on_true_frac": float(df_a2.guide_on_true_frac.median()),
+       "median_guide_dist_m": float(df_a2.median_guide_dist_m.median()),
+       "runs_with_contact": int((df_a2.contact_events > 0).sum()),
+       "contacts_per_run": df_a2.contact_events.astype(int).tolist(),
+       "min_clearance_m": float(df_a2.min_clearance_m.min()),
+       "n_cycles_total": int(df_a2.n_cycles.sum())}
+for k in ("contact_events", "contact_events_people", "contact_events_guide",
+          "contact_events_static", "contact_events_robot_toward", "guide_losses",
+          "reacquisitions", "reacquisitions_correct", "reacquisitions_wrong", "guide_given_up",
+          "rav_empty_cycles"):
+    ta2[f"{k}_total"] = int(df_a2[k].sum())
+print(ta2)
+
+# %%
+check("T-A2/runs_followed", ta2["runs_followed"])
+check("T-A2/median_guide_dist_m", ta2["median_guide_dist_m"])
+check("T-A2/contact_events_total", ta2["contact_events_total"])
+record("T-A2", ta2)
+SUMMARY["T-A2 runs followed"] = ta2["runs_followed"]
+SUMMARY["T-A2 contacts (all)"] = ta2["contact_events_total"]
+SUMMARY["T-A2 contacts, robot moving toward"] = ta2["contact_events_robot_toward_total"]
+SUMMARY["T-A2 re-acquisitions"] = ta2["reacquisitions_total"]
+SUMMARY["T-A2 re-acquisitions wrong"] = ta2["reacquisitions_wrong_total"]
 
 # %% [markdown]
-# The velocity chosen from RAV never collides in the brute-force check of
-# `tests/tracking/test_velocity_obstacles.py` (fine time sampling of every candidate).  In the
-# station run the ground truth still shows a few contacts (negative `min_clearance_m`): in all
-# of them the wheelchair was not moving toward the person (`contacts_robot_moving_toward`);
-# the simulated pedestrians do not avoid the wheelchair and walk into it, partly from outside
-# the laser's 180° (the paper's wheelchair had a sonar ring for that).  When a pedestrian is
-# already closer than the safety radius, every reachable velocity collides (RAV empty); the
-# controller then brakes as hard as it can (the fallback of `choose_velocity`).
+# The velocity chosen from RAV never collides with the tracked obstacles in the brute-force
+# check of `tests/tracking/test_velocity_obstacles.py` (fine time sampling of every
+# candidate).  The contacts above come from what the controller cannot see or predict: the
+# simulated pedestrians do not avoid the wheelchair and walk into it, partly from outside
+# the laser's 180° (the paper's wheelchair had a sonar ring for that); `max_toward` says
+# whether the wheelchair was moving toward the object.  When a pedestrian is already closer
+# than the safety radius, every reachable velocity collides (RAV empty); the controller then
+# brakes as hard as it can (the fallback of `choose_velocity`).
 
 # %% [markdown]
 # ## T-F4 · The station scene, 247 cycles (82 s)
 #
-# Trajectories of all person-sized tracks while the wheelchair follows the guide from (0, 0)
-# toward (30, -10); the guide stops at the end of its route.  Tracks are short: without
-# coasting every occlusion in the crowd ends a track (T-C3), so one pedestrian leaves several
-# track pieces.  Pillars appear as short static tracks, as the paper's static obstacles do.
+# Trajectories of all person-sized tracks of the detailed run (seed 0) while the wheelchair
+# follows the guide from (0, 0) toward (30, -10); the guide stops at the end of its route.
+# Tracks are short: without coasting every occlusion in the crowd ends a track (T-C3), so one
+# pedestrian leaves several track pieces.  Pillars appear as short tracks that drift as their
+# visible part changes with the viewpoint, as the paper's static obstacles do.  For each
+# pedestrian in view for ≥ 5 scans: did one track stay on it for ≥ 5 consecutive scans, and
+# does that tracked path run parallel to the wheelchair's travel (< 30°), across it (> 60°)
+# or in between?  The cycle count and the end point are our settings (T-F4/setup).
 
 # %%
 fig = KP.plot_tracks(sc_f4, title=f"station, {len(sc_f4.log)} cycles "
                      f"({len(sc_f4.log) / cfg_f4.scan_hz:.0f} s)")
 savefig(fig, "T-F4_station_tracks")
-KP.station_gif(sc_f4, FIGURES / "T-F4_station.gif", frames=range(0, 247, 12), dpi=75)
+gif = figures_dir() / "T-F4_station.gif"
+KP.station_gif(sc_f4, gif)
 end = sc_f4.log[-1].pose[:2]
 tf4 = {"cycles": len(sc_f4.log), "person_tracks": K.person_tracks(sc_f4),
        "end_x": float(end[0]), "end_y": float(end[1]),
        "end_dist_to_30_m10": float(np.hypot(end[0] - 30, end[1] + 10)),
-       "gif_kb": (FIGURES / "T-F4_station.gif").stat().st_size / 1024}
-print(tf4)
+       **K.pedestrian_coverage(sc_f4), "gif_kb": gif.stat().st_size / 1024}
+print({k: round(v, 3) if isinstance(v, float) else v for k, v in tf4.items()})
+
+# %% [markdown]
+# The animation (every second cycle), `figures/T-F4_station.gif`:
+#
+# ![station animation](../figures/T-F4_station.gif)
 
 # %%
-check("T-F4/cycles", tf4["cycles"])
-check("T-F4/end_dist_to_30_m10", tf4["end_dist_to_30_m10"])
+check("T-F4/frac_pedestrians_tracked", tf4["frac_pedestrians_tracked"])
 check("T-F4/person_tracks", tf4["person_tracks"])
 check("T-F4/gif_kb", tf4["gif_kb"])
 record("T-F4", tf4)
+SUMMARY["T-F4 pedestrians tracked (frac)"] = tf4["frac_pedestrians_tracked"]
 SUMMARY["T-F4 person tracks"] = tf4["person_tracks"]
 SUMMARY["T-F4 end dist to (30,-10) m"] = tf4["end_dist_to_30_m10"]
 
@@ -372,26 +480,34 @@ SUMMARY["T-F4 end dist to (30,-10) m"] = tf4["end_dist_to_30_m10"]
 # ## T-F3 · Following a guide on the parking place until the track is lost
 #
 # An open parking place in front of the lab (built in code: a row of parked cars, six
-# passers-by); the guide walks a counter-clockwise tour with a small loop.  The run ends when
-# the guide's track has no correspondent (no re-indication), or after 1100 cycles (just above
-# the paper's 1073).  The cause is read from the ground truth of that scan.  Three seeds.
+# passers-by); the guide walks a counter-clockwise tour with a small loop.  As in the paper's
+# run, the guide is indicated once and **not** re-acquired: the run ends when the guide's
+# track has no correspondent, or after 1100 cycles (just above the paper's 1073).  The cause
+# is read from the ground truth of that scan.  Five seeds; the figure shows the median run.
 
 # %%
-runs = []
-for seed in tqdm(range(3), desc="guide runs"):
-    r = K.trial_guide(K.SceneConfig(methods=("flow",), n_people=6), seed, max_cycles=1100)
-    runs.append(r)
+MAX_CYCLES = 1100
+runs = [K.trial_guide(K.SceneConfig(methods=("flow",), n_people=6), seed, max_cycles=MAX_CYCLES)
+        for seed in tqdm(range(5), desc="guide runs")]
 tab_f3 = pd.DataFrame([{k: r[k] for k in ("cycles_tracked", "cause", "seconds")} for r in runs])
 tab_f3
 
 # %%
-best = max(runs, key=lambda r: r["cycles_tracked"])
-fig = KP.plot_tracks(best["scene"], title=f"parking place: guide tracked "
-                     f"{best['cycles_tracked']} cycles ({best['cause']})")
+order = np.argsort(tab_f3.cycles_tracked.to_numpy(), kind="stable")
+med = runs[int(order[len(order) // 2])]
+fig = KP.plot_tracks(med["scene"], title=f"parking place, median run: guide tracked "
+                     f"{med['cycles_tracked']} cycles ({med['cause']})")
 savefig(fig, "T-F3_guide_trajectory")
-tf3 = {"max_cycles_tracked": int(tab_f3.cycles_tracked.max()),
+ended = tab_f3[tab_f3.cause != "not lost"]
+tf3 = {"n_runs": len(tab_f3), "max_cycles": MAX_CYCLES,
+       "cycles_tracked": tab_f3.cycles_tracked.astype(int).tolist(),
+       "causes": tab_f3.cause.tolist(),
+       "runs_text": ", ".join(f"{n} ({c})" for n, c in zip(tab_f3.cycles_tracked, tab_f3.cause,
+                                                           strict=True)),
+       "max_cycles_tracked": int(tab_f3.cycles_tracked.max()),
        "median_cycles_tracked": float(tab_f3.cycles_tracked.median()),
-       "n_occluded": int((tab_f3.cause == "occluded").sum())}
+       "n_occluded": int((ended.cause == "occluded").sum()),
+       "n_lost_other": int((ended.cause != "occluded").sum())}
 print(tf3)
 
 # %%
@@ -430,7 +546,8 @@ for m, runs_m in obs_runs.items():
                      "people_in_area": len(r["people_in_area"]),
                      "responses": " > ".join(e["response"] for e in r["events"])})
 tab_a1 = pd.DataFrame(rows)
-ta1 = {"blocker_runs_detected": int((tab_a1.query("scenario == 'blocker'").detections > 0).sum()),
+ta1 = {"n_runs_blocker": len(obs_runs["blocker"]), "n_runs_passers": len(obs_runs["passers"]),
+       "blocker_runs_detected": int((tab_a1.query("scenario == 'blocker'").detections > 0).sum()),
        "blocker_runs_gave_up": int(tab_a1.query("scenario == 'blocker'").gave_up.sum()),
        "false_alarms_total": int(tab_a1.false_alarms.sum()),
        "passers_in_area_total": int(tab_a1.query("scenario == 'passers'").people_in_area.sum())}
@@ -472,7 +589,9 @@ merge = K.failure_merge()
 fig = KP.plot_failures(occ, shift, merge)
 savefig(fig, "T-C3_failures")
 tc3 = {"occlusion_hidden_cycles": occ["hidden_cycles"], "occlusion_track_ids": occ["n_track_ids"],
+       "shift_gate": shift["gate"], "shift_spacing": shift["spacing"],
        "shift_wrong_flow": shift["wrong_assignments"]["flow"],
+       "shift_wrong_greedy": shift["wrong_assignments"]["greedy"],
        "shift_wrong_flow_tight_gate": shift_tight["wrong_assignments"]["flow"],
        "merge_min_tracks": min(len(r["tracks"]) for r in merge["rows"][8:]),
        "merge_first_merged_cycle": next(r["cycle"] for r in merge["rows"]
@@ -490,6 +609,22 @@ check("T-C3/merge_hint_at_merge", float(hint_ok))
 record("T-C3", tc3)
 SUMMARY["T-C3 shift wrong (flow, r=0.97)"] = tc3["shift_wrong_flow"]
 SUMMARY["T-C3 shift wrong (flow, r=0.5)"] = tc3["shift_wrong_flow_tight_gate"]
+
+# %% [markdown]
+# ## Reproduction table
+#
+# The rows are rendered from the rules of `data/reference/T.json` (stated at the top of this
+# notebook) and the results recorded above, and written into `data/reference/claims.csv`
+# (the README's table).
+
+# %%
+write_claims("T")
+rows = render_rows("T")
+rows[["item", "ours", "verdict"]]
+
+# %%
+for _, r in rows.iterrows():
+    print(f"{r['item']} [{r['verdict']}]: {r['criterion']}\n    {r['explanation']}\n")
 
 # %% [markdown]
 # ## Summary
