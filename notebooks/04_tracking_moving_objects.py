@@ -353,6 +353,8 @@ SUMMARY["T-C2 objects per scan"] = tc1_res["objects_per_scan_3hz"]
 # **Reconstruction:** the paper gives only the idea (details in its ref. [9]); the horizon,
 # grid, gains and offset are our choices.  The velocity is holonomic (a simplification of the
 # wheelchair's kinematics); the heading follows the velocity but keeps the guide within ±60°.
+# The guide is an obstacle like any other (the paper's $CV$ covers collisions with all moving
+# obstacles); it enters the choice of $v$ only through $v_g$.
 #
 # **Reconstruction: indicating and re-acquiring the guide.**  "It is sufficient to indicate
 # the guiding person" (section 4.2): the user points at the guide once, at the start (the
@@ -377,7 +379,8 @@ cfg_a2 = K.SceneConfig(n_people=40, n_cycles=247, methods=("flow",))
 df_a2 = run_trials(K.trial_following, cfg_a2, n_seeds=scaled(10), root_seed=5, workers=2)
 df_a2["followed"] = (df_a2.guide_on_true_frac >= 0.9) & (df_a2.end_guide_dist_m <= 3.0)
 df_a2[["followed", "guide_on_true_frac", "median_guide_dist_m", "end_guide_dist_m",
-       "contact_events", "contact_events_robot_toward", "guide_losses", "reacquisitions",
+       "contact_events", "contact_events_robot_toward", "contact_events_toward_rav_empty",
+       "contact_events_toward_out_of_view", "guide_losses", "reacquisitions",
        "reacquisitions_wrong", "guide_given_up", "rav_empty_cycles"]].round(3)
 
 # %% [markdown]
@@ -410,7 +413,8 @@ ta2 = {"n_seeds": len(df_a2), "n_cycles_run": cfg_a2.n_cycles,
        "min_clearance_m": float(df_a2.min_clearance_m.min()),
        "n_cycles_total": int(df_a2.n_cycles.sum())}
 for k in ("contact_events", "contact_events_people", "contact_events_guide",
-          "contact_events_static", "contact_events_robot_toward", "guide_losses",
+          "contact_events_static", "contact_events_robot_toward",
+          "contact_events_toward_rav_empty", "contact_events_toward_out_of_view", "guide_losses",
           "reacquisitions", "reacquisitions_correct", "reacquisitions_wrong", "guide_given_up",
           "rav_empty_cycles"):
     ta2[f"{k}_total"] = int(df_a2[k].sum())
@@ -430,12 +434,13 @@ SUMMARY["T-A2 re-acquisitions wrong"] = ta2["reacquisitions_wrong_total"]
 # %% [markdown]
 # The velocity chosen from RAV never collides with the tracked obstacles in the brute-force
 # check of `tests/tracking/test_velocity_obstacles.py` (fine time sampling of every
-# candidate).  The contacts above come from what the controller cannot see or predict: the
-# simulated pedestrians do not avoid the wheelchair and walk into it, partly from outside
-# the laser's 180° (the paper's wheelchair had a sonar ring for that); `max_toward` says
-# whether the wheelchair was moving toward the object.  When a pedestrian is already closer
-# than the safety radius, every reachable velocity collides (RAV empty); the controller then
-# brakes as hard as it can (the fallback of `choose_velocity`).
+# candidate).  The contacts above are counted in full, whoever moved.  Most come from the
+# simulated pedestrians, who do not avoid the wheelchair and walk into it (`max_toward` ≤ 0:
+# the wheelchair was not moving toward them).  The others are split by their situation in
+# the cycle before (`contact_events_toward_*` above): an object outside the laser's 180°
+# (the paper's wheelchair had a sonar ring for that), or RAV already empty, when a pedestrian
+# is closer than the safety radius and every reachable velocity collides; the controller then
+# brakes as hard as it can (the fallback of `choose_velocity`), which takes a cycle or two.
 
 # %% [markdown]
 # ## T-F4 · The station scene, 247 cycles (82 s)

@@ -1,9 +1,12 @@
-"""Experiments of Kluge 2002 (notebook 04): determinism, the failure cases, T-A1 scenarios."""
+"""Experiments of Kluge 2002 (notebook 04): determinism, the guide's re-acquisition from the
+tracker's own estimate, contacts, the failure cases, T-A1 scenarios and the run summaries."""
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from repro.experiments import kluge as K
+from repro.tracking.segmentation import ScanObjects
 
 SMALL = K.SceneConfig(n_people=10, n_cycles=12)
 
@@ -20,6 +23,7 @@ def test_station_run_is_deterministic():
     assert _signature(a) == _signature(b)
     assert _signature(a) != _signature(c)
     assert len(a.log) == SMALL.n_cycles
+    assert a.contacts == b.contacts
 
 
 def test_trial_tc1_records():
@@ -42,6 +46,181 @@ def test_gate_follows_scan_rate():
     assert K.SceneConfig(scan_hz=10.0).gate == pytest.approx(0.5)
 
 
+# ----------------------------------------------------------------------- guide re-acquisition
+def _objs(cogs):
+    cogs = np.asarray(cogs, dtype=float).reshape(-1, 2)
+    m = cogs.shape[0]
+    return ScanObjects(cogs.copy(), np.arange(m), cogs, np.full(m, 0.4), np.ones(m, int),
+                       np.arange(m), np.arange(m))
+
+
+def _guide_scene(reacquire=True):
+    cfg = K.SceneConfig(methods=("flow",), n_people=0, guide_reacquire=reacquire)
+    spec = K.bare_spec([])
+    return K.Scene(cfg, spec, 0, (0.0, 0.0, 0.0), guide_route=[(3.0, 0.0), (3.01, 0.0)])
+
+
+def test_reacquire_uses_the_tracker_estimate_not_the_truth():
+    sc = _guide_scene()
+    tr = sc.trackers["flow"]
+    ids0 = tr.update(_objs([[3.0, 0.0], [3.0, 2.0]]), 0.0)
+    sc._update_guide(ids0, _objs([[3.0, 0.0], [3.0, 2.0]]), tr, 0.0)  # indicated: nearest
+    assert sc.guide_track == ids0[0] and sc.guide_events[-1]["kind"] == "indicated"
+    ids1 = tr.update(_objs([[3.2, 0.0], [3.0, 2.0]]), 1 / 3)
+    sc._update_guide(ids1, _objs([[3.2, 0.0], [3.0, 2.0]]), tr, 1 / 3)
+    assert sc.guide_track == ids0[0]  # same track continues: estimate moves with it
+    np.testing.assert_allclose(sc.guide_est[0], [3.2, 0.0])
+    # the true guide is moved far away: re-acquisition must not look at it
+    sc.guide.body.position = (-20.0, -20.0)
+    gone = tr.update(_objs([[3.0, 2.0]]), 2 / 3)  # guide hidden: its track ends
+    sc._update_guide(gone, _objs([[3.0, 2.0]]), tr, 2 / 3)
+    assert sc.guide_track == -1 and sc.guide_events[-1]["kind"] == "lost"
+    # next scan: two new objects, the old neighbour continues; predicted (3.2 + 0.6 * 2/3)
+    new = _objs([[3.0, 2.0], [3.55, 0.1], [5.5, 0.0]])
+    ids3 = tr.update(new, 1.0)
+    sc._update_guide(ids3, new, tr, 1.0)
+    assert sc.guide_track == ids3[1]
+    assert sc.guide_events[-1]["kind"] == "reacquired"
+    assert sc.guide_events[-1]["gap_s"] == pytest.approx(2 / 3)
+
+
+def test_reacquire_ignores_old_tracks_and_far_objects_then_gives_up():
+    sc = _guide_scene()
+    tr = sc.trackers["flow"]
+    o = _objs([[3.0, 0.0], [3.4, 0.0]])
+    ids = tr.update(o, 0.0)
+    sc._update_guide(ids, o, tr, 0.0)
+    g = sc.guide_track
+    t = 0.0
+    for k in range(1, 14):  # the guide's track is gone; only an old neighbour and far objects
+        t = k / 3
+        o = _objs([[3.4, 0.0], [3.0 + 1.5 + 0.1 * k, 0.0]])
+        ids = tr.update(o, t)
+        sc._update_guide(ids, o, tr, t)
+        assert sc.guide_track != ids[0]  # an existing track is never taken for the guide
+    assert g not in ids.tolist()
+    assert sc.guide_track == -1
+    kinds = [e["kind"] for e in sc.guide_events]
+    assert kinds == ["indicated", "lost", "given_up"]
+
+
+def test_no_reacquisition_when_disabled():
+    sc = _guide_scene(reacquire=False)
+    tr = sc.trackers["flow"]
+    for t, pts in ((0.0, [[3.0, 0.0]]), (1 / 3, []), (2 / 3, [[3.1, 0.0]])):
+        o = _objs(pts)
+        ids = tr.update(o, t)
+        sc._update_guide(ids, o, tr, t)
+    assert sc.guide_track == -1
+    assert [e["kind"] for e in sc.guide_events] == ["indicated", "lost", "given_up"]
+
+
+def test_guide_hidden_one_scan_is_reacquired_on_the_right_person():
+    """A pedestrian walks between the laser and the standing guide: the guide's track ends and
+    the guide is re-acquired from the estimate, and the ground truth confirms the choice."""
+    cfg = K.SceneConfig(methods=("flow",), n_people=0)
+    spec = K.bare_spec([K.person_entry("crosser", (1.5, -6.0), [(1.5, 6.0)], speed=1.6)])
+    sc = K.Scene(cfg, spec, 0, (0.0, 0.0, 0.0), guide_route=[(4.0, 0.0), (4.01, 0.0)])
+    for _ in range(24):
+        sc.step_cycle(drive=False)
+    kinds = [e["kind"] for e in sc.guide_events]
+    assert kinds[0] == "indicated" and "lost" in kinds and "reacquired" in kinds
+    st = K.following_stats(sc)
+    assert st["reacquisitions"] >= 1 and st["reacquisitions_wrong"] == 0
+    assert st["guide_on_true_frac"] > 0.8
+
+
+# ----------------------------------------------------------------------------- contacts
+def _slow_events(records, dt):
+    out = []
+    for name in sorted({r["name"] for r in records}):
+        ts = sorted(r["t"] for r in records if r["name"] == name)
+        runs = [[ts[0]]]
+        for t in ts[1:]:
+            if t - runs[-1][-1] <= 1.5 * dt:
+                runs[-1].append(t)
+            else:
+                runs.append([t])
+        out += [(name, r[0], r[-1], len(r)) for r in runs]
+    return sorted(out, key=lambda e: (e[1], e[0]))
+
+
+def test_contact_events_merge_consecutive_steps():
+    dt = 0.1
+    rng = np.random.default_rng(0)
+    recs = []
+    for name in ("a", "b", "c"):
+        steps = np.flatnonzero(rng.random(60) < 0.4)
+        recs += [{"t": round(s * dt, 9), "name": name, "kind": "person",
+                  "clearance": -float(rng.random()) * 0.1, "toward": float(rng.normal())}
+                 for s in steps]
+    ev = K.contact_events(recs, dt)
+    got = sorted([(e["name"], e["t_start"], e["t_end"], e["steps"]) for e in ev],
+                 key=lambda e: (e[1], e[0]))
+    assert got == _slow_events(recs, dt)
+    assert sum(e["steps"] for e in ev) == len(recs)
+    for e in ev:
+        mine = [r for r in recs if r["name"] == e["name"] and e["t_start"] <= r["t"] <= e["t_end"]]
+        assert e["min_clearance"] == min(r["clearance"] for r in mine)
+        assert e["max_toward"] == max(r["toward"] for r in mine)
+
+
+def test_a_person_walking_into_the_standing_wheelchair_is_a_contact():
+    cfg = K.SceneConfig(methods=("flow",), n_people=0, guide=False)
+    spec = K.bare_spec([K.person_entry("walker", (3.0, 0.0), [(-3.0, 0.0)], speed=1.0)])
+    sc = K.Scene(cfg, spec, 0, (0.0, 0.0, 0.0))
+    for _ in range(12):
+        sc.step_cycle(drive=False)
+    ev = K.contact_events(sc.contacts, sc.world.dt)
+    assert [e["name"] for e in ev] == ["walker"]
+    assert ev[0]["min_clearance"] < 0 and ev[0]["max_toward"] <= 0.0  # the robot stood still
+    st = K.following_stats(sc)
+    assert st["contact_events"] == 1 and st["contact_events_robot_toward"] == 0
+
+
+# ----------------------------------------------------------------------- T-C1 summaries
+def _fake_tc1(rng):
+    rows = []
+    for hz in (1.0, 3.0):
+        for seed in (11, 12, 13, 14):
+            for m in ("flow", "greedy", "greedy_global"):
+                rows.append({"scan_hz": hz, "seed": seed, "method": m,
+                             "mota": float(rng.random()),
+                             "num_switches": float(rng.integers(1, 30)),
+                             "num_fragmentations": float(rng.integers(0, 5)),
+                             "objects_per_scan": 12.0})
+    return pd.DataFrame(rows).sample(frac=1.0, random_state=1)
+
+
+def test_paired_differences_match_a_loop():
+    df = _fake_tc1(np.random.default_rng(2))
+    d = K.paired_differences(df)
+    assert len(d) == 8
+    for _, r in d.iterrows():
+        sel = df[(df.scan_hz == r.scan_hz) & (df.seed == r.seed)]
+        f = sel[sel.method == "flow"].iloc[0]
+        g = sel[sel.method == "greedy"].iloc[0]
+        for m in ("mota", "num_switches", "num_fragmentations"):
+            assert r[m] == pytest.approx(f[m] - g[m])
+            assert r[f"{m}_b"] == g[m]
+
+
+def test_tc1_summary_counts_and_medians():
+    df = _fake_tc1(np.random.default_rng(3))
+    s = K.tc1_summary(df)
+    d = K.paired_differences(df)
+    d3 = d[d.scan_hz == 3.0].sort_values("seed")
+    assert s["n_seeds_3hz"] == 4
+    assert s["d_num_switches_3hz"] == d3.num_switches.tolist()
+    assert s["median_d_num_switches_3hz"] == pytest.approx(np.median(d3.num_switches))
+    assert s["seeds_flow_fewer_switches_3hz"] == int((d3.num_switches < 0).sum())
+    rel = -d3.num_switches / d3.num_switches_b
+    assert s["median_switch_reduction_3hz"] == pytest.approx(np.median(rel))
+    flow3 = df[(df.scan_hz == 3.0) & (df.method == "flow")]
+    assert s["mota_flow_3hz"] == pytest.approx(flow3.mota.mean())
+
+
+# ----------------------------------------------------------------------- failure cases
 def test_failure_occlusion_loses_track():
     r = K.failure_occlusion()
     assert r["hidden_cycles"] == 1
@@ -70,13 +249,26 @@ def test_obstruction_scenarios():
     assert [e["response"] for e in blk["events"]][:2] == ["inform", "stop_and_ask"]
     pas = K.run_obstruction("passers", seed=0, n_cycles=60)
     assert pas["false_alarms"] == 0
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="mode"):
         K.run_obstruction("bogus", seed=0)
 
 
 def test_guide_trial_short():
     r = K.trial_guide(K.SceneConfig(methods=("flow",), n_people=2), seed=0, max_cycles=20)
     assert 0 < r["cycles_tracked"] <= 20
+    assert not r["scene"].cfg.guide_reacquire  # Fig. 3: the run ends with the first loss
     st = K.following_stats(r["scene"])
     assert 0 <= st["guide_tracked_frac"] <= 1
+    assert st["guide_on_true_frac"] <= st["guide_tracked_frac"]
     assert np.isfinite(st["median_guide_dist_m"])
+
+
+def test_pedestrian_coverage_is_consistent():
+    sc = K.run_station(K.SceneConfig(n_people=10, n_cycles=30), seed=1)
+    cov = K.pedestrian_coverage(sc)
+    assert 0 < cov["pedestrians_tracked"] <= cov["pedestrians_seen"] <= 10
+    kinds = sum(cov[f"tracked_{k}"] for k in ("parallel", "crossing", "oblique", "standing"))
+    assert kinds == cov["pedestrians_tracked"]
+    assert cov["frac_pedestrians_tracked"] == pytest.approx(
+        cov["pedestrians_tracked"] / cov["pedestrians_seen"])
+    assert cov["pillar_tracks"] == 0 or cov["pillar_drift_median_m"] >= 0

@@ -15,6 +15,8 @@ from dataclasses import asdict
 import numpy as np
 import pandas as pd
 
+from repro.geometry import wrap_angle
+
 __all__ = [
     "contact_events",
     "following_stats",
@@ -84,10 +86,11 @@ def following_stats(sc, toward_speed: float = 0.1) -> dict:
     re-acquisitions (correct = the re-acquired track lies on the true guide).
     """
     ev = contact_events(sc.contacts, sc.world.dt)
+    toward = [e for e in ev if e["max_toward"] > toward_speed]
+    why = [_contact_context(sc, e) for e in toward]
     on = guide_on_track(sc)
-    gi = [c.gt_names.index("guide") for c in sc.log] if sc.guide is not None else []
-    dist = [float(np.linalg.norm(c.gt_pos[i] - c.pose[:2])) for c, i in zip(sc.log, gi,
-                                                                             strict=True)]
+    dist = [float(np.linalg.norm(c.gt_pos[c.gt_names.index("guide")] - c.pose[:2]))
+            for c in sc.log if "guide" in c.gt_names]
     reacq = [e for e in sc.guide_events if e["kind"] == "reacquired"]
     reacq_ok = sum(1 for e in reacq if on[e["cycle"]])
     gaps = [e["gap_s"] for e in reacq]
@@ -102,7 +105,9 @@ def following_stats(sc, toward_speed: float = 0.1) -> dict:
                                      and e["name"] != "guide"),
         "contact_events_guide": sum(1 for e in ev if e["name"] == "guide"),
         "contact_events_static": sum(1 for e in ev if e["kind"] != "person"),
-        "contact_events_robot_toward": sum(1 for e in ev if e["max_toward"] > toward_speed),
+        "contact_events_robot_toward": len(toward),
+        "contact_events_toward_rav_empty": sum(1 for w in why if w == "rav_empty"),
+        "contact_events_toward_out_of_view": sum(1 for w in why if w == "out_of_view"),
         "contact_steps": sum(e["steps"] for e in ev),
         "min_clearance_m": min((e["min_clearance"] for e in ev), default=0.0),
         "guide_tracked_frac": float(np.mean([c.guide_track >= 0 for c in sc.log])) if sc.log
@@ -118,6 +123,24 @@ def following_stats(sc, toward_speed: float = 0.1) -> dict:
         "guide_given_up": sum(1 for e in sc.guide_events if e["kind"] == "given_up"),
         "rav_empty_cycles": rav_empty,
     }
+
+
+def _contact_context(sc, ev: dict) -> str:
+    """Why a contact with the wheelchair moving toward the object was not avoided, from the
+    last cycle before it: ``out_of_view`` (outside the laser's field of view), ``rav_empty``
+    (every reachable velocity collided already: braking) or ``other``."""
+    ks = [k for k, c in enumerate(sc.log) if c.t <= ev["t_start"]]
+    if not ks:
+        return "other"
+    c = sc.log[ks[-1]]
+    if ev["name"] in c.gt_names:
+        rel = c.gt_pos[c.gt_names.index(ev["name"])] - c.pose[:2]
+        bearing = float(wrap_angle(np.arctan2(rel[1], rel[0]) - c.pose[2]))
+        if abs(bearing) > np.radians(sc.cfg.fov_deg / 2):
+            return "out_of_view"
+    if c.vo is not None and c.vo["rav_empty"]:
+        return "rav_empty"
+    return "other"
 
 
 def person_tracks(sc, method: str = "flow", max_extent: float = 1.2, min_len: int = 3) -> int:

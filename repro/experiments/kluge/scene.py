@@ -205,16 +205,15 @@ class Scene:
 
     # -- control
     def _obstacles(self, objects, ids, tracker):
+        """Scan points of every tracked object with its track's velocity.  The guide is an
+        obstacle like any other (CV: collisions with all moving and static obstacles); it
+        enters the choice of v only through v_g."""
         pts, vel = objects.points, np.zeros_like(objects.points)
         for k, tid in enumerate(ids):
             tr = tracker.tracks[int(tid)]
             if objects.extent[k] < 1.0:  # walls do not move; their cog drifts with perspective
                 vel[objects.labels == k] = tr.velocity()
-        keep = np.ones(len(pts), dtype=bool)
-        if self.guide_track >= 0 and self.guide_track in set(ids.tolist()):
-            k = int(np.flatnonzero(ids == self.guide_track)[0])
-            keep &= objects.labels != k  # the guide is followed, not avoided
-        return pts[keep], vel[keep]
+        return pts, vel
 
     def control(self, objects, ids, tracker):
         p = self.cfg.vo
