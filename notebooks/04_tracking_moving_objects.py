@@ -277,10 +277,10 @@ SUMMARY["T-C1 1Hz median switch reduction"] = tc1_res["median_switch_reduction_1
 SUMMARY["T-C1 1Hz median d MOTA"] = tc1_res["median_d_mota_1hz"]
 
 # %% [markdown]
-# Most switches and fragmentations in our simulation come from occlusions in the crowd (a
-# hidden person's track ends, and both methods lose it alike), and with 0.4 m of motion per
-# scan people rarely come close enough for the greedy choice to go wrong; the per-seed
-# differences above show how often and by how much the flow is ahead.  At 1 Hz (1.2 m per
+# Both methods share most of their ID switches: without coasting, a person hidden in the
+# crowd for one scan loses its track whatever the association (T-C3), and with 0.4 m of
+# motion per scan people rarely come close enough for the greedy choice to go wrong; the
+# per-seed differences above show how often and by how much the flow is ahead.  At 1 Hz (1.2 m per
 # scan, 2.3 m search radius) many correspondences compete inside the search radius; at 15 Hz
 # the two methods are indistinguishable.  The globally greedy variant shows where a
 # difference comes from: the sequential greedy's weakness is its order (an early object takes
