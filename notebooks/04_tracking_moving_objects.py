@@ -50,7 +50,6 @@ import time
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-from tqdm.auto import tqdm
 
 from repro.bench import per_call
 from repro.benchmarks.tracking import cost_growth, crowd_pair, growth_exponent, synthetic_scan
@@ -59,6 +58,7 @@ from repro.experiments import kluge as K
 from repro.paths import figures_dir
 from repro.plotting import kluge as KP
 from repro.plotting.common import savefig
+from repro.progress import progress
 from repro.reference import check, record
 from repro.runner import run_trials, scaled
 from repro.tracking.association import (
@@ -374,7 +374,7 @@ SUMMARY["T-C2 objects per scan"] = tc1_res["objects_per_scan_3hz"]
 
 # %%
 cfg_f4 = K.SceneConfig(n_people=40, n_cycles=247, record_points=True)
-sc_f4 = K.run_station(cfg_f4, seed=0, progress=lambda it: tqdm(it, desc="station"))
+sc_f4 = K.run_station(cfg_f4, seed=0, progress=lambda it: progress(it, desc="station"))
 cfg_a2 = K.SceneConfig(n_people=40, n_cycles=247, methods=("flow",))
 df_a2 = run_trials(K.trial_following, cfg_a2, n_seeds=scaled(10), root_seed=5, workers=2)
 df_a2["followed"] = (df_a2.guide_on_true_frac >= 0.9) & (df_a2.end_guide_dist_m <= 3.0)
@@ -493,7 +493,7 @@ SUMMARY["T-F4 end dist to (30,-10) m"] = tf4["end_dist_to_30_m10"]
 # %%
 MAX_CYCLES = 1100
 runs = [K.trial_guide(K.SceneConfig(methods=("flow",), n_people=6), seed, max_cycles=MAX_CYCLES)
-        for seed in tqdm(range(5), desc="guide runs")]
+        for seed in progress(range(5), desc="guide runs")]
 tab_f3 = pd.DataFrame([{k: r[k] for k in ("cycles_tracked", "cause", "seconds")} for r in runs])
 tab_f3
 
