@@ -34,8 +34,10 @@ $(PKG): $(STAMP) pyproject.toml
 venv: $(PKG)
 
 ## reproduce: execute every notebook in place, refresh figures/, results/ and the README's table
-reproduce: notebooks claims
-	@echo "figures: $$(ls figures/*.png | wc -l) files in figures/"
+reproduce: $(PKG)
+	@start=$$(date +%s); $(MAKE) --no-print-directory notebooks claims || exit 1; \
+	echo "figures: $$(ls figures/*.png | wc -l) files in figures/"; \
+	echo "make reproduce: $$(( $$(date +%s) - start )) s wall"
 
 ## notebooks: pair (jupytext) and execute every notebook in place, writing figures/ and results/
 notebooks: $(PKG)
@@ -52,7 +54,9 @@ claims: $(PKG)
 	$(BIN)/python -m repro claims --readme
 
 ## test: lint, unit and property tests, then every notebook under nbval (leaves the tree clean)
-test: lint unit nbtest
+test: $(PKG)
+	@start=$$(date +%s); $(MAKE) --no-print-directory lint unit nbtest || exit 1; \
+	echo "make test: $$(( $$(date +%s) - start )) s wall"
 
 ## lint: ruff over the package, the tests and the notebooks' py twins
 lint: $(PKG)
