@@ -13,7 +13,7 @@ export MPLBACKEND := Agg
 export PYTHONHASHSEED := 0
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 
-.PHONY: help venv reproduce notebooks claims test unit nbtest lint lab lock bench clean
+.PHONY: help venv reproduce notebooks claims test unit nbtest lint lab lock bench clean robustness
 
 ## help: list the targets
 help:
@@ -50,6 +50,10 @@ notebooks: $(PKG)
 claims: $(PKG)
 	$(BIN)/python -m repro claims --check
 	$(BIN)/python -m repro claims --readme
+
+## robustness: vary each paper's open choices, recompute its verdicts (results/robustness/)
+robustness: $(PKG)
+	REPRO_PROGRESS=plain $(BIN)/python -m repro.robustness
 
 ## test: lint, unit and property tests, then every notebook under nbval (leaves the tree clean)
 test: lint unit nbtest

@@ -7,7 +7,6 @@ line on stderr and exit with status 2.
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 from pathlib import Path
 
@@ -126,6 +125,7 @@ def _bench(args) -> int:
 
 
 def _run(args) -> int:
+    from repro.experiments import EXPERIMENTS, trial_and_config
     from repro.runner import (
         ResultsFileError,
         ResultsLockedError,
@@ -134,19 +134,16 @@ def _run(args) -> int:
         run_trials,
     )
 
+    if args.experiment not in EXPERIMENTS:
+        raise CLIError(f"no experiment {args.experiment!r}; available: "
+                       f"{', '.join(EXPERIMENTS)}")
     try:
-        mod = importlib.import_module(f"repro.experiments.{args.experiment}")
-    except ModuleNotFoundError:
-        names = sorted(p.stem for p in (ROOT / "repro" / "experiments").glob("[a-z]*.py"))
-        raise CLIError(f"no experiment {args.experiment!r}; available: {', '.join(names)}"
-                       ) from None
-    trial_name = args.trial
-    if not hasattr(mod, trial_name):
-        raise CLIError(f"experiment {args.experiment!r} has no function {trial_name!r}")
-    config_factory = getattr(mod, "default_config", None)
-    config = config_factory() if config_factory else None
+        trial_fn, config = trial_and_config(args.experiment, args.trial)
+        config = _with_settings(config, args.set or ())
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
     try:
-        df = run_trials(getattr(mod, trial_name), config, args.seeds, root_seed=args.root_seed,
+        df = run_trials(trial_fn, config, args.seeds, root_seed=args.root_seed,
                         workers=args.workers, scheduler=args.scheduler, out=args.out,
                         lock_timeout=args.lock_timeout)
     except (ResultsFileError, ResultsLockedError, SchedulerError, ValueError, TypeError) as exc:
@@ -158,6 +155,37 @@ def _run(args) -> int:
         return 1
     print(df.describe().T.to_string() if len(df) else "no results")
     return 0
+
+
+def _with_settings(config, settings):
+    """``config`` with each ``key=value`` of ``settings`` replaced (value: a Python literal,
+    else a string); an unknown key or a non-dataclass config is one ValueError."""
+    import ast
+    import dataclasses
+
+    changes = {}
+    for item in settings:
+        key, sep, text = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"--set {item!r}: expected key=value")
+        try:
+            changes[key] = ast.literal_eval(text)
+        except (ValueError, SyntaxError):
+            changes[key] = text
+    if not changes:
+        return config
+    if not dataclasses.is_dataclass(config):
+        raise ValueError(f"--set: the config of this trial ({type(config).__name__}) has no "
+                         "fields to set")
+    names = {f.name for f in dataclasses.fields(config)}
+    for key in changes:
+        if key not in names:
+            raise ValueError(f"--set {key}: {type(config).__name__} has no field {key!r}; "
+                             f"fields: {', '.join(sorted(names))}")
+    try:
+        return dataclasses.replace(config, **changes)
+    except TypeError as exc:
+        raise ValueError(f"--set: {exc}") from None
 
 
 def _figures(args) -> int:
@@ -198,9 +226,20 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="run benchmarks (all, or the modules named)")
     b.add_argument("names", nargs="*")
     b.set_defaults(func=_bench)
-    r = sub.add_parser("run", help="run an experiment's trials over seeds")
-    r.add_argument("experiment")
-    r.add_argument("--trial", default="trial")
+    from repro.experiments import EXPERIMENTS
+
+    listing = "; ".join(f"{name}: {', '.join(trials)}"
+                        for name, (_, trials) in EXPERIMENTS.items())
+    r = sub.add_parser("run", help="run an experiment's trials over seeds",
+                       description="Run one trial function of an experiment over seeds and "
+                       f"print a summary. Experiments and their trials: {listing}.")
+    r.add_argument("experiment", metavar="EXPERIMENT",
+                   help=f"one of: {', '.join(EXPERIMENTS)}")
+    r.add_argument("--trial", default=None,
+                   help=f"the trial to run (default: the first listed); {listing}")
+    r.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a field of the default config (a Python literal, else a "
+                        "string; repeatable), e.g. --set n_cycles=10")
     r.add_argument("--seeds", type=int, default=10)
     r.add_argument("--root-seed", type=int, default=0)
     r.add_argument("--workers", type=int, default=None)

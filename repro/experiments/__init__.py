@@ -1,1 +1,41 @@
-"""One module per paper: typed configs with the paper's parameters and trial(config, seed)."""
+"""One module per paper: typed configs with the paper's parameters and trial(config, seed).
+
+:data:`EXPERIMENTS` is the registry of what ``python -m repro run NAME`` offers: the module
+(or package) of each paper's experiments and the names of its trials. Each registered module
+exposes ``default_config()`` and ``TRIALS`` (name -> ``trial(config, seed)``), and optionally
+``TRIAL_CONFIGS`` (name -> config factory) for trials that take another config type. Helper
+modules (``martin_map``, ``martin_sensor``, ...) are not registered. The trial names are
+listed here so that ``--help`` need not import every experiment; a test checks they match
+each module's ``TRIALS``.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+EXPERIMENTS: dict[str, tuple[str, tuple[str, ...]]] = {
+    "martin": ("repro.experiments.martin", ("state_changes", "localization")),
+    "krose": ("repro.experiments.krose", ("risk", "markov", "change")),
+    "porta": ("repro.experiments.porta", ("trial",)),
+    "kluge": ("repro.experiments.kluge", ("tc1", "following", "guide")),
+    "humanoid": ("repro.experiments.humanoid", ("pnp", "open_loop", "closed_loop")),
+}
+
+
+def load(name: str):
+    """The module of experiment ``name`` (a key of :data:`EXPERIMENTS`)."""
+    if name not in EXPERIMENTS:
+        raise ValueError(f"no experiment {name!r}; available: {', '.join(EXPERIMENTS)}")
+    return importlib.import_module(EXPERIMENTS[name][0])
+
+
+def trial_and_config(name: str, trial: str | None = None):
+    """``(trial function, default config)`` of trial ``trial`` (default: the first listed)."""
+    mod = load(name)
+    names = EXPERIMENTS[name][1]
+    trial = names[0] if trial is None else trial
+    if trial not in mod.TRIALS:
+        raise ValueError(f"experiment {name!r} has no trial {trial!r}; choose from: "
+                         f"{', '.join(names)}")
+    factory = getattr(mod, "TRIAL_CONFIGS", {}).get(trial, mod.default_config)
+    return mod.TRIALS[trial], factory()

@@ -496,3 +496,24 @@ def trial_localization(cfg: MartinConfig, seed: int) -> list[dict]:
                 "degenerate": filt.n_degenerate,
             })
     return rows
+
+
+# --------------------------------------------------------------------------- command line
+
+def default_config() -> MartinConfig:
+    return MartinConfig()
+
+
+TRIALS = {"state_changes": trial_state_changes, "localization": trial_localization}
+
+
+def state_change_summary(df) -> dict:
+    """The recorded M-C1 numbers of the corridor walks ``df`` (rows of
+    :func:`trial_state_changes`, one per seed): mean / std accuracy, the pooled accuracy over
+    all stops, mean recall and the wrong stops by kind."""
+    return {"accuracy_mean": float(df["accuracy"].mean()),
+            "accuracy_std": float(df["accuracy"].std()),
+            "pooled": float(df["n_correct"].sum() / df["n_stops"].sum()),
+            "recall_mean": float(df["recall"].mean()), "n_seeds": int(len(df)),
+            "n_stops": int(df["n_stops"].sum()), "n_same_node": int(df["n_same_node"].sum()),
+            "n_skipped": int(df["n_skipped"].sum())}

@@ -516,3 +516,6 @@ def merged_choices(cfg: PortaConfig, n_seeds: int, tests=(0, 1), root_seed: int 
     df = pd.DataFrame(rows)
     df["same_choice"] = df["chosen_literal"] == df["chosen_merged"]
     return df
+
+
+TRIALS = {"trial": trial}  # the command line's trials (repro.experiments.EXPERIMENTS)

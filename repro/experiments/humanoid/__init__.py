@@ -11,4 +11,10 @@ from repro.experiments.humanoid.perception import __all__ as _perception_all
 from repro.experiments.humanoid.walking import *  # noqa: F403
 from repro.experiments.humanoid.walking import __all__ as _walking_all
 
-__all__ = [*_perception_all, *_walking_all, "ROUNDING", "SIDES"]
+__all__ = [*_perception_all, *_walking_all, "ROUNDING", "SIDES", "TRIALS", "TRIAL_CONFIGS"]
+
+# the command line's trials (repro.experiments.EXPERIMENTS); the walks take a WalkConfig
+TRIALS = {"pnp": trial, "open_loop": open_loop_trial,  # noqa: F405
+          "closed_loop": closed_loop_trial}  # noqa: F405
+TRIAL_CONFIGS = {"open_loop": WalkConfig,  # noqa: F405
+                 "closed_loop": lambda: walk_config(task="reach", controller="persistent")}  # noqa: F405

@@ -65,4 +65,13 @@ __all__ = [
     "paired_differences",
     "tc1_summary",
     "config_dict",
+    "default_config",
+    "TRIALS",
 ]
+
+
+def default_config() -> SceneConfig:
+    return SceneConfig()
+
+
+TRIALS = {"tc1": trial_tc1, "following": trial_following, "guide": trial_guide}  # command line

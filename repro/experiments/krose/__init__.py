@@ -9,4 +9,6 @@ from repro.experiments.krose.config import H_GRID, KroseConfig, default_config
 from repro.experiments.krose.study import change_trial, markov_trial, risk_trial, trial
 
 __all__ = ["KroseConfig", "default_config", "H_GRID", "trial", "risk_trial", "markov_trial",
-           "change_trial"]
+           "change_trial", "TRIALS"]
+
+TRIALS = {"risk": risk_trial, "markov": markov_trial, "change": change_trial}  # command line
