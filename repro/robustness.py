@@ -65,6 +65,7 @@ class Study:
     root_seed: int
     choices: tuple[Choice, ...]
     n_joint: int = 3
+    workers: int | None = None  # 1: in this process (keeps the experiment's model caches)
     notes: dict = field(default_factory=dict)
 
 
@@ -172,7 +173,8 @@ def run_study(study: Study, n_seeds: int | None = None, n_joint: int | None = No
         for name, v in s["changes"].items():
             cfg = with_field(cfg, name, v)
         t = time.perf_counter()
-        df = run_trials(study.trial, cfg, n, root_seed=study.root_seed, workers=workers)
+        df = run_trials(study.trial, cfg, n, root_seed=study.root_seed,
+                        workers=study.workers if workers is None else workers)
         v = verdicts(study.summarise(df), study.letter)
         rows.append({"kind": s["kind"], "changes": {a: _plain(b) for a, b in s["changes"].items()},
                      "verdicts": v, "seconds": round(time.perf_counter() - t, 1)})
@@ -246,7 +248,7 @@ def _h_study() -> Study:
 
     return Study(
         "H", ("H-F1",), HW.open_loop_trial, HW.walk_config,
-        lambda df: {"H-F1": HW.summarise_f1(df)}, n_seeds=16, root_seed=1,
+        lambda df: {"H-F1": HW.summarise_f1(df)}, n_seeds=24, root_seed=1,
         choices=(
             Choice("slippage.mu_theta", tuple(np.radians(d) for d in (-0.5, -1.0, -1.5)),
                    "nb 05, Reconstruction: slip yaw N(-1.0 deg, 1.5 deg) per step"),
@@ -254,8 +256,7 @@ def _h_study() -> Study:
                    "nb 05, Reconstruction: slip yaw spread"),
             Choice("slippage.mu_side", (-0.0015, -0.003, -0.006),
                    "nb 05, Reconstruction: sideways slip N(-0.3, 0.5) cm"),
-        ), n_joint=2,
-        notes={"deviation": "16 walks (two groups of 8) instead of the notebook's 24"})
+        ), n_joint=2)
 
 
 def _t_study() -> Study:
@@ -291,7 +292,24 @@ def _m_study() -> Study:
         notes={"deviation": "8 seeds instead of the notebook's 20"})
 
 
-STUDIES: dict[str, Callable[[], Study]] = {"H": _h_study, "T": _t_study, "M": _m_study}
+def _k_study() -> Study:
+    from repro.experiments.krose import KroseConfig, analysis, study
+
+    return Study(
+        "K", ("K-C1",), study.risk_trial, KroseConfig,
+        lambda df: {"K-C1": analysis.c1_summary(df)}, n_seeds=4, root_seed=11,
+        choices=(
+            Choice("n_people", (2, 4, 8), "nb 02, Reconstruction: test runs (our choices)"),
+            Choice("heading_sigma_deg", (3.0, 6.0),
+                   "nb 02, Reconstruction: compass error (our choice)"),
+        ), n_joint=0, workers=1,
+        notes={"deviation": "4 test runs instead of the notebook's 8; each setting retrains "
+                            "the models (about 2.5 min), so only test-side choices with one "
+                            "or two other values"})
+
+
+STUDIES: dict[str, Callable[[], Study]] = {"H": _h_study, "T": _t_study, "M": _m_study,
+                                           "K": _k_study}
 
 
 def main(argv: list[str] | None = None) -> int:
