@@ -66,6 +66,7 @@ class Study:
     choices: tuple[Choice, ...]
     n_joint: int = 3
     workers: int | None = None  # 1: in this process (keeps the experiment's model caches)
+    run: Callable[[Any, int], pd.DataFrame] | None = None  # (config, n_seeds) -> trials
     notes: dict = field(default_factory=dict)
 
 
@@ -173,8 +174,11 @@ def run_study(study: Study, n_seeds: int | None = None, n_joint: int | None = No
         for name, v in s["changes"].items():
             cfg = with_field(cfg, name, v)
         t = time.perf_counter()
-        df = run_trials(study.trial, cfg, n, root_seed=study.root_seed,
-                        workers=study.workers if workers is None else workers)
+        if study.run is not None:
+            df = study.run(cfg, n)
+        else:
+            df = run_trials(study.trial, cfg, n, root_seed=study.root_seed,
+                            workers=study.workers if workers is None else workers)
         v = verdicts(study.summarise(df), study.letter)
         rows.append({"kind": s["kind"], "changes": {a: _plain(b) for a, b in s["changes"].items()},
                      "verdicts": v, "seconds": round(time.perf_counter() - t, 1)})
@@ -308,8 +312,27 @@ def _k_study() -> Study:
                             "or two other values"})
 
 
+def _p_study() -> Study:
+    from repro.experiments import porta
+
+    def summarise(df):
+        many = lambda d: {f"{k}_many": v for k, v in d.items()}  # noqa: E731
+        return {"P-F3": many(porta.error_summary(df)), "P-C1": many(porta.success_summary(df))}
+
+    return Study(
+        "P", ("P-F3", "P-C1"), porta.trial, porta.default_config, summarise,
+        n_seeds=100, root_seed=1,
+        run=lambda cfg, n: porta.run_policies(cfg, n, root_seed=1, progress=False),
+        choices=(
+            Choice("n_particles", (75, 100, 150), "paper: 'up to 150 particles'"),
+            Choice("trigger_var", (0.01, 0.02, 0.04), "nb 03, Reconstruction: trigger"),
+            Choice("sigma_xy", (0.25, 0.375, 0.5), "nb 03, Reconstruction: phi's spread"),
+            Choice("pixel_noise", (1.5, 3.0, 6.0), "nb 03, Reconstruction: image noise"),
+        ), n_joint=2)
+
+
 STUDIES: dict[str, Callable[[], Study]] = {"H": _h_study, "T": _t_study, "M": _m_study,
-                                           "K": _k_study}
+                                           "K": _k_study, "P": _p_study}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -519,3 +519,17 @@ def merged_choices(cfg: PortaConfig, n_seeds: int, tests=(0, 1), root_seed: int 
 
 
 TRIALS = {"trial": trial}  # the command line's trials (repro.experiments.EXPERIMENTS)
+
+
+def error_summary(df) -> dict:
+    """P-F3 numbers of the runs ``df`` (:func:`run_policies`): mean error (cm) after the first
+    image over all policies, and after 4 images per policy (``error_img4_cm_<policy>``)."""
+    e = df.groupby(["policy", "image"])["error_cm"].mean()
+    return {"error_img1_cm": float(df[df["image"] == 1]["error_cm"].mean()),
+            **{f"error_img4_cm_{p}": float(e[p, 4]) for p in df["policy"].unique()}}
+
+
+def success_summary(df, moves: int = 3) -> dict:
+    """P-C1 numbers of the runs ``df``: success ratio per policy after ``moves`` camera
+    movements (``success_<policy>``)."""
+    return {f"success_{p}": float(v) for p, v in success_after(df, moves).items()}
