@@ -210,7 +210,7 @@ def robustness_path(letter: str, directory: Path | None = None) -> Path:
 
 
 def _fmt(v: Any) -> str:
-    return f"{v:g}" if isinstance(v, float) else str(v)
+    return f"{v:.3g}" if isinstance(v, float) else str(v)
 
 
 def summarise_item(rec: dict, item: str) -> dict | None:
@@ -226,7 +226,8 @@ def summarise_item(rec: dict, item: str) -> dict | None:
 
 def robustness_text(item: str, directory: Path | None = None) -> str | None:
     """The robustness column of ``item``: e.g. "holds in 7 of 9 settings; flips to partly
-    when n_people = 60"; None if no robustness study covers it."""
+    when n_people = 60" ("holds": the verdict is the one at our setting, which the table
+    shows); None if no robustness study covers it."""
     letter = item.split("-", 1)[0]
     path = robustness_path(letter, directory)
     if not path.exists():
@@ -234,7 +235,7 @@ def robustness_text(item: str, directory: Path | None = None) -> str | None:
     s = summarise_item(json.loads(path.read_text()), item)
     if s is None:
         return None
-    text = f"{s['verdict']} in {s['n_same']} of {s['n']} settings"
+    text = f"holds in {s['n_same']} of {s['n']} settings"
     if not s["flips"]:
         return text
     parts = []
@@ -321,14 +322,16 @@ def _p_study() -> Study:
 
     return Study(
         "P", ("P-F3", "P-C1"), porta.trial, porta.default_config, summarise,
-        n_seeds=100, root_seed=1,
+        n_seeds=40, root_seed=1,
         run=lambda cfg, n: porta.run_policies(cfg, n, root_seed=1, progress=False),
         choices=(
             Choice("n_particles", (75, 100, 150), "paper: 'up to 150 particles'"),
             Choice("trigger_var", (0.01, 0.02, 0.04), "nb 03, Reconstruction: trigger"),
             Choice("sigma_xy", (0.25, 0.375, 0.5), "nb 03, Reconstruction: phi's spread"),
             Choice("pixel_noise", (1.5, 3.0, 6.0), "nb 03, Reconstruction: image noise"),
-        ), n_joint=2)
+        ), n_joint=2,
+        notes={"deviation": "40 runs per test position and policy instead of the "
+                            "notebook's 100, to fit the time budget"})
 
 
 STUDIES: dict[str, Callable[[], Study]] = {"H": _h_study, "T": _t_study, "M": _m_study,

@@ -40,7 +40,7 @@ def test_tiny_study_recomputes_the_verdict_with_the_table_rule(out):
     text = R.robustness_text("H-F1")
     v0 = rec["settings"][0]["verdicts"]["H-F1"]["verdict"]
     n_same = sum(r["verdicts"]["H-F1"]["verdict"] == v0 for r in rec["settings"])
-    assert text.startswith(f"{v0} in {n_same} of 2 settings")
+    assert text.startswith(f"holds in {n_same} of 2 settings")
     assert ("flips to" in text) == (n_same == 1)
     assert R.robustness_text("H-C1") is None and R.robustness_text("K-C1") is None
 
