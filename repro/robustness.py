@@ -238,12 +238,15 @@ def robustness_text(item: str, directory: Path | None = None) -> str | None:
     text = f"holds in {s['n_same']} of {s['n']} settings"
     if not s["flips"]:
         return text
-    parts = []
-    for r in s["flips"][:3]:
+    by_verdict: dict[str, list[str]] = {}
+    for r in s["flips"]:
         when = " and ".join(f"{k} = {_fmt(v)}" for k, v in r["changes"].items())
-        parts.append(f"{r['verdicts'][item]['verdict']} when {when}")
-    more = len(s["flips"]) - 3
-    return text + "; flips to " + "; ".join(parts) + (f"; {more} more" if more > 0 else "")
+        by_verdict.setdefault(r["verdicts"][item]["verdict"], []).append(when)
+    parts = []
+    for verdict, whens in by_verdict.items():
+        shown = whens if len(whens) <= 3 else [*whens[:2], f"{len(whens) - 2} more settings"]
+        parts.append(f"{verdict} when {' or '.join(shown)}")
+    return text + "; flips to " + "; to ".join(parts)
 
 
 # ------------------------------------------------------------------------------ the studies
