@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import subprocess
 import sys
 import tempfile
 import time
@@ -351,13 +352,20 @@ def main(argv: list[str] | None = None) -> int:
             print(f"error: no robustness study {L!r}; available: {', '.join(STUDIES)}",
                   file=sys.stderr)
             return 2
+    # a serial study (workers=1: one process keeps its models cached) runs in a child process
+    # beside the others, which use the worker pool: the two cores stay busy
+    serial = [L for L in letters if STUDIES[L]().workers == 1] if len(letters) > 1 else []
+    child = (subprocess.Popen([sys.executable, "-m", "repro.robustness", *serial])
+             if serial else None)
     for L in letters:
+        if L in serial:
+            continue
         study = STUDIES[L]()
         rec = run_study(study)
         savefig(plot_robustness(rec), f"{L}-robustness")
         for item in study.items:
             print(f"{item}: {robustness_text(item)} ({rec['seconds']:.0f} s)")
-    return 0
+    return child.wait() if child else 0
 
 
 if __name__ == "__main__":

@@ -79,3 +79,9 @@ def test_plot(out):
 
     fig = plot_robustness(rec)
     assert len(fig.axes) == 1
+
+
+def test_unknown_study_is_one_line(capsys):
+    assert R.main(["Z"]) == 2
+    assert capsys.readouterr().err.strip() == ("error: no robustness study 'Z'; available: "
+                                               "H, T, M, K, P")
