@@ -5,6 +5,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 
 VERDICT_Y = {"not reproduced": 0, "partly": 1, "reproduced": 2}
+MARKERS = ("o", "s", "^", "D")
 COLOURS = {"not reproduced": "tab:red", "partly": "tab:orange", "reproduced": "tab:green"}
 
 
@@ -23,6 +24,7 @@ def plot_robustness(rec: dict):
     fig, axes = plt.subplots(1, n, figsize=(3.0 * n, 2.6), sharey=True, squeeze=False)
     axes = axes[0]
     offsets = {it: (k - (len(items) - 1) / 2) * 0.12 for k, it in enumerate(items)}
+    marker = {it: MARKERS[k % len(MARKERS)] for k, it in enumerate(items)}
     for ax, c in zip(axes, choices, strict=False):
         for j, v in enumerate(c["values"]):
             row = ours if v == c["ours"] else next(
@@ -33,8 +35,8 @@ def plot_robustness(rec: dict):
             for it in items:
                 verdict = row["verdicts"][it]["verdict"]
                 ax.scatter(j, VERDICT_Y[verdict] + offsets[it], color=COLOURS[verdict], s=60,
-                           edgecolor="k" if v == c["ours"] else "none", linewidth=1.5,
-                           label=it if j == 0 else None)
+                           marker=marker[it], edgecolor="k" if v == c["ours"] else "none",
+                           linewidth=1.5)
         ax.set_xticks(range(len(c["values"])), [_fmt(v) for v in c["values"]])
         ax.set_xlim(-0.5, len(c["values"]) - 0.5)
         ax.set_title(c["name"], fontsize=9)
@@ -43,10 +45,15 @@ def plot_robustness(rec: dict):
         for j, r in enumerate(joint):
             for it in items:
                 verdict = r["verdicts"][it]["verdict"]
-                ax.scatter(j, VERDICT_Y[verdict] + offsets[it], color=COLOURS[verdict], s=60)
+                ax.scatter(j, VERDICT_Y[verdict] + offsets[it], color=COLOURS[verdict], s=60,
+                           marker=marker[it])
         ax.set_xticks(range(len(joint)), [f"J{j + 1}" for j in range(len(joint))])
         ax.set_xlim(-0.5, len(joint) - 0.5)
         ax.set_title("random joint draws", fontsize=9)
+    if len(items) > 1:
+        for it in items:
+            axes[0].scatter([], [], marker=marker[it], color="grey", label=it)
+        axes[0].legend(fontsize=8, loc="upper left")
     axes[0].set_yticks(list(VERDICT_Y.values()), list(VERDICT_Y))
     axes[0].set_ylim(-0.5, 2.5)
     fig.suptitle(f"{rec['letter']}: verdicts of {', '.join(items)} over the open choices "
