@@ -400,14 +400,20 @@ def summary_line(df: pd.DataFrame) -> str:
 
 
 def claims_markdown(path: Path | None = None) -> str:
-    """The reproduction table as Markdown in paper order, with a count line and a legend."""
+    """The reproduction table as Markdown in paper order, with a count line, a legend and the
+    robustness column (:func:`repro.robustness.robustness_text`, from ``make robustness``)."""
     from repro.reference import CLAIMS_FILE
+    from repro.robustness import robustness_text
 
     df = load_claims(CLAIMS_FILE if path is None else path)
     df = df.iloc[sorted(range(len(df)), key=lambda i: item_order(df.iloc[i]["item"]))]
+    df = df.assign(robustness=[robustness_text(i) or ("n/a" if v == "n/a" else "not studied")
+                               for i, v in zip(df["item"], df["verdict"], strict=True)])
+    cols = [*CLAIM_COLUMNS, "robustness"]
     legend = "; ".join(f"**{v}**: {LEGEND[v]}" for v in VERDICTS)
-    head = (f"{summary_line(df)}.\n\n{legend}.\n\n"
-            "| " + " | ".join(CLAIM_COLUMNS) + " |\n|" + "---|" * len(CLAIM_COLUMNS) + "\n")
+    head = (f"{summary_line(df)}.\n\n{legend}. **robustness**: how many settings of the choices "
+            "the paper leaves open give the same verdict (`make robustness`).\n\n"
+            "| " + " | ".join(cols) + " |\n|" + "---|" * len(cols) + "\n")
     body = "".join("| " + " | ".join(str(r[c]).replace("|", "\\|").replace("\n", " ")
-                                     for c in CLAIM_COLUMNS) + " |\n" for _, r in df.iterrows())
+                                     for c in cols) + " |\n" for _, r in df.iterrows())
     return head + body
