@@ -14,6 +14,10 @@
 # %% [markdown]
 # # 05 · Persistent visual localization of a humanoid robot (Martínez, Castelán, Arechavaleta)
 #
+# *P. A. Martínez, M. Castelán, G. Arechavaleta: "Vision based persistent localization of a
+# humanoid robot for locomotion tasks". International Journal of Applied Mathematics and
+# Computer Science 26(3), 2016.*
+#
 # A small humanoid (NAO) localizes itself with one camera: it matches 3-D map points to image
 # features and solves the perspective-n-point (PnP) problem. That only works while enough map
 # points stay in view, and a walking robot drifts (foot slippage) until they do not: it
@@ -42,7 +46,7 @@
 #
 # Part 2 (walking pattern generator, Algorithm 1, Figs. 1 and 7) follows below the items.
 
-# %%
+# %% tags=["hide-input"]
 # %matplotlib inline
 import matplotlib.pyplot as plt
 import numpy as np
@@ -153,7 +157,7 @@ fig = HP.plot_pnp_errors(pnp)
 savefig(fig, "H-M1_pnp_errors", dpi=80)
 plt.show()
 
-# %%
+# %% tags=["hide-input"]
 m1 = {"pos_err_noisefree_m": float(pnp.loc[pnp.sigma_px == 0, "pos_err_m"].max()),
       "median_pos_err_1px_m": float(summary_pnp.loc[1.0, "pos_err_m"]),
       "median_head_err_1px_deg": float(summary_pnp.loc[1.0, "head_err_deg"]),
@@ -227,6 +231,31 @@ record("H-M1", m1)
 # side directions, and (hypothesis) that rotating a cloud rotates all three directions by the
 # same angle.
 
+# %% [markdown]
+# ### Eqs 1-3 in a few lines of numpy
+#
+# Before the package does it, the three directions written out for the reader: eq 1 is an
+# eigen-decomposition of the $2 \times 2$ matrix $\mathbf X^T \mathbf X$, eq 2 the sign of the
+# second rotated coordinate, eq 3 the two halves, each decomposed like eq 1. The angle of a
+# leading eigenvector is taken with `atan2` after turning it forward ($z > 0$), as above.
+
+# %%
+def directions_by_hand(X):
+    """(theta_l, theta_m, theta_r) of eqs 1-3 for walking-plane points X (n, 2), columns (x, z)."""
+    def leading(A):
+        _, V = np.linalg.eigh(A.T @ A)          # eq 1: A^T A = P Lambda P^T, ascending
+        p = V[:, -1]                            # leading eigenvector
+        return p if p[1] > 0 else -p            # oriented forward (z > 0)
+
+    p = leading(X)
+    P = np.column_stack([p, [-p[1], p[0]]])     # leading, then its left normal
+    Xr = X @ P                                  # X' = P^T X^T, one row per point
+    t = Xr[:, 1] > 1e-12 * np.linalg.norm(X, axis=1)   # eq 2: 1 = left of the principal axis
+    X_l, X_r = Xr[t] @ P.T, Xr[~t] @ P.T        # eq 3, zero rows dropped, rotated back
+    thetas = [np.arctan2(*leading(A)[::-1]) for A in (X_l, X, X_r)]
+    return np.array(thetas)
+
+
 # %%
 X0, _ = walking_plane(pts1, pose0, cam.eye_height)
 d0 = promising_directions(X0)
@@ -235,6 +264,12 @@ print(f"eq 1 (about the camera): theta_l, theta_m, theta_r = "
       f"{np.degrees(d0.thetas).round(1)} deg")
 print(f"centred covariance instead: theta_m = {np.degrees(dc.theta_m):.1f} deg "
       "(parallel to the wall)")
+
+# %% tags=["hide-input"]
+# the reader's eqs 1-3 against the package, on the same points
+np.testing.assert_allclose(directions_by_hand(X0), d0.thetas, rtol=0, atol=1e-12)
+np.testing.assert_allclose(directions_by_hand(X0 - X0.mean(axis=0)), dc.thetas, rtol=0, atol=1e-12)
+print("directions_by_hand == promising_directions (to 1e-12 rad)")
 
 # %% [markdown]
 # ## H-F2 · Promising directions in two scenarios (Fig. 2)
@@ -266,7 +301,7 @@ fig = HP.plot_directions(panels)
 savefig(fig, "H-F2_directions", dpi=80)
 plt.show()
 
-# %%
+# %% tags=["hide-input"]
 f2 = {}
 for sit in ("start", "walked"):
     for sc in (1, 2):
@@ -371,7 +406,7 @@ savefig(fig, "H-F3_weights", dpi=80)
 plt.show()
 print({k: round(v, 3) for k, v in f3.items()})
 
-# %%
+# %% tags=["hide-input"]
 check("H-F3/dist_e_peak", f3["dist_e_peak"])
 check("H-F3/dist_d_peak", f3["dist_d_peak"])
 check("H-F3/dist_crossing", f3["dist_crossing"])
@@ -437,7 +472,7 @@ print("single printed inputs that, changed alone, would make scenario 2 follow:"
 # The cells above print these numbers from the computation; the sentences here repeat them
 # for reading and the reproduction-table row is rendered from the recorded values.
 
-# %%
+# %% tags=["hide-input"]
 tr = {f"t1_s{r.scenario}_{r.direction[0]}": float(r.f_recomputed) for r in t1.itertuples()}
 bad = t1[~t1["follows_within_rounding"]]
 tr.update({
@@ -480,7 +515,7 @@ fig = HP.plot_table1(t1, {sc: ev.f for sc, ev in evals.items()})
 savefig(fig, "H-T1_goodness", dpi=80)
 plt.show()
 
-# %%
+# %% tags=["hide-input"]
 t1s = {"s1_best": SIDES[evals[1].best], "s2_best": SIDES[evals[2].best]}
 for sc, ev in evals.items():
     for k, side in enumerate(SIDES):
@@ -519,7 +554,7 @@ f4 = {"n_views": int(np.isfinite(d_all).sum()), "n_views_d_gt1": int((d_all > 1)
       "d_min": float(np.nanmin(d_all)), "d_max": float(np.nanmax(d_all))}
 print(f4)
 
-# %%
+# %% tags=["hide-input"]
 check("H-F4/n_views_d_gt1", f4["n_views_d_gt1"])
 record("H-F4", f4)
 
@@ -626,7 +661,7 @@ wpg_res = {"min_zmp_margin_m": float(demo["margins"].min()), "n_qps": len(demo["
            "a33": float(ct.A[2, 2])}
 print({k: (round(v, 5) if isinstance(v, float) else v) for k, v in wpg_res.items()})
 
-# %%
+# %% tags=["hide-input"]
 check("H-WPG/min_zmp_margin_m", wpg_res["min_zmp_margin_m"])
 check("H-WPG/preview_settled_err_m", wpg_res["preview_settled_err_m"])
 record("H-WPG", wpg_res)
@@ -688,7 +723,7 @@ fig = HP.plot_open_loop(runs_f1, HW.left_cluster_points(H.room()),
 savefig(fig, "H-F1_open_loop_walks", dpi=80)
 plt.show()
 
-# %%
+# %% tags=["hide-input"]
 check("H-F1/n_walks", f1["n_walks"])
 record("H-F1", f1)
 
@@ -739,7 +774,7 @@ f7 = {"pers_success": sum(v for k, v in ok.items() if k[1] == "persistent"),
       "v_max": cp.v_max, "circle_max_time": HW.CIRCLE_MAX_TIME, "seed": seed_f7}
 f7
 
-# %%
+# %% tags=["hide-input"]
 record("H-F7", f7)
 
 # %% [markdown]
@@ -765,7 +800,7 @@ for task in ("reach", "circle"):
 df_c1 = pd.concat(frames, ignore_index=True)
 df_c1.groupby(["task", "controller"])[["success", "lost"]].mean()
 
-# %%
+# %% tags=["hide-input"]
 g = df_c1.groupby(["task", "controller"])
 c1 = {"n_seeds": n_c1,
       "pers_reach": float(g["success"].mean()["reach", "persistent"]),
@@ -853,7 +888,7 @@ print(bench_table(bench_humanoid.run_wpg(quick=True)))
 #   >= 90% of the runs of each task; partly if persistent's success rate exceeds centroid's
 #   by >= 30 points in at least one task.
 
-# %%
+# %% tags=["hide-input"]
 write_claims("H")
 rows_h = render_rows("H")
 rows_h[["item", "paper", "ours", "verdict"]]
@@ -861,7 +896,7 @@ rows_h[["item", "paper", "ours", "verdict"]]
 # %%
 rows_h[["item", "criterion", "explanation"]]
 
-# %%
+# %% tags=["hide-input"]
 # NBVAL_CHECK_OUTPUT
 summary = {
     "H-M1 noise-free position error < 1e-6 m": m1["pos_err_noisefree_m"] < 1e-6,
