@@ -14,6 +14,10 @@
 # %% [markdown]
 # # 02 · Omnidirectional appearance-based localization (Kröse, Vlassis, Bunschoten 2002)
 #
+# *B. J. A. Kröse, N. Vlassis, R. Bunschoten: "Omnidirectional vision for appearance-based
+# robot localization". In G. D. Hager, H. I. Christensen, H. Bunke, R. Klein (eds.), Sensor
+# Based Intelligent Robots, LNCS 2238, pp. 39-50, Springer, 2002.*
+#
 # A robot with a **panoramic camera** does not build a geometric map. It keeps a set of
 # panoramic images taken at known positions and models the images *as a function of the
 # position*: an appearance model. An image has thousands of pixels, so it is first reduced to a
@@ -36,7 +40,7 @@
 # | K-M2 | the model in use: grid Markov localization along a test run, PCA vs supervised |
 # | K-C1 | the paper's claim: the supervised projection localizes better than PCA for the same q |
 
-# %%
+# %% tags=["hide-input"]
 # %matplotlib inline
 import matplotlib.pyplot as plt
 import numpy as np
@@ -146,6 +150,30 @@ cfg
 #   $h$ to zero (the nearest-neighbour limit), so we do not.
 
 # %% [markdown]
+# ## The posterior of eqs 6-8 in numpy
+#
+# The whole observation model, written straight from the formulas for the reader (no log
+# space, so only for small examples): the two Gaussian kernels of eq 8, the joint density of
+# eq 6 at a position $x$ for an observation $y$, its integral over $x$, which leaves
+# $p(y) = \frac1N \sum_n g_y(y - y_n)$, and Bayes' rule with the prior $p(x)$ of eq 7, so that
+# $p(x \mid y) = p(x, y) / p(y)$. The mixture weights $w_n(y)$ fall out of the same numbers.
+
+# %%
+def g_kernel(d2, h, dim):
+    """Gaussian kernel of eq 8 for squared distances d2 in `dim` dimensions."""
+    return np.exp(-d2 / (2 * h**2)) / ((2 * np.pi) ** (dim / 2) * h**dim)
+
+
+def parzen_posterior(x, y, x_n, y_n, h):
+    """p(x | y) at positions x (G, 2) and the weights w_n(y), for one observation y (q,)."""
+    g_y = g_kernel(((y - y_n) ** 2).sum(axis=1), h, y_n.shape[1])            # (N,)
+    g_x = g_kernel(((x[:, None, :] - x_n[None]) ** 2).sum(axis=2), h, 2)      # (G, N)
+    p_xy = (g_x * g_y).mean(axis=1)     # eq 6: p(x, y) = 1/N sum_n g_y(y - y_n) g_x(x - x_n)
+    p_y = g_y.mean()                    # int p(x, y) dx: each g_x integrates to one
+    return p_xy / p_y, g_y / g_y.sum()  # p(x | y) = p(y | x) p(x) / p(y), eqs 5 and 7
+
+
+# %% [markdown]
 # ## The core idea in a few lines
 #
 # Five training positions along a corridor, one feature that grows along it except that the
@@ -162,6 +190,15 @@ print("posterior weights w_n(y=0.1):", np.round(w_toy, 3))
 print("E|x - x*|^2 with x* = (0, 0):",
       round(float(w_toy @ ((x_toy - x_toy[0]) ** 2).sum(1) + 2 * 0.3**2), 3), "m²")
 print("leave-one-out risk of the five samples:", round(loo_risk(y_toy, x_toy, 0.3), 3), "m²")
+
+# %% tags=["hide-input"]
+# the reader's eqs 6-8 against the package (log-space ParzenModel), same training pairs
+x_line = np.column_stack([np.linspace(-1, 5, 61), np.zeros(61)])
+p_hand, w_hand = parzen_posterior(x_line, np.array([0.1]), x_toy, y_toy, 0.3)
+np.testing.assert_allclose(w_hand, w_toy, rtol=1e-12, atol=0)
+np.testing.assert_allclose(p_hand, np.exp(toy.log_posterior_density(np.array([0.1]), x_line)),
+                           rtol=1e-12, atol=1e-300)
+print("parzen_posterior == ParzenModel (weights and density, rtol 1e-12)")
 
 # %% [markdown]
 # ## The world, the training set and the test runs
@@ -224,7 +261,7 @@ plt.show()
 print({f"var_q{q}": round(v, 3) for q, v in var.items()},
       f"; 70% of the variance needs q = {int(np.searchsorted(pca.variance_curve(), 0.7)) + 1}")
 
-# %%
+# %% tags=["hide-input"]
 check("K-F1/n_train", n_train)
 check("K-F1/var_q5", var[5])
 record("K-F1", {"n_train": n_train, "d": d_pix, "spacing": 0.5, "var_q1": var[1],
@@ -323,7 +360,7 @@ print({k: f"{v:.2e}" for k, v in m1.items()})
 # on our 0.5 m grid it cannot fall below roughly the squared distance to the nearest other
 # grid point (0.25 m²), while a test position between grid points can come closer.
 
-# %%
+# %% tags=["hide-input"]
 check("K-M1/max_rel_err_numerical", m1["max_rel_err_numerical"])
 check("K-M1/grad_rel_err", m1["grad_rel_err"])
 record("K-M1", m1, digits=16)
@@ -353,7 +390,7 @@ plt.show()
 print(pd.DataFrame({"h min LOO": best, "h used": hs, "LOO risk at h used": {
     q: piv.loc[hs[q], q] for q in hs}, "end / best": end_ratio}).round(4).to_string())
 
-# %%
+# %% tags=["hide-input"]
 f3 = {"h_best_q1": best[1], "h_best_q10": best[10], "h_used": [hs[q] for q in sorted(hs)],
       "h_best": [best[q] for q in sorted(best)], "n_interior": int(sum(interior.values())),
       "n_q": len(interior), "min_end_ratio": min(end_ratio.values()),
@@ -413,7 +450,7 @@ plt.show()
 print(curves.pivot(index="q", columns="method", values=["train_loo", "test_median"])
       .round(3).to_string())
 
-# %%
+# %% tags=["hide-input"]
 cv = curves.set_index(["q", "method"])
 rel_gain_loo = [1 - cv.loc[(q, "supervised"), "train_loo"] / cv.loc[(q, "pca"), "train_loo"]
                 for q in range(1, cfg.q_max + 1)]
@@ -466,7 +503,7 @@ print({k: round(v, 3) if isinstance(v, float) else v for k, v in m2.items()})
 print("3 standard errors over the runs:",
       {m: round(analysis.seed_tolerance(per_run[m]), 3) for m in per_run})
 
-# %%
+# %% tags=["hide-input"]
 check("K-M2/markov_err_pca", m2["markov_err_pca"])
 check("K-M2/markov_err_sup", m2["markov_err_sup"])
 record("K-M2", m2)
@@ -493,7 +530,7 @@ rel_seed = (per_seed["supervised"] - per_seed["pca"]) / per_seed["pca"]
 print("3 standard errors of the median relative change over the runs:",
       round(analysis.seed_tolerance(rel_seed.median(axis=1)), 3))
 
-# %%
+# %% tags=["hide-input"]
 check("K-C1/median_rel_change_test", c1["median_rel_change_test"])
 check("K-C1/n_q_better", c1["n_q_better"])
 
@@ -569,14 +606,14 @@ for r in bench_rows:
 # and get 1% (closed form) or 5% (fitted projection: the optimiser's path may differ between
 # BLAS builds).
 
-# %%
+# %% tags=["hide-input"]
 write_claims("K")
 render_rows("K")
 
 # %% [markdown]
 # ## Summary
 
-# %%
+# %% tags=["hide-input"]
 # NBVAL_CHECK_OUTPUT
 summary = pd.DataFrame({"value": {
     "training images / d": f"{n_train} / {d_pix}",
