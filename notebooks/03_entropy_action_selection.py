@@ -14,6 +14,10 @@
 # %% [markdown]
 # # 03 · Efficient entropy-based action selection (Porta, Terwijn and Kröse 2003)
 #
+# *J. M. Porta, B. Terwijn, B. Kröse: "Efficient entropy-based action selection for
+# appearance-based robot localization". Proceedings of the IEEE International Conference on
+# Robotics and Automation (ICRA), 2003.*
+#
 # A robot stands somewhere in an office and does not know where. It has a camera on a pan
 # device and a *training set*: images taken at known poses on a grid. Each new image is compared
 # with the training images in a low-dimensional PCA space, which gives a sensor model
@@ -37,7 +41,7 @@
 # only on the belief; we show the effect, a variant that merges identical particles, and what
 # it changes.
 
-# %%
+# %% tags=["hide-input"]
 import os
 
 # BLAS on one thread (unless set otherwise): the products here are small (at most 352 x 352),
@@ -137,7 +141,8 @@ cfg
 # * *Trigger.* Action selection runs while the trace of the weighted $(x, y)$ covariance of
 #   the particles exceeds 0.02 m² (a 14 cm standard deviation); below it the camera stays and
 #   no further image is taken. The same rule applies to the baselines.
-# * *Baselines* (implied by PAPERS.md, not in the paper): a random pan (uniform over the 22)
+# * *Baselines* (our addition: the paper's Fig. 3 shows the entropy policy alone, and what it
+#   gains is only visible against other pan policies): a random pan (uniform over the 22)
 #   and a fixed sequence (advance 7 pan positions, about 103 deg, each time; 7 and 22 are
 #   coprime so all pans are visited). All policies use the same seeds: the same initial
 #   particles, image noise and resampling draws.
@@ -253,10 +258,46 @@ print({k: round(v, 2) for k, v in f2.items()})
 # desk view (orange bars), so the paper's comparison does not single out the desk view, even
 # though the moved items change it most.
 
-# %%
+# %% tags=["hide-input"]
 check("P-F2/train_ratio", f2["train_ratio"])
 check("P-F2/same_pose_ratio", f2["same_pose_ratio"])
 record("P-F2", f2)
+
+# %% [markdown]
+# ## One entropy term in numpy
+#
+# The core of Fig. 1 for one action $u$, written for the reader with whole arrays instead of
+# loops: shift the particles (a pan adds no noise), let each propose the training image at its
+# closest training point (the set $Y_u$, with $p(y \mid u)$ the summed weight of the particles
+# proposing $y$), evaluate eq. 5 at every shifted particle for every proposed $y$, and sum
+# $-g_{y,i} \log (g_{y,i} / p(y \mid u))$ with $0 \log 0 = 0$.
+
+# %%
+def wrap(a):
+    """Angles to [-pi, pi)."""
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+def entropy_of_action(x, pi, shift, sen, scale):
+    """H(u) of sec. IV-B for particles x (I, D) with weights pi (I,) and one pan shift (D,)."""
+    keep = pi > 0
+    x, pi = x[keep], pi[keep] / pi[keep].sum()       # zero-weight particles dropped
+    per = sen.periodic                                # which pose dimensions are angles
+    x_u = x + shift                                   # x_i(u)
+    x_u[:, per] = wrap(x_u[:, per])
+    d = x_u[:, None, :] - sen.poses[None]             # to every training point
+    d[..., per] = wrap(d[..., per])
+    k = np.argmin(((d / scale) ** 2).sum(axis=2), axis=1)   # closest training point of each
+    Y, who = np.unique(k, return_inverse=True)        # Y_u, and which y each particle proposes
+    p_y = np.bincount(who.ravel(), weights=pi)        # p(y | u)
+    dj = x_u[None, :, None, :] - sen.poses[sen.train_neighbours[Y]][:, None]  # (Y, I, J, D)
+    dj[..., per] = wrap(dj[..., per])
+    phi = np.prod(np.exp(-0.5 * (dj / sen.pose_sigma) ** 2)
+                  / (np.sqrt(2 * np.pi) * sen.pose_sigma), axis=3)            # Gaussian phi
+    g = pi * (sen.train_lambdas[Y][:, None, :] * phi).sum(axis=2)  # pi_i sum_j lambda_j phi
+    g_pos = np.where(g > 0, g, 1.0)                   # 0 log 0 = 0
+    return -np.sum(g * np.log(g_pos / p_y[:, None]))
+
 
 # %% [markdown]
 # ## The Fig. 1 algorithm on a real belief
@@ -280,6 +321,13 @@ print(f"chosen pan: exact {np.rad2deg(pans[select_action(h_fast)]):.0f} deg, "
 fig = pplot.plot_entropies(np.rad2deg(pans), h_fast, select_action(h_fast), k_desk)
 savefig(fig, "P-model_entropies", dpi=80)
 plt.show()
+
+# %% tags=["hide-input"]
+# the reader's H(u) against the literal Fig. 1 loop of the package, same particles, all 22 pans
+h_hand = np.array([entropy_of_action(x1, w1, s, app.entropy.sensor, app.entropy.snap_scale)
+                   for s in shifts])
+np.testing.assert_allclose(h_hand, h_lit, rtol=1e-10, atol=1e-12)
+print(f"entropy_of_action == entropy_fig1_literal for all {len(shifts)} pans (rtol 1e-10)")
 
 # %% [markdown]
 # ## Duplicated particles in Fig. 1
@@ -456,7 +504,7 @@ f4 = {"n_runs": len(runs), "collapse_var_m2": cfg.trigger_var,
       "n_collapsed_correct": int(runs["collapsed_correct"].sum())}
 print({k: round(v, 3) for k, v in f4.items()})
 
-# %%
+# %% tags=["hide-input"]
 check("P-F4/frac_collapsed_correct", f4["frac_collapsed_correct"])
 record("P-F4", f4)
 
@@ -577,7 +625,7 @@ print({k: round(v, 3) for k, v in {**merged, **{k: f3[k] for k in f3 if "merged"
 # is read off the table: the merged variant picks the pan most informative about the few
 # hypotheses left, which cannot bring back a truth that is not among them.
 
-# %%
+# %% tags=["hide-input"]
 check("P-F3/error_img4_cm_entropy_10runs", f3["error_img4_cm_entropy_10runs"])
 check("P-F3/entropy_minus_random_img4_cm_many",
       f3["error_img4_cm_entropy_many"] - f3["error_img4_cm_random_many"])
@@ -631,7 +679,7 @@ print({k: (round(v, 3) if isinstance(v, float) else v) for k, v in c2.items()})
 # snapped variant's inner step is a table lookup, so its growth in $I$ is flatter than $I^2$
 # at these sizes (the closest-point search dominates), and $J$ does not enter it at all.
 
-# %%
+# %% tags=["hide-input"]
 check("P-C2/fast_equals_literal", c2["fast_equals_literal"])
 check("P-C2/exponent_I_literal", c2["exponent_I_literal"])
 check("P-C2/exponent_J_literal", c2["exponent_J_literal"])
@@ -665,13 +713,13 @@ rules = load_rules("P")
 pd.DataFrame({i: {"reproduced": r["reproduced"], "partly": r["partly"]}
               for i, r in rules.items()}).T
 
-# %%
+# %% tags=["hide-input"]
 write_claims("P")
 
 # %% [markdown]
 # ## Summary
 
-# %%
+# %% tags=["hide-input"]
 # NBVAL_CHECK_OUTPUT
 summary = pd.DataFrame({
     "value": {
