@@ -29,7 +29,7 @@
 # points and shows that the same seed gives the same run. Items here are the foundation's own
 # (prefix **W**); the papers' items start in notebook 01.
 
-# %%
+# %% tags=["hide-input"]
 # %matplotlib inline
 import matplotlib.pyplot as plt
 import numpy as np
@@ -71,6 +71,23 @@ savefig(fig, "W-F1_worlds")
 # The laser casts 361 beams over 180° at 0.5° spacing from 0.4 m above the floor, with 1 cm
 # Gaussian range noise from a seeded generator. Beams without a return read the maximum range
 # (8 m, drawn faint). People and pillars are cylinders; the robot sees their front arcs.
+#
+# **Ray casting** (`repro/sensors/raycast.py`). Beam $k$ leaves the sensor at $\mathbf o =
+# (x, y)$ in the direction $\mathbf d_k = (\cos(\theta + \alpha_k), \sin(\theta + \alpha_k))$,
+# $\alpha_k$ from $-90°$ (right) to $+90°$ (left). It meets the wall segment $\mathbf a \to
+# \mathbf b$ ($\mathbf e = \mathbf b - \mathbf a$) where $\mathbf o + t\,\mathbf d_k = \mathbf a +
+# u\,\mathbf e$, i.e. with $\mathbf d \times \mathbf e = d_x e_y - d_y e_x$,
+#
+# $$t = \frac{(\mathbf a - \mathbf o) \times \mathbf e}{\mathbf d_k \times \mathbf e}, \qquad
+#   u = \frac{(\mathbf a - \mathbf o) \times \mathbf d_k}{\mathbf d_k \times \mathbf e}, \qquad
+#   \text{a hit if } t > 0,\ 0 \le u \le 1,$$
+#
+# and a person or pillar of centre $\mathbf c$ and radius $r$ where $\lVert \mathbf o +
+# t\,\mathbf d_k - \mathbf c \rVert = r$: $t = -b - \sqrt{b^2 - q}$ with $b = (\mathbf o - \mathbf
+# c) \cdot \mathbf d_k$, $q = \lVert \mathbf o - \mathbf c \rVert^2 - r^2$. The range is the
+# nearest hit, $\rho_k = \min(t_{\min}, \rho_{\max})$, plus $\mathcal N(0, \sigma^2)$ for a
+# beam that returned (clipped to $[0, \rho_{\max}]$); its end point is $\mathbf o + \rho_k
+# \mathbf d_k$.
 
 # %%
 pose = np.array([3.0, 8.0, 0.0])
@@ -99,6 +116,22 @@ savefig(fig, "W-F2_laser_scan")
 # each pixel sees. Walls are shaded by distance and orientation and carry textures; doors show
 # in their colour; ceiling lights are bright discs on the ceiling plane. The result is a
 # `numpy.uint8` RGB image that OpenCV processes like any photograph.
+#
+# **The pinhole camera** (`repro/sensors/camera.py`), $W \times H$ pixels, horizontal field of
+# view $\varphi$: focal length $f = (W/2) / \tan(\varphi / 2)$ pixels, principal point $c_x =
+# (W-1)/2$, $c_y = (H-1)/2$. Column $u$ casts the ray at the angle
+#
+# $$\alpha_u = \arctan\frac{c_x - u}{f}$$
+#
+# left of the optical axis (a panorama: $\alpha_u = (c_x - u)\,2\pi / W$). A surface hit at
+# distance $t$ along that ray lies at depth $D = t \cos\alpha_u$ along the optical axis
+# ($D = t$ for the panorama), and a point of it at height $z$ appears in row
+#
+# $$v = c_y - f_v\,\frac{z - h_{eye}}{D},$$
+#
+# $f_v = f$ for the pinhole ($(H/2)/\tan(\varphi_v/2)$ for the panorama's vertical field
+# of view $\varphi_v$). The surface fills the rows between its top and bottom heights; the
+# nearest $D$ wins each pixel (the z-buffer).
 
 # %%
 views = [
@@ -137,6 +170,20 @@ savefig(fig, "W-F3_camera_images")
 # `cv2.projectPoints`, and keeps the points that are in front of the camera, inside the image
 # and not hidden behind a surface. Drawn over the rendered image, the visible points sit on the
 # walls they belong to.
+#
+# **Projection** (`repro/sensors/projection.py`, OpenCV's model). For a camera at $(x, y,
+# h_{eye})$ looking along $\phi = \theta + \text{pan}$, the camera axes in world coordinates are
+# right $= (\sin\phi, -\cos\phi, 0)$, down $= (0, 0, -1)$ and forward $= (\cos\phi,
+# \sin\phi, 0)$, the rows of $R$, and $\mathbf t = -R\,(x, y, h_{eye})^T$. A map point $\mathbf
+# X$ goes to
+#
+# $$\mathbf X_c = R\mathbf X + \mathbf t, \qquad
+#   \begin{pmatrix} u \\ v \\ 1 \end{pmatrix} = \frac1{Z_c} K \mathbf X_c, \qquad
+#   K = \begin{pmatrix} f & 0 & c_x \\ 0 & f & c_y \\ 0 & 0 & 1 \end{pmatrix},$$
+#
+# and is visible if $Z_c > 0$, $(u, v)$ lies in the image, and no surface crosses the line of
+# sight before the point (a ray cast as above, with the line of sight's height compared with
+# the surface's bottom and top where it meets it).
 
 # %%
 cam = Camera(160, 120, fov_deg=90)
@@ -243,7 +290,7 @@ plain_mean_y = float(ends["odometry noise"][:, 1].mean())
 # The values below are regression guards from `data/reference/W.json`: they fail the notebook
 # (and `make test`) if the worlds or sensors change behaviour.
 
-# %%
+# %% tags=["hide-input"]
 summary = {
     "station_scan_returns": int(np.sum(ranges < laser.max_range)),
     "station_scan_mean_range_m": float(ranges.mean()),
@@ -263,7 +310,7 @@ check("W-F6/slip_mean_lateral_m", slip_mean_y)
 check("W-F6/no_slip_mean_lateral_m", plain_mean_y)
 record("W", summary)
 
-# %%
+# %% tags=["hide-input"]
 # NBVAL_CHECK_OUTPUT
 for key, value in summary.items():
     print(f"{key:34s} {value:.2f}" if isinstance(value, float) else f"{key:34s} {value}")
