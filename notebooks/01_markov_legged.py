@@ -15,7 +15,8 @@
 # # 01 · Topological Markov localization of a legged robot
 #
 # *F. Martín, V. Matellán, J. M. Cañas, C. Agüero: "Visual based localization of a legged
-# robot with a topological representation".* An AIBO walks an office using its camera as its
+# robot with a topological representation". In H. Yussof (ed.), Robot Localization and Map
+# Building, chapter 22, InTech, 2010.* An AIBO walks an office using its camera as its
 # main sensor. It does not track a metric pose; it keeps a **belief over a few dozen
 # topological states** and updates it with two atomic steps each time it moves.
 #
@@ -49,7 +50,7 @@
 # estimated sensor model), `martin_truth` (what the camera could see, from the geometry) and
 # `martin_metrics` (convergence and loss episodes).
 
-# %%
+# %% tags=["hide-input"]
 # %matplotlib inline
 import os
 from dataclasses import replace
@@ -98,6 +99,44 @@ tm = topomap_from_spec(world.spec)
 summary = {}
 
 # %% [markdown]
+# ## The two steps in numpy
+#
+# Before the package does it, the filter written out for the reader on a node graph
+# `nb[k, d]` (the node reached from node $k$ going in direction $d$ = N, E, S, W, or -1 for a
+# wall). The forward action of Table 1 advances 0, 1, 2 or 3 nodes with probabilities 0.20,
+# 0.60, 0.15, 0.05 and keeps the orientation; where a wall comes first the robot stays at the
+# last node it reached (our reading, see M-T1). Eq 4 is then a matrix-vector product, and
+# eq 9 an element-wise product with the likelihood of what was seen, normalised.
+
+# %%
+FORWARD = [0.20, 0.60, 0.15, 0.05]  # Table 1, F: N, F, FF, FFF
+
+
+def forward_model(nb):
+    """p(s' | s, F) (eq 7) as a matrix T[s', s] over the states s = 4 k + d."""
+    T = np.zeros((4 * len(nb), 4 * len(nb)))
+    for k in range(len(nb)):
+        for d in range(4):
+            node = k
+            for n_moves, p in enumerate(FORWARD):
+                if n_moves > 0 and nb[node, d] >= 0:
+                    node = nb[node, d]  # one more node ahead, unless a wall comes first
+                T[4 * node + d, 4 * k + d] += p
+    return T
+
+
+def predict_by_hand(bel, T):
+    """Movement step (eq 4): Bel_t(s') = sum_s p(s' | s, a) Bel_{t-1}(s)."""
+    return (T * bel[None, :]).sum(axis=1)
+
+
+def update_by_hand(bel, likelihood):
+    """Observation step (eq 6/9): Bel(s) = eta p(o | s) Bel(s), eta making it sum to one."""
+    post = likelihood * bel
+    return post / post.sum()
+
+
+# %% [markdown]
 # ## The core idea in a few lines
 #
 # A three-node corridor, a robot facing east that sees "door on the left" in the middle node
@@ -115,6 +154,15 @@ bel = toy.predict(bel, "F")
 print("after eq 4:", np.round(bel.reshape(3, 4)[:, 1], 3), "(east-facing states of nodes 0-2)")
 bel = toy.update(bel, (1,))
 print("after eq 9:", np.round(bel.reshape(3, 4)[:, 1], 3), f"entropy {entropy(bel):.2f}")
+
+# %% tags=["hide-input"]
+# the reader's eqs 4, 7 and 9 against the package, on the same corridor and observation
+bel0 = known_belief(12, 1, delta=1e-4)
+np.testing.assert_allclose(forward_model(nb), T["F"].toarray(), rtol=0, atol=1e-15)
+bel_pred = predict_by_hand(bel0, forward_model(nb))
+np.testing.assert_allclose(bel_pred, toy.predict(bel0, "F"), rtol=1e-13, atol=1e-16)
+np.testing.assert_allclose(update_by_hand(bel_pred, lik), bel, rtol=1e-13, atol=1e-16)
+print("forward_model, predict_by_hand, update_by_hand == the package (rtol 1e-13)")
 
 # %% [markdown]
 # ## M-F2 · Map → nodes → states
@@ -152,7 +200,7 @@ record("M-F2", {"n_nodes": tm.n_nodes, "n_states": tm.n_states,
                 "n_junction": int(kinds.get("junction", 0)), "n_room": int(kinds.get("room", 0)),
                 "n_probes": probe["n_probes"], "n_agree": probe["n_agree"]})
 
-# %%
+# %% tags=["hide-input"]
 check("M-F2/n_nodes", tm.n_nodes)
 check("M-F2/n_states", tm.n_states)  # configuration sanity check: 4 states per node
 
@@ -198,7 +246,7 @@ record("M-T1", {"forward": f_out, "turn": tl_out, "wall_pileup": [col_end[7], co
                 "max_column_sum_error": float(np.abs(sums - 1).max()),
                 "nnz_F": T["F"].nnz, "n_states": tm.n_states})
 
-# %%
+# %% tags=["hide-input"]
 for m, v in enumerate(f_out):
     check(f"M-T1/forward_{m}", v)
 for m, v in enumerate(tl_out):
@@ -346,7 +394,7 @@ summary["M-F5 in band: lights / doors"] = (f"{f56['light_in_band']:.3f} / "
                                            f"{f56['door_in_band']:.3f}")
 record("M-F5_F6", f56)
 
-# %%
+# %% tags=["hide-input"]
 check("M-F5/lights_west_end", n_l)
 check("M-F5/doors_west_end", n_d)
 check("M-F5/light_in_band", f56["light_in_band"])
@@ -389,7 +437,7 @@ record("M-C1", {"accuracy_mean": c1["accuracy"].mean(), "accuracy_std": c1["accu
                 "n_stops": int(c1["n_stops"].sum()), "n_same_node": int(c1["n_same_node"].sum()),
                 "n_skipped": int(c1["n_skipped"].sum())})
 
-# %%
+# %% tags=["hide-input"]
 check("M-C1/accuracy_mean", c1["accuracy"].mean())
 check("M-C1/recall_mean", c1["recall"].mean())
 
@@ -413,7 +461,7 @@ record("M-F7", {"typ_trial": int(c1.loc[i_typ, "trial"]), "typ_correct": n_ok,
                 "typ_wrong": n_bad, "typ_accuracy": n_ok / len(stops),
                 "median_accuracy": c1["accuracy"].median()})
 
-# %%
+# %% tags=["hide-input"]
 check("M-F7/typical_accuracy", stops["correct"].mean())
 
 # %% [markdown]
@@ -466,7 +514,7 @@ summary["M-F9 convergence step (median)"] = su["convergence_median"]
 summary["M-F9 lost episode length (mean)"] = round(su["lost_mean"], 3)
 summary["M-F9 error-0 rate steps 20-40"] = round(su["late_error0"], 3)
 
-# %%
+# %% tags=["hide-input"]
 check("M-F9/entropy_step0", su["entropy_step0"])
 check("M-F9/entropy_step2", su["entropy_step2"])
 check("M-F9/states90_step2", n90_2)
@@ -505,7 +553,7 @@ print(f"landmarks only: convergence step median {sa['convergence_median']:.1f} (
 summary["M-F9 landmarks only: convergence (median)"] = sa["convergence_median"]
 summary["M-F9 landmarks only: exp(H) at step 2"] = round(sa["exp_entropy_step2"], 2)
 
-# %%
+# %% tags=["hide-input"]
 check("M-F9/ablation_convergence_median", sa["convergence_median"])
 
 # %% [markdown]
@@ -560,7 +608,7 @@ fig = MP.plot_variants({"matched, unknown start": (localized_share(unk), sum_u["
                                                      "lw": 1.0}})
 savefig(fig, "M-F9_F10_ablation_slip", dpi=MP.DPI)
 
-# %%
+# %% tags=["hide-input"]
 summary["M-F9 slip: convergence (median) / converged"] = (f"{smm['convergence_median']} / "
                                                           f"{smm['converged_fraction']:.3f}")
 summary["M-F9 slip: error-0 rate steps 20-40"] = round(smm["late_error0"], 3)
@@ -571,7 +619,7 @@ record("M-F9_F10", {
     "mm_forward": list(SIM_FORWARD), "mm_turn": list(SIM_TURN),
     **{f"mm_{k}": smm[k] for k in smm if k != "conv"}})
 
-# %%
+# %% tags=["hide-input"]
 check("M-F9/slip_late_error0_rate", smm["late_error0"])
 check("M-F9/slip_entropy_step2", smm["entropy_step2"])
 
@@ -614,7 +662,7 @@ fig = MP.plot_error_entropy(kno[kno["trial"] == i_typ], MM.per_step_summary(kno)
                             f"of the runs that get lost)", N_SEEDS)
 savefig(fig, "M-F12_F13_known_start", dpi=MP.DPI)
 
-# %%
+# %% tags=["hide-input"]
 show = ["error0_step0_known", "n_lost_runs", "n_episodes", "n_recovered", "n_censored",
         "n_decided", "max_episode", "late_error0_known", "same_mode_late"]
 print(pd.DataFrame({"matched (Table 1)": [sk[k] for k in show],
@@ -630,7 +678,7 @@ record("M-F12_F13", {
     **{f"mm_{k}": skm[k] for k in ("n_episodes", "n_recovered", "n_censored", "n_decided",
                                    "late_error0_known", "same_mode_late", "max_episode")}})
 
-# %%
+# %% tags=["hide-input"]
 check("M-F12/error0_step0", sk["error0_step0_known"])
 check("M-F12/late_error0_rate", sk["late_error0_known"])
 check("M-F12/same_mode_late", sk["same_mode_late"])
@@ -658,7 +706,7 @@ check("M-F12/same_mode_late", sk["same_mode_late"])
 #   ≥ 90%: reproduced; two of three: partly. The slipping-robot ablation is reported in the
 #   text.
 
-# %%
+# %% tags=["hide-input"]
 write_claims("M")
 rows = render_rows("M")
 rows[["item", "ours", "verdict"]]
@@ -667,7 +715,7 @@ rows[["item", "ours", "verdict"]]
 for _, r in rows.iterrows():
     print(f"{r['item']} [{r['verdict']}]: {r['explanation']}\n")
 
-# %%
+# %% tags=["hide-input"]
 # NBVAL_CHECK_OUTPUT
 for key, value in summary.items():
     print(f"{key:46s} {value}")
