@@ -43,7 +43,7 @@
 # obstruction detection, velocity obstacles), `repro.experiments.kluge` (worlds, the scene,
 # the runs and their scoring) and `repro.plotting.kluge`.
 
-# %%
+# %% tags=["hide-input"]
 # %matplotlib inline
 import time
 
@@ -162,6 +162,54 @@ SUMMARY = {}
 # * **T-C3**: each failure of section 6 happens in its scripted scene; *partly*: two of three.
 
 # %% [markdown]
+# ## One flow assignment in numpy
+#
+# Before the package solves it, the network above for the reader on a small case: the metric
+# costs $c(u, v) = \lVert g_u - g_v \rVert_2$, the gate $r$ that removes every edge longer
+# than $r$, and the flow that is **maximum first, of minimum cost second**. With unit
+# capacities a flow is a set of pairs in which every object appears at most once, so on a
+# few objects every such set can simply be tried: each old object takes one new object or
+# none, and the best set is the one with the most pairs, then the smallest total cost.
+
+# %%
+from itertools import permutations
+
+
+def flow_by_hand(old, new, gate):
+    """Max flow of min cost in the gated network, by trying every matching (small cases)."""
+    c = np.sqrt(((old[:, None, :] - new[None, :, :]) ** 2).sum(axis=2))  # c(u, v), metric L2
+    n, m = c.shape
+    best_key, best = (0, 0.0), ()
+    choices = list(range(m)) + [None] * n       # None: u gets no correspondent
+    for pick in set(permutations(choices, n)):  # every way to give each u a distinct v or none
+        pairs = tuple((u, v) for u, v in enumerate(pick) if v is not None)
+        if any(c[u, v] > gate for u, v in pairs):
+            continue                            # an edge longer than the gate does not exist
+        key = (len(pairs), -sum(c[u, v] for u, v in pairs))   # more flow, then less cost
+        if key > best_key:
+            best_key, best = key, pairs
+    rows = np.array([u for u, _ in best], dtype=int)
+    cols = np.array([v for _, v in best], dtype=int)
+    return rows, cols, -best_key[1]
+
+
+# %% tags=["hide-input"]
+# the reader's flow against the package's solver, on the same 5 old and 6 new objects
+rng_demo = np.random.default_rng(7)
+old_demo = rng_demo.uniform(0, 2, (5, 2))
+new_demo = old_demo[rng_demo.permutation(5)[:4]] + rng_demo.normal(0, 0.3, (4, 2))
+new_demo = np.vstack([new_demo, rng_demo.uniform(0, 2, (2, 2))])
+r_hand, c_hand, cost_hand = flow_by_hand(old_demo, new_demo, 0.97)
+r_pkg, c_pkg = flow_assign(old_demo, new_demo, 0.97)
+n_pkg, cost_pkg = assignment_cost(cost_matrix(old_demo, new_demo), r_pkg, c_pkg)
+np.testing.assert_array_equal(r_hand, r_pkg)
+np.testing.assert_array_equal(c_hand, c_pkg)
+np.testing.assert_allclose(cost_hand, cost_pkg, rtol=1e-12)
+pairs_demo = [(int(u), int(v)) for u, v in zip(r_hand, c_hand, strict=True)]
+print(f"flow_by_hand == flow_assign: {len(r_hand)} pairs {pairs_demo}, "
+      f"total cost {cost_hand:.3f} m")
+
+# %% [markdown]
 # ## T-M1 · Correspondence by network flows vs the greedy search
 #
 # First on small random cases against brute force (every partial matching enumerated), then a
@@ -193,7 +241,7 @@ pairs = {"flow": flow_assign(old, new, gate), "greedy": greedy_assign(old, new, 
 fig = KP.plot_assignment_example(old, new, pairs, gate)
 savefig(fig, "T-M1_assignment")
 
-# %%
+# %% tags=["hide-input"]
 check("T-M1/flow_optimal_frac", tm1["flow_optimal_frac"])
 check("T-M1/greedy_optimal_frac", tm1["greedy_optimal_frac"])
 record("T-M1", tm1)
@@ -263,7 +311,7 @@ print({k: round(v, 4) if isinstance(v, float) else v for k, v in tc1_res.items()
 fig = KP.plot_tc1(diffs)
 savefig(fig, "T-C1_clear_mot")
 
-# %%
+# %% tags=["hide-input"]
 check("T-C1/median_switch_reduction_3hz", tc1_res["median_switch_reduction_3hz"])
 check("T-C1/seeds_flow_fewer_switches_3hz", tc1_res["seeds_flow_fewer_switches_3hz"])
 check("T-C1/median_d_num_fragmentations_3hz", tc1_res["median_d_num_fragmentations_3hz"])
@@ -327,7 +375,7 @@ tc2 = {"exp_flow": fits["flow"], "exp_networkx": fits["networkx"],
        "cycle_ms": t_cycle * 1e3, "cycle_objects": n_obj}
 print({k: round(v, 3) if isinstance(v, float) else v for k, v in tc2.items()})
 
-# %%
+# %% tags=["hide-input"]
 # times are reported, not checked (they depend on the machine); the checks are on the
 # exponent and on the ratio against networkx measured in the same run
 check("T-C2/exp_flow", tc2["exp_flow"])
@@ -420,7 +468,7 @@ for k in ("contact_events", "contact_events_people", "contact_events_guide",
     ta2[f"{k}_total"] = int(df_a2[k].sum())
 print(ta2)
 
-# %%
+# %% tags=["hide-input"]
 check("T-A2/runs_followed", ta2["runs_followed"])
 check("T-A2/median_guide_dist_m", ta2["median_guide_dist_m"])
 check("T-A2/contact_events_total", ta2["contact_events_total"])
@@ -472,7 +520,7 @@ print({k: round(v, 3) if isinstance(v, float) else v for k, v in tf4.items()})
 #
 # ![station animation](../figures/T-F4_station.gif)
 
-# %%
+# %% tags=["hide-input"]
 check("T-F4/frac_pedestrians_tracked", tf4["frac_pedestrians_tracked"])
 check("T-F4/person_tracks", tf4["person_tracks"])
 check("T-F4/gif_kb", tf4["gif_kb"])
@@ -515,7 +563,7 @@ tf3 = {"n_runs": len(tab_f3), "max_cycles": MAX_CYCLES,
        "n_lost_other": int((ended.cause != "occluded").sum())}
 print(tf3)
 
-# %%
+# %% tags=["hide-input"]
 check("T-F3/median_cycles_tracked", tf3["median_cycles_tracked"])
 check("T-F3/n_occluded", tf3["n_occluded"])
 record("T-F3", tf3)
@@ -559,7 +607,7 @@ ta1 = {"n_runs_blocker": len(obs_runs["blocker"]), "n_runs_passers": len(obs_run
 print(ta1)
 tab_a1
 
-# %%
+# %% tags=["hide-input"]
 check("T-A1/blocker_runs_detected", ta1["blocker_runs_detected"])
 check("T-A1/false_alarms_total", ta1["false_alarms_total"])
 check("T-A1/passers_in_area_total", ta1["passers_in_area_total"])
@@ -604,7 +652,7 @@ tc3 = {"occlusion_hidden_cycles": occ["hidden_cycles"], "occlusion_track_ids": o
        "merge_hint_cycles": [r["cycle"] for r in merge["rows"] if r["merge_hint"]]}
 print(tc3)
 
-# %%
+# %% tags=["hide-input"]
 check("T-C3/occlusion_track_ids", tc3["occlusion_track_ids"])
 check("T-C3/shift_wrong_flow", tc3["shift_wrong_flow"])
 check("T-C3/shift_wrong_flow_tight_gate", tc3["shift_wrong_flow_tight_gate"])
@@ -622,7 +670,7 @@ SUMMARY["T-C3 shift wrong (flow, r=0.5)"] = tc3["shift_wrong_flow_tight_gate"]
 # notebook) and the results recorded above, and written into `data/reference/claims.csv`
 # (the README's table).
 
-# %%
+# %% tags=["hide-input"]
 write_claims("T")
 rows = render_rows("T")
 rows[["item", "ours", "verdict"]]
@@ -634,7 +682,7 @@ for _, r in rows.iterrows():
 # %% [markdown]
 # ## Summary
 
-# %%
+# %% tags=["hide-input"]
 # NBVAL_CHECK_OUTPUT
 summary = pd.Series(SUMMARY).astype(float).round(2)
 print(summary.to_string())
