@@ -34,8 +34,10 @@ $(PKG): $(STAMP) pyproject.toml
 venv: $(PKG)
 
 ## reproduce: execute every notebook in place, refresh figures/, results/ and the README's table
-reproduce: notebooks claims
-	@echo "figures: $$(ls figures/*.png | wc -l) files in figures/"
+reproduce: $(PKG)
+	@start=$$(date +%s); $(MAKE) --no-print-directory notebooks claims || exit 1; \
+	echo "figures: $$(ls figures/*.png | wc -l) files in figures/"; \
+	echo "make reproduce: $$(( $$(date +%s) - start )) s wall"
 
 ## notebooks: pair (jupytext) and execute every notebook in place, writing figures/ and results/
 notebooks: $(PKG)
@@ -52,7 +54,9 @@ claims: $(PKG)
 	$(BIN)/python -m repro claims --readme
 
 ## test: lint, unit and property tests, then every notebook under nbval (leaves the tree clean)
-test: lint unit nbtest
+test: $(PKG)
+	@start=$$(date +%s); $(MAKE) --no-print-directory lint unit nbtest || exit 1; \
+	echo "make test: $$(( $$(date +%s) - start )) s wall"
 
 ## lint: ruff over the package, the tests and the notebooks' py twins
 lint: $(PKG)
@@ -69,9 +73,11 @@ nbtest: $(PKG)
 	REPRO_OUTPUT_DIR=$$out REPRO_PROGRESS=plain $(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile \
 	  --nbval-lax --nbval-current-env notebooks; rc=$$?; rm -rf $$out; exit $$rc
 
-## bench: benchmarks as ratios against a baseline in the same run (python -m repro bench)
+## bench: benchmarks as ratios against a baseline in the same run; keeps the latest run in
+## results/bench.json and prints each ratio's change against the stored one
 bench: $(PKG)
-	$(BIN)/python -m repro bench
+	@out=$${REPRO_OUTPUT_DIR:-.}/results/bench.json; \
+	$(BIN)/python -m repro bench --compare $$out --json $$out
 
 ## lab: JupyterLab on notebooks/
 lab: $(PKG)
