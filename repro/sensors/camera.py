@@ -18,15 +18,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from repro.sensors.raycast import intersect_all
+from repro.checks import as_bool, as_int, as_pose, as_real
+from repro.sensors.raycast import _check_world, intersect_all
 
 LIGHT_COLOR = np.array([255, 255, 235], float)
+#: pixels per image side at most (a typo such as 10**6 would otherwise exhaust memory)
+MAX_SIDE = 10_000
 
 
 def camera_matrix(width: int, height: int, fov_deg: float) -> np.ndarray:
-    """OpenCV intrinsic matrix of a pinhole camera with horizontal field of view ``fov_deg``."""
-    if not 0 < fov_deg < 180:
-        raise ValueError(f"pinhole fov_deg must be in (0, 180), got {fov_deg!r}")
+    """OpenCV intrinsic matrix of a pinhole camera with horizontal field of view ``fov_deg``.
+
+    ``width`` and ``height`` are whole pixel counts in [1, 10000]; ``fov_deg`` in (0, 180).
+    """
+    width = as_int("width", width, lo=1, hi=MAX_SIDE)
+    height = as_int("height", height, lo=1, hi=MAX_SIDE)
+    fov_deg = as_real("pinhole fov_deg", fov_deg, lo=0, hi=180, lo_open=True, hi_open=True)
     f = (width / 2) / np.tan(np.radians(fov_deg) / 2)
     return np.array([[f, 0, (width - 1) / 2], [0, f, (height - 1) / 2], [0, 0, 1]], float)
 
@@ -55,10 +62,12 @@ class Camera:
 
     Parameters
     ----------
-    width, height : image size in pixels.
-    fov_deg : horizontal field of view of the pinhole camera (ignored when panoramic).
+    width, height : image size in pixels (integers in [2, 10000]).
+    fov_deg : horizontal field of view of the pinhole camera, in (0, 180) (ignored when
+        panoramic, but still a finite number).
     panoramic : True for a 360 deg cylindrical panorama (omnidirectional camera).
-    vfov_deg : vertical field of view of the panorama (pinhole: follows from fov and aspect).
+    vfov_deg : vertical field of view of the panorama, in (0, 180) (pinhole: follows from fov
+        and aspect; ignored, but still a finite number).
     """
 
     width: int = 64
@@ -69,13 +78,11 @@ class Camera:
 
     def __post_init__(self):
         for name in ("width", "height"):
-            v = getattr(self, name)
-            if int(v) != v or v < 2:
-                raise ValueError(f"Camera.{name} must be a whole number >= 2, got {v!r}")
-        if not self.panoramic and not 0 < self.fov_deg < 180:
-            raise ValueError(f"Camera.fov_deg must be in (0, 180), got {self.fov_deg!r}")
-        if self.panoramic and not 0 < self.vfov_deg < 180:
-            raise ValueError(f"Camera.vfov_deg must be in (0, 180), got {self.vfov_deg!r}")
+            as_int(f"Camera.{name}", getattr(self, name), lo=2, hi=MAX_SIDE)
+        pano = as_bool("Camera.panoramic", self.panoramic)
+        for name, used in (("fov_deg", not pano), ("vfov_deg", pano)):
+            bounds = dict(lo=0, hi=180, lo_open=True, hi_open=True) if used else {}
+            as_real(f"Camera.{name}", getattr(self, name), **bounds)
 
     @property
     def K(self) -> np.ndarray:
@@ -104,14 +111,17 @@ class Camera:
         -------
         image : np.uint8 array (height, width, 3), RGB.
         depth : (height, width) distance along the optical axis (if ``depth=True``).
+
+        ``eye_height`` must lie strictly between the floor and the ceiling, ``pan`` be finite.
+        A camera on or inside a surface sees that surface in every pixel it spans.
         """
-        pose = np.asarray(pose, float)
-        if pose.shape != (3,) or not np.all(np.isfinite(pose)):
-            raise ValueError(f"pose must be three finite numbers (x, y, theta), got {pose!r}")
+        _check_world(world)
+        pose = as_pose("pose", pose)
         hc = world.ceiling_height
-        if not 0 < eye_height < hc:
-            raise ValueError(f"eye_height must be between the floor and the ceiling ({hc} m), "
-                             f"got {eye_height!r}")
+        eye_height = as_real("eye_height", eye_height, lo=0, hi=hc, lo_open=True,
+                             hi_open=True)
+        pan = as_real("pan", pan)
+        depth = as_bool("depth", depth)
         W, H = int(self.width), int(self.height)
         alpha = self.column_angles()
         heading = pose[2] + pan

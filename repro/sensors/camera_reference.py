@@ -13,39 +13,55 @@ import math
 import numpy as np
 
 from repro.sensors.camera import LIGHT_COLOR, Camera, _texture
+from repro.sensors.raycast import EPS
 
 
 def _ray_hits(o, d, world):
-    """All (t, s, bottom, height, color, texture, shade_cos, is_circle) along one ray."""
+    """All (t, s, bottom, height, color, texture, shade_cos, is_circle) along one ray.
+
+    Surfaces the origin lies on or in (within ``EPS``) are hit at t = 0, as in
+    :func:`repro.sensors.raycast.intersect_all`; segment ends have a slack of ``EPS``.
+    """
     hits = []
     seg = world.segments()
     for i in range(len(seg)):
         ax, ay = seg.a[i]
         ex, ey = seg.b[i] - seg.a[i]
-        denom = d[0] * ey - d[1] * ex
-        if abs(denom) <= 1e-9:
-            continue
+        length = math.hypot(ex, ey)
+        nx, ny = (-ey / length, ex / length) if length > 0 else (0.0, 0.0)
+        shade = abs(d[0] * nx + d[1] * ny)
         aox, aoy = ax - o[0], ay - o[1]
+        # the origin on the segment: nearest point at offset w (0..1)
+        w = min(max((-aox * ex - aoy * ey) / (length * length), 0.0), 1.0) if length else 0.0
+        if math.hypot(aox + w * ex, aoy + w * ey) <= EPS:
+            hits.append((0.0, w * length, seg.bottom[i], seg.height[i], seg.color[i],
+                         seg.texture[i], shade, False))
+            continue
+        denom = d[0] * ey - d[1] * ex
+        if abs(denom) <= EPS:
+            continue
         t = (aox * ey - aoy * ex) / denom
         u = (aox * d[1] - aoy * d[0]) / denom
-        if 0 <= u <= 1 and t > 1e-9:
-            length = math.hypot(ex, ey)
-            nx, ny = -ey / length, ex / length
-            hits.append((t, u * length, seg.bottom[i], seg.height[i], seg.color[i],
-                         seg.texture[i], abs(d[0] * nx + d[1] * ny), False))
+        if -EPS / length <= u <= 1 + EPS / length and t > 0:
+            hits.append((t, min(max(u, 0.0), 1.0) * length, seg.bottom[i], seg.height[i],
+                         seg.color[i], seg.texture[i], shade, False))
     cir = world.circles()
     for k in range(len(cir)):
         cx, cy = cir.center[k]
         r = cir.radius[k]
         ocx, ocy = o[0] - cx, o[1] - cy
+        if math.hypot(ocx, ocy) <= r + EPS:  # inside or touching: the surface is right here
+            s = (math.atan2(ocy, ocx) + math.pi) * r
+            hits.append((0.0, s, cir.bottom[k], cir.height[k], cir.color[k], "plain", None, True))
+            continue
         b = ocx * d[0] + ocy * d[1]
         disc = b * b - (ocx * ocx + ocy * ocy - r * r)
         if disc < 0:
             continue
         t0, t1 = -b - math.sqrt(disc), -b + math.sqrt(disc)
-        t = t0 if t0 > 1e-9 else (t1 if t1 > 1e-9 else None)
-        if t is None:
+        if t1 <= 0:
             continue
+        t = max(t0, 0.0)
         hx, hy = o[0] + t * d[0] - cx, o[1] + t * d[1] - cy
         s = (math.atan2(hy, hx) + math.pi) * r
         hits.append((t, s, cir.bottom[k], cir.height[k], cir.color[k], "plain", None, True))
@@ -70,9 +86,13 @@ def render_reference(camera: Camera, world, pose, eye_height: float = 0.3,
             best = None
             for h in hits:
                 D = h[0] * cosa
-                top = cy - f * (h[3] - eye_height) / D
-                bottom = cy - f * (h[2] - eye_height) / D
-                if top - 0.5 <= v <= bottom + 0.5 and (best is None or D < best[0]):
+                if D == 0:  # the eye on the surface: it fills the rows of its height span
+                    covered = h[2] < eye_height < h[3]
+                else:
+                    top = cy - f * (h[3] - eye_height) / D
+                    bottom = cy - f * (h[2] - eye_height) / D
+                    covered = top - 0.5 <= v <= bottom + 0.5
+                if covered and (best is None or D < best[0]):
                     best = (D, h)
             vv = v - cy
             if vv < 0:

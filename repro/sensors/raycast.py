@@ -13,6 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
+from repro.checks import as_array, as_bool, as_real
+
+#: metres: an origin this close to a surface is on it, and a segment's ends are this long
 EPS = 1e-9
 
 
@@ -42,33 +45,101 @@ class Hits:
     n_segments: int
 
 
-def _ray_segments(o: np.ndarray, d: np.ndarray, a: np.ndarray, b: np.ndarray):
-    """Distance t (R, N) along rays o + t d to segments a-b, and the hit offset s (R, N)."""
+def _ray_segments(o: np.ndarray, d: np.ndarray, a: np.ndarray, b: np.ndarray,
+                  o_rows: np.ndarray):
+    """Distance t (R, N) along rays o + t d to segments a-b, and the hit offset s (R, N).
+
+    A segment counts up to ``EPS`` beyond both ends, so that a ray aimed at the corner two
+    walls share meets one of them despite rounding. An origin within ``EPS`` of a segment (on
+    it, at its end, or 1e-12 m beside it) is on that surface: every ray from it reads 0 there.
+    ``o_rows`` are the distinct origins: (1, 2) when every ray starts at one point, else ``o``.
+    """
     e = b - a  # (N, 2)
     denom = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]  # cross(d, e)
     ao = a[None, :, :] - o[:, None, :]  # (R, N, 2)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         t = (ao[..., 0] * e[None, :, 1] - ao[..., 1] * e[None, :, 0]) / denom
         u = (ao[..., 0] * d[:, None, 1] - ao[..., 1] * d[:, None, 0]) / denom
-    ok = (np.abs(denom) > EPS) & (u >= 0) & (u <= 1) & (t > EPS)
     length = np.linalg.norm(e, axis=1)
-    return np.where(ok, t, np.inf), np.where(ok, u, 0.0) * length[None, :]
+    slack = EPS / np.where(length > 0, length, np.inf)
+    ok = (np.abs(denom) > EPS) & (u >= -slack) & (u <= 1 + slack) & (t > 0)
+    t_hit = np.where(ok, t, np.inf)
+    s_hit = np.where(ok, np.clip(u, 0.0, 1.0), 0.0) * length[None, :]
+    on, u_on = _on_segments(o_rows, a, e, length)
+    if on.any():
+        t_hit = np.where(on, 0.0, t_hit)
+        s_hit = np.where(on, u_on * length[None, :], s_hit)
+    return t_hit, s_hit
 
 
-def _ray_circles(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: np.ndarray):
-    """Distance t (R, K) along rays to circles (first entry point), and arc position s."""
+def _on_segments(o: np.ndarray, a: np.ndarray, e: np.ndarray, length: np.ndarray):
+    """(R, N): origin r within ``EPS`` of segment n, and the offset (0..1) nearest to it."""
+    ao = o[:, None, :] - a[None, :, :]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        u = np.einsum("rnj,nj->rn", ao, e) / (length * length)[None, :]
+        u = np.clip(np.where(np.isfinite(u), u, 0.0), 0.0, 1.0)
+        gap = ao - u[..., None] * e[None, :, :]
+        dist = np.hypot(gap[..., 0], gap[..., 1])
+    return dist <= EPS, u
+
+
+def _ray_circles(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: np.ndarray,
+                 o_rows: np.ndarray):
+    """Distance t (R, K) along rays to circles (entry point), and arc position s.
+
+    An origin inside a circle or within ``EPS`` of it (touching a person) is on that surface:
+    every ray from it reads 0 there, as pymunk's segment query does.
+    """
     oc = o[:, None, :] - c[None, :, :]  # (R, K, 2)
     bq = np.einsum("rkj,rj->rk", oc, d)
     cq = np.einsum("rkj,rkj->rk", oc, oc) - r[None, :] ** 2
     disc = bq * bq - cq
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):
         sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
     t0, t1 = -bq - sq, -bq + sq
-    t = np.where(t0 > EPS, t0, np.where(t1 > EPS, t1, np.nan))  # origin inside: exit point
+    t = np.where(t1 > 0, np.maximum(t0, 0.0), np.inf)  # circle ahead: its entry point
     t = np.where(np.isfinite(t), t, np.inf)
     hit = o[:, None, :] + np.where(np.isfinite(t), t, 0.0)[..., None] * d[:, None, :]
     ang = np.arctan2(hit[..., 1] - c[None, :, 1], hit[..., 0] - c[None, :, 0])
-    return t, np.where(np.isfinite(t), (ang + np.pi) * r[None, :], 0.0)
+    s = np.where(np.isfinite(t), (ang + np.pi) * r[None, :], 0.0)
+    oc_rows = o_rows[:, None, :] - c[None, :, :]
+    with np.errstate(over="ignore", invalid="ignore"):
+        inside = np.hypot(oc_rows[..., 0], oc_rows[..., 1]) <= r[None, :] + EPS
+    if inside.any():
+        ang_o = np.arctan2(oc_rows[..., 1], oc_rows[..., 0])
+        t = np.where(inside, 0.0, t)
+        s = np.where(inside, (ang_o + np.pi) * r[None, :], s)
+    return t, s
+
+
+def _rays(origins, directions):
+    """Checked ray origins (R, 2), unit directions (R, 2) and the distinct origins."""
+    d = as_array("directions", directions)
+    if d.ndim == 1:
+        d = d[None, :]
+    if d.ndim != 2 or d.shape[1] != 2:
+        raise ValueError(f"directions must have shape (R, 2) or (2,), got {np.shape(directions)}")
+    o = as_array("origins", origins)
+    if o.shape in ((2,), (1, 2)):
+        o_rows = o.reshape(1, 2)
+    elif o.shape == d.shape:
+        o_rows = o
+    else:
+        raise ValueError(f"origins must have shape (2,) or {d.shape} (one per direction), "
+                         f"got {o.shape}")
+    o = np.broadcast_to(o, d.shape)
+    zero = ~np.any(d != 0, axis=1)
+    if zero.any():
+        raise ValueError(f"directions: ray {int(np.flatnonzero(zero)[0])} has direction (0, 0)")
+    n = np.linalg.norm(d, axis=1, keepdims=True)
+    bad = ~np.isfinite(n[:, 0]) | (n[:, 0] == 0)  # |d| overflows or underflows
+    if bad.any():
+        big = np.max(np.abs(d[bad]), axis=1, keepdims=True)
+        n = n.copy()
+        d = d.copy()
+        d[bad] = d[bad] / big
+        n[bad] = np.linalg.norm(d[bad], axis=1, keepdims=True)
+    return o, d / n, o_rows
 
 
 def intersect_all(world, origins, directions, *, include_circles: bool = True) -> Hits:
@@ -77,22 +148,24 @@ def intersect_all(world, origins, directions, *, include_circles: bool = True) -
     Parameters
     ----------
     world : :class:`repro.world.World`
-    origins : (R, 2) or (2,) ray origins.
-    directions : (R, 2) directions (normalised here).
+    origins : (2,) one origin for every ray, or (R, 2).
+    directions : (R, 2) or (2,) finite, non-zero directions (normalised here).
     include_circles : False ignores people and round objects.
+
+    A ray starting on or inside a surface (within ``EPS``) reads 0 on it, in every direction.
     """
-    d = np.atleast_2d(np.asarray(directions, float))
-    o = np.broadcast_to(np.asarray(origins, float), d.shape)
-    d = d / np.linalg.norm(d, axis=1, keepdims=True)
+    _check_world(world)
+    o, d, o_rows = _rays(origins, directions)
+    include_circles = as_bool("include_circles", include_circles)
     seg = world.segments()
-    t_s, s_s = _ray_segments(o, d, seg.a, seg.b)
+    t_s, s_s = _ray_segments(o, d, seg.a, seg.b, o_rows)
     parts_t, parts_s = [t_s], [s_s]
     bottom, height, color = [seg.bottom], [seg.height], [seg.color]
     texture, kind, name = list(seg.texture), list(seg.kind), list(seg.name)
     if include_circles:
         cir = world.circles()
         if len(cir):
-            t_c, s_c = _ray_circles(o, d, cir.center, cir.radius)
+            t_c, s_c = _ray_circles(o, d, cir.center, cir.radius, o_rows)
             parts_t.append(t_c)
             parts_s.append(s_c)
             bottom.append(cir.bottom)
@@ -105,6 +178,12 @@ def intersect_all(world, origins, directions, *, include_circles: bool = True) -
                 np.concatenate(height), np.vstack(color), texture, kind, name, len(seg))
 
 
+def _check_world(world) -> None:
+    if not (callable(getattr(world, "segments", None)) and callable(getattr(world, "circles",
+                                                                            None))):
+        raise TypeError(f"world must be a repro.world.World, got {type(world).__name__}")
+
+
 def cast_rays(world, origins, directions, max_range: float, *, z: float | None = None,
               include_circles: bool = True, ignore_kinds: tuple[str, ...] = ("poster",)):
     """First hit along each ray.
@@ -112,8 +191,9 @@ def cast_rays(world, origins, directions, max_range: float, *, z: float | None =
     Parameters
     ----------
     world : the world.
-    origins, directions : (R, 2) each (origins may be a single (2,) point).
-    max_range : rays that hit nothing nearer return ``max_range``.
+    origins, directions : (R, 2) each (origins may be a single (2,) point); directions finite
+        and non-zero.
+    max_range : rays that hit nothing nearer return ``max_range`` (positive, finite).
     z : if given, only surfaces whose vertical span contains this height are hit (a laser
         mounted at height z passes over low objects).
     include_circles : include people and round objects.
@@ -121,11 +201,16 @@ def cast_rays(world, origins, directions, max_range: float, *, z: float | None =
 
     Returns
     -------
-    dist : (R,) distance to the first hit, or ``max_range``.
+    dist : (R,) distance to the first hit, or ``max_range``; 0 for a ray starting on or
+        inside a surface (within ``EPS``), whatever its direction.
     hit : (R,) index of the surface hit (segments first, then circles), -1 for none.
     """
-    if not np.isfinite(max_range) or max_range <= 0:
-        raise ValueError(f"max_range must be a positive finite number, got {max_range!r}")
+    max_range = as_real("max_range", max_range, lo=0, lo_open=True)
+    if z is not None:
+        z = as_real("z", z)
+    if isinstance(ignore_kinds, str) or not all(isinstance(k, str) for k in ignore_kinds):
+        raise TypeError(f"ignore_kinds must be a tuple of surface kinds (strings), "
+                        f"got {ignore_kinds!r}")
     h = intersect_all(world, origins, directions, include_circles=include_circles)
     t = h.t.copy()
     mask = np.array([k in ignore_kinds for k in h.kind], bool)
@@ -145,10 +230,11 @@ def cast_rays_pymunk(world, origins, directions, max_range: float) -> np.ndarray
 
     Posters and door frames have no pymunk shape, so this sees walls, closed doors, objects
     and people: the same geometry as ``cast_rays(..., ignore_kinds=("poster", "door_frame"))``.
+    pymunk reads 0 for a ray starting on a segment or inside a circle.
     """
-    d = np.atleast_2d(np.asarray(directions, float))
-    o = np.broadcast_to(np.asarray(origins, float), d.shape)
-    d = d / np.linalg.norm(d, axis=1, keepdims=True)
+    _check_world(world)
+    max_range = as_real("max_range", max_range, lo=0, lo_open=True)
+    o, d, _ = _rays(origins, directions)
     out = np.full(len(d), float(max_range))
     flt = pymunk.ShapeFilter()
     for i in range(len(d)):
