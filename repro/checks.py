@@ -60,6 +60,8 @@ def as_real(name: str, v, *, lo=None, hi=None, lo_open: bool = False, hi_open: b
 
 def as_int(name: str, v, *, lo=None, hi=None) -> int:
     """``v`` as an int: an integer type (not a bool, not a float), within [lo, hi]."""
+    if type(v) is int and (lo is None or v >= lo) and (hi is None or v <= hi):
+        return v  # the common case, quickly
     if isinstance(v, np.ndarray) and v.ndim == 0 and v.dtype.kind in "iu":
         v = v.item()
     if _is_bool(v) or not isinstance(v, numbers.Integral):
@@ -124,13 +126,16 @@ def as_array(name: str, v, *, shape=None, finite: bool = True, kind: str = "real
     kind : ``"real"`` returns float64; ``"int"`` requires an integer dtype and returns int64.
     nonneg : refuse negative entries.
     """
-    if isinstance(v, (str, bytes)) or v is None or _has_bool(v):
-        raise TypeError(f"{name} must be an array of numbers, got {_show(v)}")
-    try:
-        a = np.asarray(v)
-    except (ValueError, TypeError):
-        raise ValueError(f"{name} must be a rectangular array of numbers, got {_show(v)}"
-                         ) from None
+    if type(v) is np.ndarray:
+        a = v
+    else:
+        if isinstance(v, (str, bytes)) or v is None or _has_bool(v):
+            raise TypeError(f"{name} must be an array of numbers, got {_show(v)}")
+        try:
+            a = np.asarray(v)
+        except (ValueError, TypeError):
+            raise ValueError(f"{name} must be a rectangular array of numbers, got "
+                             f"{_show(v)}") from None
     want = "iu" if kind == "int" else "iuf"
     if a.dtype.kind not in want:
         what = "integers" if kind == "int" else "real numbers"
