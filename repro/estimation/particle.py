@@ -21,7 +21,11 @@ nothing about where the camera is.  The filter then re-initialises: the particle
 from the sensor model itself (``recover`` callable, e.g.
 :meth:`repro.appearance.sensor_model.NearestNeighbourSensorModel.sample` for the current
 observation) with equal weights, or, if no such sampler is given, uniformly over the
-configuration space.  The step reports ``collapsed = True``.
+configuration space.  The step reports ``collapsed = True``.  A likelihood that is NaN for
+every particle (nothing could be evaluated) counts as such a collapse too; a likelihood that
+is negative, infinite or NaN for only some particles is an error (``ValueError``), and so is
+any non-finite pose, action or weight.  Likelihoods so small or so large that the weights
+under- or overflow (1e-320, 1e308) are normalised in log space instead of collapsing.
 """
 
 from __future__ import annotations
@@ -31,22 +35,71 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from repro.checks import as_array, as_callable, as_int, as_real, as_rng
 from repro.geometry import wrap_angle
 
 __all__ = ["AuxiliaryParticleFilter", "StepInfo", "uniform_poses"]
 
 
 def uniform_poses(n: int, low, high, rng: np.random.Generator, periodic=None) -> np.ndarray:
-    """n poses uniform in the box [low, high) (periodic dims: pass [-pi, pi))."""
-    low = np.asarray(low, dtype=np.float64)
-    high = np.asarray(high, dtype=np.float64)
-    if low.shape != high.shape or np.any(high < low):
-        raise ValueError(f"bad bounds low={low}, high={high}")
+    """n poses uniform in the box [low, high) (periodic dims: pass [-pi, pi)).
+
+    ``n`` an int >= 0; ``low`` <= ``high`` finite, shape (D,); ``periodic`` None or D bools.
+    """
+    n = as_int("n", n, lo=0)
+    low, high = _check_box(low, high)
+    rng = as_rng("rng", rng)
+    per = _check_periodic(periodic, low.shape[0])
     out = rng.uniform(low, high, size=(int(n), low.shape[0]))
-    if periodic is not None and np.any(periodic):
-        per = np.asarray(periodic, bool)
+    if periodic is not None and np.any(per):
         out[:, per] = wrap_angle(out[:, per])
     return out
+
+
+def _check_box(low, high) -> tuple[np.ndarray, np.ndarray]:
+    low = as_array("low", low, shape=(None,))
+    high = as_array("high", high, shape=(None,))
+    if low.shape != high.shape or low.size == 0 or np.any(high < low):
+        raise ValueError(f"bad bounds low={low}, high={high}: need D >= 1 finite values each "
+                         "with low <= high")
+    return low, high
+
+
+def _check_periodic(periodic, dim: int) -> np.ndarray:
+    if periodic is None:
+        return np.zeros(dim, bool)
+    per = np.asarray(periodic)
+    if per.dtype != bool or per.shape != (dim,):
+        raise ValueError(f"periodic must be {dim} bools (True for angular dimensions), got "
+                         f"{periodic!r}")
+    return per
+
+
+def _check_lik(values, n: int) -> np.ndarray | None:
+    """Likelihood values of n particles: finite, >= 0; None if every value is NaN."""
+    lik = as_array("likelihood", values, finite=False)
+    if lik.shape != (n,):
+        raise ValueError(f"likelihood returned shape {lik.shape}, expected ({n},)")
+    nan = np.isnan(lik)
+    if nan.all():
+        return None
+    if np.any(lik < 0):
+        raise ValueError(f"likelihood returned negative values (particle "
+                         f"{int(np.flatnonzero(lik < 0)[0])}: {float(lik[lik < 0][0])!r})")
+    bad = ~np.isfinite(lik)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"likelihood returned {float(lik[i])!r} for particle {i} (of {n}); "
+                         "it must be finite (NaN only for every particle at once: a collapse)")
+    return lik
+
+
+def _log_normalise(logw: np.ndarray) -> tuple[np.ndarray, float]:
+    """exp(logw) normalised, and log sum exp(logw), without under- or overflow."""
+    top = logw.max()
+    w = np.exp(logw - top)
+    total = w.sum()
+    return w / total, float(top + np.log(total))
 
 
 @dataclass(frozen=True)
@@ -72,26 +125,57 @@ class AuxiliaryParticleFilter:
     bounds : (low, high), optional
         Configuration-space box, used for the uniform fallback re-initialisation.
     collapse_floor : float
-        Re-initialise when max_i p(y | mu^i) <= collapse_floor (default 0: only when every
-        likelihood is exactly zero or not finite).
+        Re-initialise when max_i p(y | mu^i) <= collapse_floor (finite, >= 0; default 0: only
+        when every likelihood is exactly zero, or NaN for every particle).
+
+    ``particles`` and ``weights`` are checked whenever they are set: finite poses of the
+    initial shape, and non-negative finite weights summing to one.
     """
 
     def __init__(self, particles, rng: np.random.Generator, periodic=None, bounds=None,
                  collapse_floor: float = 0.0):
-        x = np.array(particles, dtype=np.float64)
-        if x.ndim != 2 or x.shape[0] == 0:
-            raise ValueError(f"particles must have shape (I, D) with I >= 1, got {x.shape}")
+        x = np.array(as_array("particles", particles, finite=False), dtype=np.float64)
+        if x.ndim != 2 or x.shape[0] == 0 or x.shape[1] == 0:
+            raise ValueError(f"particles must have shape (I, D) with I, D >= 1, got {x.shape}")
         if not np.all(np.isfinite(x)):
             raise ValueError("initial particles contain NaN or inf")
-        self.rng = rng
-        self.periodic = (np.zeros(x.shape[1], bool) if periodic is None
-                         else np.asarray(periodic, bool))
+        self.rng = as_rng("rng", rng)
+        self.periodic = _check_periodic(periodic, x.shape[1])
+        if bounds is not None:
+            if isinstance(bounds, (str, bytes)) or len(bounds) != 2:
+                raise ValueError(f"bounds must be (low, high), got {bounds!r}")
+            bounds = _check_box(*bounds)
+            if bounds[0].shape != (x.shape[1],):
+                raise ValueError(f"bounds must have {x.shape[1]} values each, like a particle")
         self.bounds = bounds
-        self.collapse_floor = float(collapse_floor)
+        self.collapse_floor = as_real("collapse_floor", collapse_floor, lo=0)
         if np.any(self.periodic):
             x[:, self.periodic] = wrap_angle(x[:, self.periodic])
+        self._shape = x.shape
         self.particles = x
         self.weights = np.full(x.shape[0], 1.0 / x.shape[0])
+
+    @property
+    def particles(self) -> np.ndarray:
+        """(I, D) particle states."""
+        return self._particles
+
+    @particles.setter
+    def particles(self, x) -> None:
+        x = as_array("particles", x, shape=self._shape)
+        self._particles = x
+
+    @property
+    def weights(self) -> np.ndarray:
+        """(I,) normalised importance weights pi^i."""
+        return self._weights
+
+    @weights.setter
+    def weights(self, w) -> None:
+        w = as_array("weights", w, shape=(self._shape[0],), nonneg=True)
+        if abs(w.sum() - 1.0) > 1e-9:
+            raise ValueError(f"weights must sum to 1, got {w.sum()!r}")
+        self._weights = w
 
     @property
     def n(self) -> int:
@@ -109,6 +193,10 @@ class AuxiliaryParticleFilter:
 
     def spread(self, dims=(0, 1)) -> float:
         """Variance of the particle centres over ``dims``: trace of the weighted covariance."""
+        d = as_array("dims", dims, kind="int")
+        if d.ndim != 1 or d.size == 0 or d.min() < 0 or d.max() >= self._shape[1]:
+            raise ValueError(f"dims must be one or more dimension indices in "
+                             f"[0, {self._shape[1]}), got {dims!r}")
         xs = self.particles[:, list(dims)]
         mu = self.weights @ xs
         return float(self.weights @ ((xs - mu) ** 2).sum(axis=1))
@@ -116,7 +204,7 @@ class AuxiliaryParticleFilter:
     # ---------------------------------------------------------------- steps
     def shift(self, delta) -> None:
         """Apply a noise-free action to every particle (pan: delta = (0, 0, dtheta))."""
-        d = np.asarray(delta, dtype=np.float64)
+        d = as_array("delta", delta, shape=(self._shape[1],))
         self.particles = self.particles + d
         if np.any(self.periodic):
             self.particles[:, self.periodic] = wrap_angle(self.particles[:, self.periodic])
@@ -142,44 +230,61 @@ class AuxiliaryParticleFilter:
         -------
         StepInfo
         """
+        likelihood = as_callable("likelihood", likelihood)
+        recover = as_callable("recover", recover, optional=True)
         dim = self.particles.shape[1]
-        d = np.zeros(dim) if delta is None else np.asarray(delta, dtype=np.float64)
+        d = np.zeros(dim) if delta is None else as_array("delta", delta, shape=(dim,))
+        sigma = None if noise_sigma is None else as_array("noise_sigma", noise_sigma,
+                                                          shape=(dim,), nonneg=True)
         mu = self.particles + d  # 1. predicted points
         if np.any(self.periodic):
             mu[:, self.periodic] = wrap_angle(mu[:, self.periodic])
-        lik_mu = np.asarray(likelihood(mu), dtype=np.float64)
-        if lik_mu.shape != (self.n,):
-            raise ValueError(f"likelihood returned shape {lik_mu.shape}, expected ({self.n},)")
-        if np.any(lik_mu < 0):
-            raise ValueError("likelihood returned negative values")
-        first = self.weights * np.where(np.isfinite(lik_mu), lik_mu, 0.0)  # 2.
-        total = first.sum()
-        if (not np.isfinite(total) or total <= 0.0
-                or not np.nanmax(np.where(np.isfinite(lik_mu), lik_mu, 0.0))
-                > self.collapse_floor):
+        lik_mu = _check_lik(likelihood(mu), self.n)
+        if lik_mu is None or not lik_mu.max() > self.collapse_floor:
             self._reinitialise(recover)
             return StepInfo(True, -np.inf, self._distinct())
-        k = self.rng.choice(self.n, size=self.n, p=first / total)  # 3. auxiliary indices
-        new = mu[k].copy()
-        if noise_sigma is not None:  # 4. sample the action model
-            new += self.rng.normal(size=new.shape) * np.asarray(noise_sigma, dtype=np.float64)
-            if np.any(self.periodic):
-                new[:, self.periodic] = wrap_angle(new[:, self.periodic])
-            lik_new = np.asarray(likelihood(new), dtype=np.float64)
-            w = lik_new / lik_mu[k]  # 5. second-stage weights
-            w = np.where(np.isfinite(w), w, 0.0)
-            if not w.sum() > 0:
+        first = self.weights * lik_mu  # 2.
+        with np.errstate(over="ignore"):
+            total = first.sum()
+        if total > 0.0 and np.isfinite(total):
+            p, log_total = first / total, None
+        else:  # weights under- or overflow (likelihoods near 1e-320 or 1e308): log space
+            both = (self.weights > 0) & (lik_mu > 0)
+            if not both.any():
                 self._reinitialise(recover)
                 return StepInfo(True, -np.inf, self._distinct())
-            self.weights = w / w.sum()
+            logf = np.full(self.n, -np.inf)
+            logf[both] = np.log(self.weights[both]) + np.log(lik_mu[both])
+            p, log_total = _log_normalise(logf)
+        k = self.rng.choice(self.n, size=self.n, p=p)  # 3. auxiliary indices
+        new = mu[k].copy()
+        if sigma is not None:  # 4. sample the action model
+            new += self.rng.normal(size=new.shape) * sigma
+            if np.any(self.periodic):
+                new[:, self.periodic] = wrap_angle(new[:, self.periodic])
+            lik_new = _check_lik(likelihood(new), self.n)
+            if lik_new is None or not lik_new.max() > 0:
+                self._reinitialise(recover)
+                return StepInfo(True, -np.inf, self._distinct())
+            with np.errstate(over="ignore"):
+                w = lik_new / lik_mu[k]  # 5. second-stage weights (lik_mu[k] > 0)
+                w_sum = w.sum()
+            if np.isfinite(w_sum):
+                self.weights = w / w_sum
+            else:  # a ratio overflowed: normalise in log space
+                logw = np.full(self.n, -np.inf)
+                pos = lik_new > 0
+                logw[pos] = np.log(lik_new[pos]) - np.log(lik_mu[k][pos])
+                self.weights = _log_normalise(logw)[0]
         else:  # noise-free action: x^j = mu^{k_j}, second-stage weights are all one
             self.weights = np.full(self.n, 1.0 / self.n)
         self.particles = new
-        return StepInfo(False, float(np.log(total)), self._distinct())
+        log_evidence = float(np.log(total)) if log_total is None else log_total
+        return StepInfo(False, log_evidence, self._distinct())
 
     def _reinitialise(self, recover) -> None:
         if recover is not None:
-            x = np.asarray(recover(self.n, self.rng), dtype=np.float64)
+            x = as_array("recovery sampler output", recover(self.n, self.rng), finite=False)
         elif self.bounds is not None:
             x = uniform_poses(self.n, self.bounds[0], self.bounds[1], self.rng, self.periodic)
         else:
