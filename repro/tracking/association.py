@@ -35,6 +35,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
+from repro.checks import as_array, as_choice, as_real
+
 __all__ = [
     "gate_radius",
     "cost_matrix",
@@ -54,15 +56,34 @@ def gate_radius(dt: float, v_max: float = 2.0, margin: float = 0.3) -> float:
 
     An object moving at most ``v_max`` (m/s) moves at most ``v_max * dt`` between scans; the
     margin absorbs the jitter of the centre of gravity when the visible part of an object
-    changes.
+    changes. All three must be finite.
     """
-    if dt <= 0 or v_max < 0 or margin < 0:
-        raise ValueError(f"gate_radius needs dt > 0, v_max >= 0, margin >= 0; got {dt, v_max}")
+    dt = as_real("gate_radius: dt", dt, lo=0, lo_open=True)
+    v_max = as_real("gate_radius: v_max", v_max, lo=0)
+    margin = as_real("gate_radius: margin", margin, lo=0)
     return float(v_max * dt + margin)
 
 
+def _gate(gate) -> float:
+    """The local-search radius: a finite number >= 0 (m)."""
+    return as_real("gate", gate, lo=0)
+
+
+def _check_cost(cost, old, new) -> np.ndarray:
+    """(n, m) edge costs: >= 0, no NaN (inf: never within the gate), matching old and new."""
+    c = as_array("cost", cost, shape=(None, None), finite=False)
+    if np.any(np.isnan(c)) or np.any(c < 0):
+        raise ValueError("cost must be >= 0 without NaN (inf marks a pair that never matches)")
+    if old is not None and new is not None:
+        n, m = len(_as_points(old)), len(_as_points(new))
+        if c.shape != (n, m):
+            raise ValueError(f"cost has shape {c.shape}, expected ({n}, {m}) for {n} old and "
+                             f"{m} new objects")
+    return c
+
+
 def _as_points(a) -> np.ndarray:
-    a = np.asarray(a, dtype=float)
+    a = as_array("centres of gravity", a, finite=False)
     if a.size == 0:
         return np.zeros((0, 2))
     if a.ndim != 2 or a.shape[1] != 2:
@@ -116,7 +137,10 @@ def flow_assign(old, new, gate: float, cost: np.ndarray | None = None, method: s
     """
     if method not in ("auto", "dense", "components"):
         raise ValueError(f"method must be 'auto', 'dense' or 'components', got {method!r}")
-    if cost is None:
+    gate = _gate(gate)
+    if cost is not None:
+        cost = _check_cost(cost, old, new)
+    else:
         old = _as_points(old)
         new = _as_points(new)
         big_problem = old.shape[0] * new.shape[0] > DENSE_LIMIT
@@ -235,6 +259,7 @@ def _flow_components(old: np.ndarray, new: np.ndarray, gate: float):
 
 def flow_network(old, new, gate: float) -> nx.DiGraph:
     """The literal network of the module docstring, with integer costs (micrometres)."""
+    gate = _gate(gate)
     cost = cost_matrix(old, new)
     n, m = cost.shape
     g = nx.DiGraph()
@@ -275,8 +300,12 @@ def greedy_assign(old, new, gate: float, order: str = "sequential", cost=None):
     object within the gate (the classic greedy nearest-neighbour search).
     ``order="global"``: repeatedly take the globally closest free pair within the gate.
     """
+    as_choice("order", order, ("sequential", "global"))
+    gate = _gate(gate)
     if cost is None:
         cost = cost_matrix(old, new)
+    else:
+        cost = _check_cost(cost, old, new)
     n, m = cost.shape
     if n == 0 or m == 0:
         return _empty_pairs()
@@ -311,14 +340,22 @@ def greedy_assign(old, new, gate: float, order: str = "sequential", cost=None):
 
 def assignment_cost(cost: np.ndarray, rows, cols) -> tuple[int, float]:
     """(number of pairs, total cost) of an assignment."""
-    rows = np.asarray(rows, dtype=int)
-    cols = np.asarray(cols, dtype=int)
+    cost = _check_cost(cost, None, None)
+    rows = as_array("rows", rows, shape=(None,), kind="int")
+    cols = as_array("cols", cols, shape=(None,), kind="int")
+    if rows.shape != cols.shape:
+        raise ValueError(f"rows and cols must have the same length, got {rows.size} and "
+                         f"{cols.size}")
+    if rows.size and (rows.min() < 0 or rows.max() >= cost.shape[0] or cols.min() < 0
+                      or cols.max() >= cost.shape[1]):
+        raise ValueError(f"rows / cols must index the {cost.shape} cost matrix")
     return int(rows.size), float(cost[rows, cols].sum()) if rows.size else 0.0
 
 
 def brute_force_assign(old, new, gate: float):
     """Exhaustive optimum for small cases: among all matchings using gated edges, the one with
     the most pairs and, among those, the least total cost.  Exponential; use n, m <= 6."""
+    gate = _gate(gate)
     cost = cost_matrix(old, new)
     n, m = cost.shape
     if n > 7 or m > 7:
@@ -351,10 +388,11 @@ def weighted_flow(old, new, w_old, w_new, gate: float) -> np.ndarray:
     ``u``), ``v -> t`` capacity ``w_v``, gated edges ``u -> v`` are uncapacitated with cost
     ``||g_u - g_v||``.  Returns the (n, m) integer flow matrix.
     """
+    gate = _gate(gate)
     old = _as_points(old)
     new = _as_points(new)
-    w_old = np.asarray(w_old, dtype=int).ravel()
-    w_new = np.asarray(w_new, dtype=int).ravel()
+    w_old = _capacities("w_old", w_old)
+    w_new = _capacities("w_new", w_new)
     if w_old.size != old.shape[0] or w_new.size != new.shape[0]:
         raise ValueError("one weight per object is needed")
     if np.any(w_old < 0) or np.any(w_new < 0):
@@ -379,10 +417,26 @@ def weighted_flow(old, new, w_old, w_new, gate: float) -> np.ndarray:
     return out
 
 
+def _capacities(name: str, w) -> np.ndarray:
+    """Integer capacities (e.g. numbers of scan points), one per object; [] for none."""
+    if isinstance(w, (list, tuple)) and len(w) == 0:
+        return np.zeros(0, dtype=int)
+    return as_array(name, w, kind="int").ravel().astype(int)
+
+
 def merge_hints(flow: np.ndarray, w_new, min_frac: float = 0.25) -> np.ndarray:
     """New objects that receive a significant flow (>= ``min_frac`` of their capacity) from at
-    least two predecessors: candidates for a wrongly merged object (section 6)."""
-    w_new = np.asarray(w_new, dtype=float).ravel()
+    least two predecessors: candidates for a wrongly merged object (section 6).
+
+    ``flow`` is the (n, m) non-negative flow of :func:`weighted_flow`, ``w_new`` the m
+    capacities of the new objects, ``min_frac`` in (0, 1].
+    """
+    flow = as_array("flow", flow, shape=(None, None), nonneg=True)
+    w_new = as_array("w_new", w_new, nonneg=True).ravel()
+    min_frac = as_real("min_frac", min_frac, lo=0, hi=1, lo_open=True)
+    if w_new.size != flow.shape[1]:
+        raise ValueError(f"w_new has {w_new.size} capacities, the flow {flow.shape[1]} new "
+                         "objects")
     if flow.size == 0:
         return np.zeros(0, dtype=int)
     sig = flow >= min_frac * np.maximum(w_new[None, :], 1.0)
