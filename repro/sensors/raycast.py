@@ -90,11 +90,11 @@ def _ray_circles(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: np.ndarray,
     An origin inside a circle or within ``EPS`` of it (touching a person) is on that surface:
     every ray from it reads 0 there, as pymunk's segment query does.
     """
-    oc = o[:, None, :] - c[None, :, :]  # (R, K, 2)
-    bq = np.einsum("rkj,rj->rk", oc, d)
-    cq = np.einsum("rkj,rkj->rk", oc, oc) - r[None, :] ** 2
-    disc = bq * bq - cq
-    with np.errstate(invalid="ignore", over="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):  # far origins (1e300 m): no hit
+        oc = o[:, None, :] - c[None, :, :]  # (R, K, 2)
+        bq = np.einsum("rkj,rj->rk", oc, d)
+        cq = np.einsum("rkj,rkj->rk", oc, oc) - r[None, :] ** 2
+        disc = bq * bq - cq
         sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
     t0, t1 = -bq - sq, -bq + sq
     t = np.where(t1 > 0, np.maximum(t0, 0.0), np.inf)  # circle ahead: its entry point
@@ -131,7 +131,8 @@ def _rays(origins, directions):
     zero = ~np.any(d != 0, axis=1)
     if zero.any():
         raise ValueError(f"directions: ray {int(np.flatnonzero(zero)[0])} has direction (0, 0)")
-    n = np.linalg.norm(d, axis=1, keepdims=True)
+    with np.errstate(over="ignore", under="ignore"):
+        n = np.linalg.norm(d, axis=1, keepdims=True)
     bad = ~np.isfinite(n[:, 0]) | (n[:, 0] == 0)  # |d| overflows or underflows
     if bad.any():
         big = np.max(np.abs(d[bad]), axis=1, keepdims=True)
