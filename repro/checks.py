@@ -15,12 +15,13 @@ import numbers
 
 import numpy as np
 
-__all__ = ["as_array", "as_bool", "as_choice", "as_int", "as_pose", "as_real", "as_rng",
-           "as_callable"]
+__all__ = ["as_array", "as_bool", "as_callable", "as_choice", "as_int", "as_pose", "as_real",
+           "as_rng", "show"]
 
 
-def _show(v) -> str:
-    s = repr(v)
+def show(v) -> str:
+    """``repr(v)`` on one line, cut to 80 characters (for error messages)."""
+    s = " ".join(repr(v).split())  # one line, even for a printed array
     return s if len(s) <= 80 else s[:77] + "..."
 
 
@@ -44,7 +45,7 @@ def as_real(name: str, v, *, lo=None, hi=None, lo_open: bool = False, hi_open: b
     if isinstance(v, np.ndarray) and v.ndim == 0 and v.dtype.kind in "iuf":
         v = v.item()
     if _is_bool(v) or not isinstance(v, numbers.Real):
-        raise TypeError(f"{name} must be a real number, got {_show(v)}")
+        raise TypeError(f"{name} must be a real number, got {show(v)}")
     x = float(v)
     rng = _range_text(lo, hi, lo_open, hi_open)
     bad = math.isnan(x) or (finite and math.isinf(x))
@@ -54,7 +55,7 @@ def as_real(name: str, v, *, lo=None, hi=None, lo_open: bool = False, hi_open: b
         bad = x >= hi if hi_open else x > hi
     if bad:
         what = "a finite number" if finite else "a number (not NaN)"
-        raise ValueError(f"{name} must be {what}{' ' + rng if rng else ''}, got {_show(v)}")
+        raise ValueError(f"{name} must be {what}{' ' + rng if rng else ''}, got {show(v)}")
     return x
 
 
@@ -65,18 +66,18 @@ def as_int(name: str, v, *, lo=None, hi=None) -> int:
     if isinstance(v, np.ndarray) and v.ndim == 0 and v.dtype.kind in "iu":
         v = v.item()
     if _is_bool(v) or not isinstance(v, numbers.Integral):
-        raise TypeError(f"{name} must be an integer, got {_show(v)}")
+        raise TypeError(f"{name} must be an integer, got {show(v)}")
     i = int(v)
     if (lo is not None and i < lo) or (hi is not None and i > hi):
         raise ValueError(f"{name} must be an integer {_range_text(lo, hi, False, False)}, "
-                         f"got {_show(v)}")
+                         f"got {show(v)}")
     return i
 
 
 def as_bool(name: str, v) -> bool:
     """``v`` as a bool: only ``True`` / ``False`` (numpy bools included), not 0, 1 or "yes"."""
     if not _is_bool(v):
-        raise TypeError(f"{name} must be True or False, got {_show(v)}")
+        raise TypeError(f"{name} must be True or False, got {show(v)}")
     return bool(v)
 
 
@@ -84,7 +85,7 @@ def as_choice(name: str, v, options) -> str:
     """``v`` if it is one of the strings ``options``."""
     if not isinstance(v, str) or v not in options:
         raise ValueError(f"{name} must be one of {', '.join(map(repr, options))}; "
-                         f"got {_show(v)}")
+                         f"got {show(v)}")
     return v
 
 
@@ -94,7 +95,7 @@ def as_rng(name: str, v, *, optional: bool = False):
         return None
     if not isinstance(v, np.random.Generator):
         raise TypeError(f"{name} must be a numpy.random.Generator"
-                        f"{' or None' if optional else ''}, got {_show(v)}")
+                        f"{' or None' if optional else ''}, got {show(v)}")
     return v
 
 
@@ -102,7 +103,7 @@ def as_callable(name: str, v, *, optional: bool = False):
     """``v`` if it is callable (or None when ``optional``)."""
     if (v is None and optional) or callable(v):
         return v
-    raise TypeError(f"{name} must be callable, got {_show(v)}")
+    raise TypeError(f"{name} must be callable, got {show(v)}")
 
 
 def _shape_text(shape) -> str:
@@ -130,17 +131,17 @@ def as_array(name: str, v, *, shape=None, finite: bool = True, kind: str = "real
         a = v
     else:
         if isinstance(v, (str, bytes)) or v is None or _has_bool(v):
-            raise TypeError(f"{name} must be an array of numbers, got {_show(v)}")
+            raise TypeError(f"{name} must be an array of numbers, got {show(v)}")
         try:
             a = np.asarray(v)
         except (ValueError, TypeError):
             raise ValueError(f"{name} must be a rectangular array of numbers, got "
-                             f"{_show(v)}") from None
+                             f"{show(v)}") from None
     want = "iu" if kind == "int" else "iuf"
     if a.dtype.kind not in want:
         what = "integers" if kind == "int" else "real numbers"
         raise TypeError(f"{name} must be an array of {what}, got dtype {a.dtype} "
-                        f"({_show(v)})")
+                        f"({show(v)})")
     if shape is not None and (a.ndim != len(shape) or any(
             s is not None and n != s for n, s in zip(a.shape, shape, strict=False))):
         raise ValueError(f"{name} must have shape {_shape_text(shape)}, got {a.shape}")
@@ -158,6 +159,6 @@ def as_pose(name: str, v) -> np.ndarray:
         p = as_array(name, v, shape=(3,))
     except (TypeError, ValueError) as exc:
         kind = TypeError if isinstance(exc, TypeError) else ValueError
-        raise kind(f"{name} must be three finite numbers (x, y, theta), got {_show(v)}"
+        raise kind(f"{name} must be three finite numbers (x, y, theta), got {show(v)}"
                    ) from None
     return p

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from repro.checks import as_array, as_bool, as_choice, as_int, as_real
+from repro.checks import as_array, as_bool, as_choice, as_int, as_real, show
 
 N_DIRS = 4
 DIR_NAMES = ("N", "E", "S", "W")
@@ -38,6 +38,9 @@ TABLE1_FORWARD = (0.20, 0.60, 0.15, 0.05)
 ACTIONS = ("F", "TL", "TR")
 #: fallbacks of :func:`correct` for an observation impossible in every state with mass
 ON_ZERO = ("keep", "uniform", "raise")
+#: an evidence ``sum_s p(o|s) Bel(s)`` below this is recomputed in log space (subnormal
+#: products would lose their relative precision)
+TINY = 1e-280
 
 
 def _indices(name: str, v, lo: int = 0, hi: int | None = None) -> np.ndarray:
@@ -46,7 +49,7 @@ def _indices(name: str, v, lo: int = 0, hi: int | None = None) -> np.ndarray:
     a = np.asarray(v)
     if a.size and (a.min() < lo or (hi is not None and a.max() >= hi)):
         bound = f"in [{lo}, {hi})" if hi is not None else f">= {lo}"
-        raise ValueError(f"{name} must be {bound}, got {v!r}")
+        raise ValueError(f"{name} must be {bound}, got {show(v)}")
     return a
 
 
@@ -202,7 +205,8 @@ def entropy(bel: np.ndarray, normalised: bool = True) -> float:
         raise ValueError("entropy: expected a non-empty 1-D belief")
     if not np.all(np.isfinite(b)) or np.any(b < 0):
         raise ValueError("entropy: belief has negative or non-finite entries")
-    s = b.sum()
+    with np.errstate(over="ignore"):
+        s = b.sum()
     if s <= 0:
         raise ValueError("entropy: belief sums to zero")
     if not np.isfinite(s):  # entries near the largest float: scale before summing
@@ -253,7 +257,7 @@ class SensorModel:
         self.tables = fixed
         self.n_states = int(n_states)
         if isinstance(self.names, str) or not all(isinstance(n, str) for n in self.names):
-            raise TypeError(f"SensorModel names must be a tuple of strings, got {self.names!r}")
+            raise TypeError(f"SensorModel names must be a tuple of strings, got {show(self.names)}")
         if self.names and len(self.names) != len(fixed):
             raise ValueError(f"SensorModel has {len(fixed)} tables but {len(self.names)} names")
         if not self.names:
@@ -265,7 +269,7 @@ class SensorModel:
         ``obs`` holds one integer value (or None) per sensation.
         """
         if isinstance(obs, (str, bytes)) or not hasattr(obs, "__len__"):
-            raise TypeError(f"observation must be a sequence of integers or None, got {obs!r}")
+            raise TypeError(f"observation must be a sequence of integers or None, got {show(obs)}")
         if len(obs) != len(self.tables):
             raise ValueError(f"observation has {len(obs)} sensations, expected {len(self.tables)}")
         lik = None
@@ -359,7 +363,8 @@ def correct(
 
     ``bel`` must be finite, non-negative and have some mass; ``lik`` finite and non-negative
     (a negative, infinite or partly NaN likelihood raises ``ValueError``). A product that
-    under- or overflows (likelihoods near 1e-320 or 1e308) is normalised in log space.
+    under- or overflows (evidence below ``TINY`` = 1e-280 or above 1e308) is normalised in
+    log space.
     """
     on_zero = as_choice("on_zero", on_zero, ON_ZERO)
     return _correct(*_belief(bel), lik, on_zero)
@@ -376,7 +381,7 @@ def _correct(bel: np.ndarray, top: float, lik, on_zero: str) -> tuple[np.ndarray
             with np.errstate(over="ignore"):  # an overflowing product is handled below
                 post = lik * bel
                 z = post.sum()
-        if z > 0 and np.isfinite(z):
+        if TINY < z < np.inf:
             return post / z, False
         both = (lik > 0) & (bel > 0)
         if both.any():  # the product under- or overflowed: normalise in log space
@@ -438,7 +443,7 @@ class TopologicalMarkov:
             t = self.transitions[action]
         except (KeyError, TypeError):
             raise ValueError(
-                f"unknown action {action!r}; expected one of {sorted(self.transitions)}"
+                f"unknown action {show(action)}; expected one of {sorted(self.transitions)}"
             ) from None
         b, top = _belief(bel, n=self.n_states)
         return t @ b, top * b.size

@@ -35,10 +35,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from repro.checks import as_array, as_callable, as_int, as_real, as_rng
+from repro.checks import as_array, as_callable, as_int, as_real, as_rng, show
 from repro.geometry import wrap_angle
 
 __all__ = ["AuxiliaryParticleFilter", "StepInfo", "uniform_poses"]
+
+#: first-stage weight sums below this are normalised in log space (subnormal products lose
+#: their relative precision)
+TINY = 1e-280
 
 
 def uniform_poses(n: int, low, high, rng: np.random.Generator, periodic=None) -> np.ndarray:
@@ -60,8 +64,8 @@ def _check_box(low, high) -> tuple[np.ndarray, np.ndarray]:
     low = as_array("low", low, shape=(None,))
     high = as_array("high", high, shape=(None,))
     if low.shape != high.shape or low.size == 0 or np.any(high < low):
-        raise ValueError(f"bad bounds low={low}, high={high}: need D >= 1 finite values each "
-                         "with low <= high")
+        raise ValueError(f"bad bounds low={show(low)}, high={show(high)}: need D >= 1 finite "
+                         "values each with low <= high")
     return low, high
 
 
@@ -71,7 +75,7 @@ def _check_periodic(periodic, dim: int) -> np.ndarray:
     per = np.asarray(periodic)
     if per.dtype != bool or per.shape != (dim,):
         raise ValueError(f"periodic must be {dim} bools (True for angular dimensions), got "
-                         f"{periodic!r}")
+                         f"{show(periodic)}")
     return per
 
 
@@ -143,7 +147,7 @@ class AuxiliaryParticleFilter:
         self.periodic = _check_periodic(periodic, x.shape[1])
         if bounds is not None:
             if isinstance(bounds, (str, bytes)) or len(bounds) != 2:
-                raise ValueError(f"bounds must be (low, high), got {bounds!r}")
+                raise ValueError(f"bounds must be (low, high), got {show(bounds)}")
             bounds = _check_box(*bounds)
             if bounds[0].shape != (x.shape[1],):
                 raise ValueError(f"bounds must have {x.shape[1]} values each, like a particle")
@@ -174,7 +178,7 @@ class AuxiliaryParticleFilter:
     def weights(self, w) -> None:
         w = as_array("weights", w, shape=(self._shape[0],), nonneg=True)
         if abs(w.sum() - 1.0) > 1e-9:
-            raise ValueError(f"weights must sum to 1, got {w.sum()!r}")
+            raise ValueError(f"weights must sum to 1, got {float(w.sum())!r}")
         self._weights = w
 
     @property
@@ -193,10 +197,12 @@ class AuxiliaryParticleFilter:
 
     def spread(self, dims=(0, 1)) -> float:
         """Variance of the particle centres over ``dims``: trace of the weighted covariance."""
+        if isinstance(dims, (list, tuple)) and len(dims) == 0:
+            raise ValueError("dims must be one or more dimension indices, got ()")
         d = as_array("dims", dims, kind="int")
         if d.ndim != 1 or d.size == 0 or d.min() < 0 or d.max() >= self._shape[1]:
             raise ValueError(f"dims must be one or more dimension indices in "
-                             f"[0, {self._shape[1]}), got {dims!r}")
+                             f"[0, {self._shape[1]}), got {show(dims)}")
         xs = self.particles[:, list(dims)]
         mu = self.weights @ xs
         return float(self.weights @ ((xs - mu) ** 2).sum(axis=1))
@@ -246,7 +252,7 @@ class AuxiliaryParticleFilter:
         first = self.weights * lik_mu  # 2.
         with np.errstate(over="ignore"):
             total = first.sum()
-        if total > 0.0 and np.isfinite(total):
+        if TINY < total < np.inf:
             p, log_total = first / total, None
         else:  # weights under- or overflow (likelihoods near 1e-320 or 1e308): log space
             both = (self.weights > 0) & (lik_mu > 0)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from repro.checks import as_array, as_bool, as_int, as_pose, as_real
+from repro.checks import as_array, as_bool, as_int, as_pose, as_real, show
 from repro.sensors.camera import MAX_SIDE
 from repro.sensors.raycast import _check_world, intersect_all
 
@@ -104,7 +104,7 @@ def _check_K(K) -> np.ndarray:
 def _check_image_size(image_size) -> tuple[int, int]:
     if isinstance(image_size, (str, bytes)) or np.ndim(image_size) != 1 or len(
             image_size) != 2:
-        raise ValueError(f"image_size must be (width, height), got {image_size!r}")
+        raise ValueError(f"image_size must be (width, height), got {show(image_size)}")
     return (as_int("image_size width", image_size[0], lo=1, hi=MAX_SIDE),
             as_int("image_size height", image_size[1], lo=1, hi=MAX_SIDE))
 

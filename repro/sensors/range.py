@@ -91,7 +91,7 @@ class Laser:
                              f"{ranges.shape[0]} and {angles.shape[0]}")
         if np.any(ranges > self.max_range):
             raise ValueError(f"ranges must be <= max_range ({self.max_range}), got "
-                             f"{ranges.max()!r}")
+                             f"{float(ranges.max())!r}")
         keep = ranges < self.max_range
         a = pose[2] + angles[keep]
         return pose[:2] + ranges[keep, None] * np.column_stack([np.cos(a), np.sin(a)])

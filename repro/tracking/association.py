@@ -35,7 +35,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from repro.checks import as_array, as_choice, as_real
+from repro.checks import as_array, as_choice, as_real, show
 
 __all__ = [
     "gate_radius",
@@ -136,7 +136,8 @@ def flow_assign(old, new, gate: float, cost: np.ndarray | None = None, method: s
         side is empty or no pair lies within the gate.
     """
     if method not in ("auto", "dense", "components"):
-        raise ValueError(f"method must be 'auto', 'dense' or 'components', got {method!r}")
+        raise ValueError(f"method must be 'auto', 'dense' or 'components', "
+                         f"got {show(method)}")
     gate = _gate(gate)
     if cost is not None:
         cost = _check_cost(cost, old, new)
