@@ -15,8 +15,12 @@ import numbers
 
 import numpy as np
 
-__all__ = ["as_array", "as_bool", "as_callable", "as_choice", "as_int", "as_pose", "as_real",
-           "as_rng", "show"]
+#: metres: positions further from the origin than this are refused (the worlds span tens of
+#: metres; beyond ~1e150 m squared distances overflow and every sensor reading would be noise)
+MAX_COORD = 1e9
+
+__all__ = ["MAX_COORD", "as_array", "as_bool", "as_callable", "as_choice", "as_int",
+           "as_points", "as_pose", "as_real", "as_rng", "show"]
 
 
 def show(v) -> str:
@@ -154,11 +158,24 @@ def as_array(name: str, v, *, shape=None, finite: bool = True, kind: str = "real
 
 
 def as_pose(name: str, v) -> np.ndarray:
-    """A pose ``(x, y, theta)``: three finite real numbers (no bools), as a float64 array."""
+    """A pose ``(x, y, theta)``: three finite real numbers (no bools), as a float64 array,
+    with the position within ``MAX_COORD`` (1e9 m) of the origin."""
     try:
         p = as_array(name, v, shape=(3,))
     except (TypeError, ValueError) as exc:
         kind = TypeError if isinstance(exc, TypeError) else ValueError
         raise kind(f"{name} must be three finite numbers (x, y, theta), got {show(v)}"
                    ) from None
+    if abs(p[0]) > MAX_COORD or abs(p[1]) > MAX_COORD:
+        raise ValueError(f"{name} x, y must lie within {MAX_COORD:g} m of the origin, "
+                         f"got {show(v)}")
     return p
+
+
+def as_points(name: str, v, dim: int) -> np.ndarray:
+    """(M, dim) finite positions within ``MAX_COORD`` of the origin, as float64."""
+    a = as_array(name, v, shape=(None, dim))
+    if a.size and np.abs(a).max() > MAX_COORD:
+        raise ValueError(f"{name} must lie within {MAX_COORD:g} m of the origin, got a "
+                         f"coordinate of {float(np.abs(a).max()):g}")
+    return a

@@ -11,7 +11,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from repro.checks import as_array, as_bool, as_int, as_pose, as_real, show
+from repro.checks import MAX_COORD, as_array, as_bool, as_int, as_points, as_pose, as_real, show
 from repro.sensors.camera import MAX_SIDE
 from repro.sensors.raycast import _check_world, intersect_all
 
@@ -42,7 +42,8 @@ def project_points(world, points, pose, K, image_size, eye_height: float, pan: f
     Parameters
     ----------
     world : world used for occlusion tests (may be None with ``occlusion=False``).
-    points : (M, 3) finite world points (x, y, z); an empty list gives empty results.
+    points : (M, 3) finite world points (x, y, z) within 1e9 m of the origin; an empty list
+        gives empty results.
     pose : (x, y, theta) of the camera base.
     K : 3x3 OpenCV intrinsics ``[[fx, 0, cx], [0, fy, cy], [0, 0, 1]]``, fx, fy > 0.
     image_size : (width, height), whole pixel counts >= 1.
@@ -61,7 +62,7 @@ def project_points(world, points, pose, K, image_size, eye_height: float, pan: f
     pose = as_pose("pose", pose)
     K = _check_K(K)
     w, h = _check_image_size(image_size)
-    hi = None if world is None else world.ceiling_height
+    hi = MAX_COORD if world is None else world.ceiling_height
     eye_height = as_real("eye_height", eye_height, lo=0, hi=hi, lo_open=True, hi_open=True)
     pan = as_real("pan", pan)
     if len(pts) == 0:
@@ -89,7 +90,7 @@ def project_points(world, points, pose, K, image_size, eye_height: float, pan: f
 def _check_points(points) -> np.ndarray:
     if isinstance(points, (list, tuple)) and len(points) == 0:
         return np.zeros((0, 3))
-    return as_array("points", points, shape=(None, 3))
+    return as_points("points", points, 3)
 
 
 def _check_K(K) -> np.ndarray:
@@ -119,12 +120,13 @@ def occluded(world, points, pose, eye_height: float) -> np.ndarray:
     eye_height = as_real("eye_height", eye_height)
     o = as_pose("pose", pose)[:2]
     d = points[:, :2] - o
-    dist = np.linalg.norm(d, axis=1)
+    dist = np.linalg.norm(d, axis=1)  # points and eye within 1e9 m: no overflow
     safe = np.where(dist > 1e-9, dist, 1.0)
     unit = np.where((dist > 1e-9)[:, None], d / safe[:, None], [1.0, 0.0])  # at the eye: any
     hits = intersect_all(world, o, unit)
     t = hits.t
-    z_at = eye_height + (points[:, 2:3] - eye_height) * t / safe[:, None]  # line-of-sight height
+    with np.errstate(invalid="ignore"):  # 0 * inf for a point at eye height and a miss
+        z_at = eye_height + (points[:, 2:3] - eye_height) * t / safe[:, None]  # sight height
     blocks = (t < dist[:, None] - OCCLUSION_MARGIN) & (z_at >= hits.bottom[None]) & (
         z_at <= hits.height[None])
     return blocks.any(axis=1) & (dist > 1e-9)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
-from repro.checks import as_array, as_bool, as_real
+from repro.checks import MAX_COORD, as_array, as_bool, as_real
 
 #: metres: an origin this close to a surface is on it, and a segment's ends are this long
 EPS = 1e-9
@@ -120,6 +120,9 @@ def _rays(origins, directions):
     if d.ndim != 2 or d.shape[1] != 2:
         raise ValueError(f"directions must have shape (R, 2) or (2,), got {np.shape(directions)}")
     o = as_array("origins", origins)
+    if o.size and np.abs(o).max() > MAX_COORD:
+        raise ValueError(f"origins must lie within {MAX_COORD:g} m of the origin, got a "
+                         f"coordinate of {float(np.abs(o).max()):g}")
     if o.shape in ((2,), (1, 2)):
         o_rows = o.reshape(1, 2)
     elif o.shape == d.shape:
@@ -149,7 +152,7 @@ def intersect_all(world, origins, directions, *, include_circles: bool = True) -
     Parameters
     ----------
     world : :class:`repro.world.World`
-    origins : (2,) one origin for every ray, or (R, 2).
+    origins : (2,) one origin for every ray, or (R, 2); finite, within 1e9 m of (0, 0).
     directions : (R, 2) or (2,) finite, non-zero directions (normalised here).
     include_circles : False ignores people and round objects.
 

@@ -74,6 +74,8 @@ BAD = [
     (lambda: Laser().scan(W, None), TypeError, "pose"),
     (lambda: Laser().scan(W, [[1, 1, 0]]), ValueError, "pose"),
     (lambda: Laser().scan(W, (1, 1, 1j)), TypeError, "pose"),
+    (lambda: Laser().scan(W, (1e10, 1, 0)), ValueError, "pose"),
+    (lambda: Laser().scan(W, (1, -1e300, 0)), ValueError, "pose"),
     (lambda: Laser().scan(W, (1, 1, 0), rng=0), TypeError, "rng"),
     (lambda: Laser().scan(W, (1, 1, 0), rng=np.random.RandomState(0)), TypeError, "rng"),
     (lambda: Laser().scan(W, (1, 1, 0), return_hits=1), TypeError, "return_hits"),
@@ -105,6 +107,7 @@ BAD = [
     (lambda: cast_rays(W, (1, 1), [[True, False]], 8.0), TypeError, "directions"),
     (lambda: cast_rays(W, (1, 1, 0), UNIT, 8.0), ValueError, "origins"),
     (lambda: cast_rays(W, (NAN, 1), UNIT, 8.0), ValueError, "origins"),
+    (lambda: cast_rays(W, (1e300, 1), UNIT, 8.0), ValueError, "origins"),
     (lambda: cast_rays(W, np.ones((2, 2)), np.ones((3, 2)), 8.0), ValueError, "origins"),
     (lambda: cast_rays(W, (1, 1), UNIT, 0.0), ValueError, "max_range"),
     (lambda: cast_rays(W, (1, 1), UNIT, -1.0), ValueError, "max_range"),
@@ -169,6 +172,8 @@ BAD = [
     (lambda: project_points(W, [[NAN, 0, 0]], (1, 1, 0), K, (64, 48), 0.5), ValueError,
      "NaN"),
     (lambda: project_points(W, [[INF, 0, 0]], (1, 1, 0), K, (64, 48), 0.5), ValueError,
+     "points"),
+    (lambda: project_points(W, [[1e308, 0, 0]], (1, 1, 0), K, (64, 48), 0.5), ValueError,
      "points"),
     (lambda: project_points(W, [["a", "b", "c"]], (1, 1, 0), K, (64, 48), 0.5), TypeError,
      "points"),
@@ -318,17 +323,23 @@ def test_inside_a_closed_box_a_ray_never_leaves_it(x, y, a, scale):
     assert d[0] == pytest.approx(ref[0], rel=1e-12, abs=1e-12)  # the length does not matter
 
 
+COORD = st.floats(-1e9, 1e9)  # positions the sensors accept (MAX_COORD)
+
+
 @settings(max_examples=60, deadline=None)
-@given(x=st.floats(-1e300, 1e300), y=st.floats(-1e300, 1e300), th=st.floats(-1e300, 1e300))
-def test_any_finite_pose_gives_ranges_within_zero_and_max_range(x, y, th):
-    r, ang = Laser(fov_deg=360, n_beams=16, max_range=8.0, sigma=0.0).scan(W, (x, y, th))
+@given(x=COORD, y=COORD, th=st.floats(-1e300, 1e300))
+def test_any_accepted_pose_gives_ranges_within_zero_and_max_range(x, y, th):
+    with np.errstate(all="raise"):  # and no overflow or invalid operation on the way
+        r, ang = Laser(fov_deg=360, n_beams=16, max_range=8.0, sigma=0.0).scan(W, (x, y, th))
     assert np.all(np.isfinite(r)) and np.all((r >= 0) & (r <= 8.0))
     assert len(ang) == 16
 
 
 @settings(max_examples=40, deadline=None)
-@given(x=st.floats(-20, 20), y=st.floats(-20, 20), th=st.floats(-10, 10),
-       pan=st.floats(-10, 10))
-def test_render_is_defined_for_any_finite_pose_and_pan(x, y, th, pan):
+@given(x=COORD, y=COORD, th=st.floats(-1e300, 1e300), pan=st.floats(-1e300, 1e300))
+def test_render_and_projection_are_defined_for_any_accepted_pose_and_pan(x, y, th, pan):
     img = Camera(16, 12, fov_deg=70).render(W, (x, y, th), eye_height=0.5, pan=pan)
     assert img.dtype == np.uint8 and img.shape == (12, 16, 3)
+    uv, vis = project_points(W, PTS, (x, y, th), K, (64, 48), 0.5, pan=pan)
+    assert uv.shape == (2, 2) and vis.dtype == bool
+    assert np.all(np.isfinite(uv[vis]))
