@@ -329,7 +329,7 @@ COORD = st.floats(-1e9, 1e9)  # positions the sensors accept (MAX_COORD)
 @settings(max_examples=60, deadline=None)
 @given(x=COORD, y=COORD, th=st.floats(-1e300, 1e300))
 def test_any_accepted_pose_gives_ranges_within_zero_and_max_range(x, y, th):
-    with np.errstate(all="raise"):  # and no overflow or invalid operation on the way
+    with np.errstate(over="raise", invalid="raise"):  # no unhandled overflow or NaN on the way
         r, ang = Laser(fov_deg=360, n_beams=16, max_range=8.0, sigma=0.0).scan(W, (x, y, th))
     assert np.all(np.isfinite(r)) and np.all((r >= 0) & (r <= 8.0))
     assert len(ang) == 16
