@@ -19,8 +19,9 @@ from repro.sensors.raycast import EPS
 def _ray_hits(o, d, world):
     """All (t, s, bottom, height, color, texture, shade_cos, is_circle) along one ray.
 
-    Surfaces the origin lies on or in (within ``EPS``) are hit at t = 0, as in
-    :func:`repro.sensors.raycast.intersect_all`; segment ends have a slack of ``EPS``.
+    Surfaces the origin lies on (within ``EPS``) are hit at t = 0, as in
+    :func:`repro.sensors.raycast.intersect_all`; from inside a circle, its exit point; segment
+    ends have a slack of ``EPS``.
     """
     hits = []
     seg = world.segments()
@@ -50,7 +51,7 @@ def _ray_hits(o, d, world):
         cx, cy = cir.center[k]
         r = cir.radius[k]
         ocx, ocy = o[0] - cx, o[1] - cy
-        if math.hypot(ocx, ocy) <= r + EPS:  # inside or touching: the surface is right here
+        if abs(math.hypot(ocx, ocy) - r) <= EPS:  # touching: the surface is right here
             s = (math.atan2(ocy, ocx) + math.pi) * r
             hits.append((0.0, s, cir.bottom[k], cir.height[k], cir.color[k], "plain", None, True))
             continue
@@ -61,7 +62,7 @@ def _ray_hits(o, d, world):
         t0, t1 = -b - math.sqrt(disc), -b + math.sqrt(disc)
         if t1 <= 0:
             continue
-        t = max(t0, 0.0)
+        t = t0 if t0 > 0 else t1  # from inside: where the ray leaves the circle
         hx, hy = o[0] + t * d[0] - cx, o[1] + t * d[1] - cy
         s = (math.atan2(hy, hx) + math.pi) * r
         hits.append((t, s, cir.bottom[k], cir.height[k], cir.color[k], "plain", None, True))

@@ -87,8 +87,10 @@ def _ray_circles(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: np.ndarray,
                  o_rows: np.ndarray):
     """Distance t (R, K) along rays to circles (entry point), and arc position s.
 
-    An origin inside a circle or within ``EPS`` of it (touching a person) is on that surface:
-    every ray from it reads 0 there, as pymunk's segment query does.
+    An origin within ``EPS`` of a circle (touching a person) is on that surface: every ray
+    from it reads 0 there, as pymunk's segment query does. From further inside, a ray meets
+    the circle where it leaves it (people are shells; pymunk would read 0): notebook 01 lets
+    people walk through the robot, and its results depend on what the sensors see there.
     """
     with np.errstate(invalid="ignore", over="ignore"):  # far origins (1e300 m): no hit
         oc = o[:, None, :] - c[None, :, :]  # (R, K, 2)
@@ -97,18 +99,17 @@ def _ray_circles(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: np.ndarray,
         disc = bq * bq - cq
         sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
     t0, t1 = -bq - sq, -bq + sq
-    t = np.where(t1 > 0, np.maximum(t0, 0.0), np.inf)  # circle ahead: its entry point
+    t = np.where(t0 > 0, t0, np.where(t1 > 0, t1, np.nan))  # entry point; from inside: exit
     t = np.where(np.isfinite(t), t, np.inf)
     hit = o[:, None, :] + np.where(np.isfinite(t), t, 0.0)[..., None] * d[:, None, :]
     ang = np.arctan2(hit[..., 1] - c[None, :, 1], hit[..., 0] - c[None, :, 0])
     s = np.where(np.isfinite(t), (ang + np.pi) * r[None, :], 0.0)
     oc_rows = o_rows[:, None, :] - c[None, :, :]
-    with np.errstate(over="ignore", invalid="ignore"):
-        inside = np.hypot(oc_rows[..., 0], oc_rows[..., 1]) <= r[None, :] + EPS
-    if inside.any():
+    on = np.abs(np.hypot(oc_rows[..., 0], oc_rows[..., 1]) - r[None, :]) <= EPS
+    if on.any():
         ang_o = np.arctan2(oc_rows[..., 1], oc_rows[..., 0])
-        t = np.where(inside, 0.0, t)
-        s = np.where(inside, (ang_o + np.pi) * r[None, :], s)
+        t = np.where(on, 0.0, t)
+        s = np.where(on, (ang_o + np.pi) * r[None, :], s)
     return t, s
 
 
@@ -156,7 +157,8 @@ def intersect_all(world, origins, directions, *, include_circles: bool = True) -
     directions : (R, 2) or (2,) finite, non-zero directions (normalised here).
     include_circles : False ignores people and round objects.
 
-    A ray starting on or inside a surface (within ``EPS``) reads 0 on it, in every direction.
+    A ray starting on a surface (within ``EPS`` of a wall or a circle) meets it at t = 0, in
+    every direction; from strictly inside a circle it meets the circle where it leaves it.
     """
     _check_world(world)
     o, d, o_rows = _rays(origins, directions)
@@ -205,8 +207,9 @@ def cast_rays(world, origins, directions, max_range: float, *, z: float | None =
 
     Returns
     -------
-    dist : (R,) distance to the first hit, or ``max_range``; 0 for a ray starting on or
-        inside a surface (within ``EPS``), whatever its direction.
+    dist : (R,) distance to the first hit, or ``max_range``; 0 for a ray starting on a
+        surface (within ``EPS`` of a wall or a circle), whatever its direction, as pymunk reads
+        it; from strictly inside a circle, the distance to where the ray leaves it.
     hit : (R,) index of the surface hit (segments first, then circles), -1 for none.
     """
     max_range = as_real("max_range", max_range, lo=0, lo_open=True)

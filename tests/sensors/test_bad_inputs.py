@@ -1,11 +1,13 @@
 """Sensors on bad and degenerate inputs: one clear error line, or a decided, tested answer.
 
 Decision for rays that start on a surface (shared by the laser, the infrared, the camera and
-the visibility test, see :func:`repro.sensors.raycast.intersect_all`): an origin on or inside a
-surface, or within ``EPS`` = 1e-9 m of it, reads 0 on that surface in every direction, as
-pymunk's segment query does for an origin on a segment or inside a circle. So a robot on a
-wall, at a corner or 1e-12 m beside a wall never sees through it, and a laser touching a
-person reads 0, not the far side of the person.
+the visibility test, see :func:`repro.sensors.raycast.intersect_all`): an origin on a surface,
+or within ``EPS`` = 1e-9 m of it, reads 0 on that surface in every direction, as pymunk's
+segment query does for an origin on a segment. So a robot on a wall, at a corner or 1e-12 m
+beside a wall never sees through it, and a laser touching a person reads 0, not the far side
+of the person. From strictly inside a person (a circle) a ray reads the distance to where it
+leaves the circle, as before (pymunk reads 0): the office walk of notebook 01 lets people pass
+through the robot, and its results depend on what the sensors read there.
 """
 
 import numpy as np
@@ -255,16 +257,24 @@ def test_just_beyond_the_tolerance_the_wall_is_seen_at_its_distance():
     assert d[1] == 20.0  # away from it: nothing
 
 
-@pytest.mark.parametrize("origin,inside", [((5.5, 3.0), True), ((5.0, 3.0), True),
-                                           ((5.0, 3.5 - 1e-12), True), ((4.5, 3.0), True),
-                                           ((5.0, 3.5 + 1e-12), False)])
-def test_touching_or_inside_a_person_reads_zero_not_the_far_side(origin, inside):
+@pytest.mark.parametrize("origin,exact", [((5.5, 3.0), True), ((4.5, 3.0), True),
+                                          ((5.0, 3.5 - 1e-12), False),
+                                          ((5.0, 3.5 + 1e-12), False)])
+def test_touching_a_person_reads_zero_not_the_far_side(origin, exact):
     d, hit = cast_rays(W, origin, _all_directions(), 20.0)
     assert np.all(d == 0.0) and np.all(hit == len(W.segments()))
     r, _ = Laser(fov_deg=360, n_beams=90, sigma=0.0).scan(W, (*origin, 0.3))
     assert np.all(r == 0.0)
-    if inside:  # pymunk agrees on and inside the circle (1e-12 outside it reads 1e-12 or more)
+    if exact:  # pymunk agrees on the circle (1e-12 outside it reads 1e-12 or more)
         assert np.all(cast_rays_pymunk(W, origin, _all_directions(8), 20.0) == 0.0)
+
+
+def test_from_inside_a_person_rays_read_where_they_leave_it():
+    d, hit = cast_rays(W, (5.0, 3.0), _all_directions(), 20.0)  # the centre: radius 0.5
+    np.testing.assert_allclose(d, 0.5, rtol=0, atol=1e-12)
+    assert np.all(hit == len(W.segments()))
+    d, _ = cast_rays(W, (5.2, 3.0), [[1.0, 0.0], [-1.0, 0.0]], 20.0)
+    np.testing.assert_allclose(d, [0.3, 0.7], rtol=0, atol=1e-12)
 
 
 def test_rays_aimed_at_corners_never_slip_through():
@@ -276,15 +286,21 @@ def test_rays_aimed_at_corners_never_slip_through():
     assert np.allclose(d, np.linalg.norm(target - o, axis=1), rtol=0, atol=1e-9)
 
 
-@pytest.mark.parametrize("pose", [(5.0, 0.0, 1.2), (0.0, 0.0, 0.7), (5.0, 3.0, 0.0),
-                                  (5.0, 1e-12, 0.3)])
-def test_camera_on_a_surface_sees_it_and_equals_the_literal_renderer(pose):
+@pytest.mark.parametrize("pose,on", [((5.0, 0.0, 1.2), True), ((0.0, 0.0, 0.7), True),
+                                     ((5.0, 1e-12, 0.3), True), ((5.5, 3.0, 2.0), True),
+                                     ((5.0, 3.0, 0.0), False)])
+def test_camera_on_a_surface_sees_it_and_equals_the_literal_renderer(pose, on):
     for cam in (Camera(24, 18, fov_deg=80), Camera(32, 12, panoramic=True)):
         fast = cam.render(W, pose, eye_height=0.5, pan=0.2)
         slow = render_reference(cam, W, np.array(pose), eye_height=0.5, pan=0.2)
         assert np.array_equal(fast, slow)
         _, depth = cam.render(W, pose, eye_height=0.5, depth=True)
-        assert np.all(depth == 0.0)  # the surface fills the whole view at distance 0
+        if on:  # the surface fills the whole view at distance 0
+            assert np.all(depth == 0.0)
+        else:  # inside the person: its inner wall, 0.5 m away, all round the horizon
+            row = cam.height // 2
+            assert np.all((depth[row] > 0) & (depth[row] <= 0.5 + 1e-12))
+            assert np.all(fast[row, :, 0] > 2 * fast[row, :, 1])  # the person's red
 
 
 def test_full_circle_laser_does_not_repeat_its_first_beam():
