@@ -20,10 +20,11 @@ def _ray_hits(o, d, world):
     """All (t, s, bottom, height, color, texture, shade_cos, is_circle) along one ray.
 
     Surfaces the origin lies on (within ``EPS``) are hit at t = 0, as in
-    :func:`repro.sensors.raycast.intersect_all`; from inside a circle, its exit point; segment
-    ends have a slack of ``EPS``.
+    :func:`repro.sensors.raycast.intersect_all`; from inside a circle, its exit point; a ray
+    passing within ``EPS`` beyond a segment's end meets it there unless it meets another
+    surface at that distance.
     """
-    hits = []
+    hits, ends = [], []
     seg = world.segments()
     for i in range(len(seg)):
         ax, ay = seg.a[i]
@@ -43,8 +44,11 @@ def _ray_hits(o, d, world):
             continue
         t = (aox * ey - aoy * ex) / denom
         u = (aox * d[1] - aoy * d[0]) / denom
-        if -EPS / length <= u <= 1 + EPS / length and t > 0:
-            hits.append((t, min(max(u, 0.0), 1.0) * length, seg.bottom[i], seg.height[i],
+        if t > 0 and 0 <= u <= 1:
+            hits.append((t, u * length, seg.bottom[i], seg.height[i], seg.color[i],
+                         seg.texture[i], shade, False))
+        elif t > 0 and -EPS / length <= u <= 1 + EPS / length:
+            ends.append((t, (1.0 if u > 1 else 0.0) * length, seg.bottom[i], seg.height[i],
                          seg.color[i], seg.texture[i], shade, False))
     cir = world.circles()
     for k in range(len(cir)):
@@ -66,7 +70,7 @@ def _ray_hits(o, d, world):
         hx, hy = o[0] + t * d[0] - cx, o[1] + t * d[1] - cy
         s = (math.atan2(hy, hx) + math.pi) * r
         hits.append((t, s, cir.bottom[k], cir.height[k], cir.color[k], "plain", None, True))
-    return hits
+    return hits + [h for h in ends if not any(abs(h[0] - g[0]) <= EPS for g in hits)]
 
 
 def render_reference(camera: Camera, world, pose, eye_height: float = 0.3,

@@ -8,7 +8,7 @@ tests and as the benchmark baseline.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pymunk
@@ -47,11 +47,12 @@ class Hits:
 
 def _ray_segments(o: np.ndarray, d: np.ndarray, a: np.ndarray, b: np.ndarray,
                   o_rows: np.ndarray):
-    """Distance t (R, N) along rays o + t d to segments a-b, and the hit offset s (R, N).
+    """Distance t (R, N) along rays o + t d to segments a-b, the hit offset s (R, N), and the
+    hits (t, s) within ``EPS`` beyond a segment's ends (inf / 0 elsewhere).
 
-    A segment counts up to ``EPS`` beyond both ends, so that a ray aimed at the corner two
-    walls share meets one of them despite rounding. An origin within ``EPS`` of a segment (on
-    it, at its end, or 1e-12 m beside it) is on that surface: every ray from it reads 0 there.
+    The end hits let a ray aimed at the corner two walls share meet one of them despite
+    rounding (see :func:`_join_ends`). An origin within ``EPS`` of a segment (on it, at its
+    end, or 1e-12 m beside it) is on that surface: every ray from it reads 0 there.
     ``o_rows`` are the distinct origins: (1, 2) when every ray starts at one point, else ``o``.
     """
     e = b - a  # (N, 2)
@@ -62,14 +63,43 @@ def _ray_segments(o: np.ndarray, d: np.ndarray, a: np.ndarray, b: np.ndarray,
         u = (ao[..., 0] * d[:, None, 1] - ao[..., 1] * d[:, None, 0]) / denom
     length = np.linalg.norm(e, axis=1)
     slack = EPS / np.where(length > 0, length, np.inf)
-    ok = (np.abs(denom) > EPS) & (u >= -slack) & (u <= 1 + slack) & (t > 0)
+    ahead = (np.abs(denom) > EPS) & (t > 0)
+    ok = ahead & (u >= 0) & (u <= 1)
     t_hit = np.where(ok, t, np.inf)
-    s_hit = np.where(ok, np.clip(u, 0.0, 1.0), 0.0) * length[None, :]
+    s_hit = np.where(ok, u, 0.0) * length[None, :]
+    end = ahead & ~ok & (u >= -slack) & (u <= 1 + slack)
     on, u_on = _on_segments(o_rows, a, e, length)
     if on.any():
         t_hit = np.where(on, 0.0, t_hit)
         s_hit = np.where(on, u_on * length[None, :], s_hit)
-    return t_hit, s_hit
+        end &= ~on
+    t_end = np.where(end, t, np.inf)
+    s_end = np.where(end & (u > 1), 1.0, 0.0) * length[None, :]
+    return t_hit, s_hit, t_end, s_end
+
+
+def _join_ends(t: np.ndarray, s: np.ndarray, t_end: np.ndarray, s_end: np.ndarray):
+    """Add the segment-end hits to ``t``, ``s`` (R, N + K) where they close a gap.
+
+    A ray through the point where two walls meet may, by rounding, pass just beyond the end
+    of each; it then meets them at their ends. Where it does meet another surface at that
+    distance (a door frame continuing the wall), that surface is what it sees and the end
+    hit is dropped, so that only gaps change.
+    """
+    rows = np.flatnonzero(np.isfinite(t_end).any(axis=1))
+    if rows.size == 0:
+        return t, s
+    te = t_end[rows]  # (k, N)
+    with np.errstate(invalid="ignore"):  # inf - inf: no hit on either
+        near = (np.abs(t[rows][:, None, :] - te[:, :, None]) <= EPS).any(axis=2)
+    use = np.isfinite(te) & ~near
+    if not use.any():
+        return t, s
+    t, s = t.copy(), s.copy()
+    n = te.shape[1]
+    t[rows, :n] = np.where(use, te, t[rows, :n])
+    s[rows, :n] = np.where(use, s_end[rows], s[rows, :n])
+    return t, s
 
 
 def _on_segments(o: np.ndarray, a: np.ndarray, e: np.ndarray, length: np.ndarray):
@@ -158,13 +188,21 @@ def intersect_all(world, origins, directions, *, include_circles: bool = True) -
     include_circles : False ignores people and round objects.
 
     A ray starting on a surface (within ``EPS`` of a wall or a circle) meets it at t = 0, in
-    every direction; from strictly inside a circle it meets the circle where it leaves it.
+    every direction; from strictly inside a circle it meets the circle where it leaves it. A
+    ray through the point two walls share meets them there (see :func:`_join_ends`).
     """
+    h, t_end, s_end = _intersect(world, origins, directions, include_circles)
+    t, s = _join_ends(h.t, h.s, t_end, s_end)
+    return replace(h, t=t, s=s)
+
+
+def _intersect(world, origins, directions, include_circles):
+    """:func:`intersect_all` before the segment-end hits are joined in, and those hits."""
     _check_world(world)
     o, d, o_rows = _rays(origins, directions)
     include_circles = as_bool("include_circles", include_circles)
     seg = world.segments()
-    t_s, s_s = _ray_segments(o, d, seg.a, seg.b, o_rows)
+    t_s, s_s, t_end, s_end = _ray_segments(o, d, seg.a, seg.b, o_rows)
     parts_t, parts_s = [t_s], [s_s]
     bottom, height, color = [seg.bottom], [seg.height], [seg.color]
     texture, kind, name = list(seg.texture), list(seg.kind), list(seg.name)
@@ -180,8 +218,9 @@ def intersect_all(world, origins, directions, *, include_circles: bool = True) -
             texture += ["plain"] * len(cir)
             kind += cir.kind
             name += cir.name
-    return Hits(np.hstack(parts_t), np.hstack(parts_s), np.concatenate(bottom),
+    hits = Hits(np.hstack(parts_t), np.hstack(parts_s), np.concatenate(bottom),
                 np.concatenate(height), np.vstack(color), texture, kind, name, len(seg))
+    return hits, t_end, s_end
 
 
 def _check_world(world) -> None:
@@ -218,12 +257,14 @@ def cast_rays(world, origins, directions, max_range: float, *, z: float | None =
     if isinstance(ignore_kinds, str) or not all(isinstance(k, str) for k in ignore_kinds):
         raise TypeError(f"ignore_kinds must be a tuple of surface kinds (strings), "
                         f"got {ignore_kinds!r}")
-    h = intersect_all(world, origins, directions, include_circles=include_circles)
+    h, t_end, s_end = _intersect(world, origins, directions, include_circles)
     t = h.t.copy()
     mask = np.array([k in ignore_kinds for k in h.kind], bool)
     if z is not None:
         mask |= (h.bottom > z) | (h.height < z)
     t[:, mask] = np.inf
+    t_end = np.where(mask[None, :h.n_segments], np.inf, t_end)  # ignored walls have no ends
+    t, _ = _join_ends(t, h.s, t_end, s_end)
     if t.shape[1] == 0:
         return np.full(len(t), float(max_range)), np.full(len(t), -1)
     idx = np.argmin(t, axis=1)

@@ -286,6 +286,36 @@ def test_rays_aimed_at_corners_never_slip_through():
     assert np.allclose(d, np.linalg.norm(target - o, axis=1), rtol=0, atol=1e-9)
 
 
+def test_rays_through_a_corner_see_the_wall_even_past_an_ignored_poster():
+    # a poster ending exactly at the corner (10, 0): the laser ignores posters, and the ray
+    # aimed at the corner must still stop at the walls' shared end
+    spec = dict(BOX, posters=[{"a": [10.0, 0.0], "b": [10.0, 2.0], "name": "poster"}])
+    w = build_world(spec)
+    rng = np.random.default_rng(1)
+    o = rng.uniform([0.5, 0.5], [9.5, 5.5], (500, 2))
+    d, hit = cast_rays(w, o, [10.0, 0.0] - o, 50.0)
+    assert np.all(hit >= 0) and np.all(np.asarray(w.segments().kind)[hit] != "poster")
+    np.testing.assert_allclose(d, np.linalg.norm([10.0, 0.0] - o, axis=1), rtol=0, atol=1e-9)
+
+
+def test_a_ray_through_a_wall_and_door_frame_joint_sees_the_frame_as_before(worlds_dir):
+    # notebook 01's view from the crossing: column 52 passes exactly through the point where
+    # a wall ends and a door frame begins; it meets the frame there (the wall's end is not
+    # added where another surface is met), as it did before the corner rule
+    from repro.world import load_world
+
+    w = load_world(worlds_dir / "martin_office.json", seed=0)
+    w.set_door("dN1", True)
+    cam = Camera(120, 90, fov_deg=90)
+    pose = np.array([29.0, 1.0, np.pi / 2])
+    az = pose[2] + cam.column_angles()
+    d, hit = cast_rays(w, pose[:2], np.column_stack([np.cos(az), np.sin(az)]), 100.0)
+    assert w.segments().kind[hit[52]] == "door_frame"
+    assert d[52] == pytest.approx(np.hypot(*(w.segments().a[hit[52]] - pose[:2])), abs=1e-9)
+    fast = cam.render(w, pose, eye_height=0.3)
+    assert np.array_equal(fast[:, 50:55], render_reference(cam, w, pose, eye_height=0.3)[:, 50:55])
+
+
 @pytest.mark.parametrize("pose,on", [((5.0, 0.0, 1.2), True), ((0.0, 0.0, 0.7), True),
                                      ((5.0, 1e-12, 0.3), True), ((5.5, 3.0, 2.0), True),
                                      ((5.0, 3.0, 0.0), False)])
