@@ -469,6 +469,8 @@ class TopologicalMarkov:
         ``actions`` and ``observations`` have one entry per step (the first action may be
         None: no movement before the first observation).
         """
+        if not (hasattr(actions, "__len__") and hasattr(observations, "__len__")):
+            raise TypeError("actions and observations must be sequences (lists or tuples)")
         if len(actions) != len(observations):
             raise ValueError(f"actions and observations must have the same length, got "
                              f"{len(actions)} and {len(observations)}")

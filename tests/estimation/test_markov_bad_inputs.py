@@ -90,6 +90,7 @@ BAD = [
     (lambda: F.update(np.r_[BEL[:-1], -0.1], (1, 0)), ValueError, "negative"),
     (lambda: F.step(BEL, "F", (1, 2.5)), TypeError, "sensation b"),
     (lambda: F.run(BEL, [None], [(0, 0), (1, 1)]), ValueError, "same length"),
+    (lambda: F.run(BEL, (a for a in [None]), [(0, 0)]), TypeError, "sequences"),
     # belief_mode
     (lambda: belief_mode(np.array([NAN, 1.0])), ValueError, "NaN"),
     (lambda: belief_mode(np.full(3, NAN)), ValueError, "NaN"),
