@@ -258,7 +258,7 @@ class SensorModel:
         self.n_states = int(n_states)
         if isinstance(self.names, str) or not all(isinstance(n, str) for n in self.names):
             raise TypeError(f"SensorModel names must be a tuple of strings, got {show(self.names)}")
-        if self.names and len(self.names) != len(fixed):
+        if self.names and len(self.names) < len(fixed):  # (extra names are ignored)
             raise ValueError(f"SensorModel has {len(fixed)} tables but {len(self.names)} names")
         if not self.names:
             self.names = tuple(f"o{c}" for c in range(len(fixed)))

@@ -141,7 +141,7 @@ BAD = [
     (lambda: SensorModel([-np.ones((2, 3))]), ValueError, "negative"),
     (lambda: SensorModel([np.ones((2, 3), bool)]), TypeError, "table"),
     (lambda: SensorModel([np.ones((2, 3)), np.ones((2, 4))]), ValueError, "states"),
-    (lambda: SensorModel([np.ones((2, 3))], names=("a", "b")), ValueError, "names"),
+    (lambda: SensorModel([np.ones((2, 3))] * 2, names=("a",)), ValueError, "names"),
     (lambda: SensorModel([np.ones((2, 3))], names=(1,)), TypeError, "names"),
 ]
 
