@@ -8,11 +8,14 @@ tests and as the benchmark baseline.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pymunk
 
+from repro.checks import MAX_COORD, as_array, as_bool, as_real
+
+#: metres: an origin this close to a surface is on it, and a segment's ends are this long
 EPS = 1e-9
 
 
@@ -42,33 +45,136 @@ class Hits:
     n_segments: int
 
 
-def _ray_segments(o: np.ndarray, d: np.ndarray, a: np.ndarray, b: np.ndarray):
-    """Distance t (R, N) along rays o + t d to segments a-b, and the hit offset s (R, N)."""
+def _ray_segments(o: np.ndarray, d: np.ndarray, a: np.ndarray, b: np.ndarray,
+                  o_rows: np.ndarray):
+    """Distance t (R, N) along rays o + t d to segments a-b, the hit offset s (R, N), and the
+    hits (t, s) within ``EPS`` beyond a segment's ends (inf / 0 elsewhere).
+
+    The end hits let a ray aimed at the corner two walls share meet one of them despite
+    rounding (see :func:`_join_ends`). An origin within ``EPS`` of a segment (on it, at its
+    end, or 1e-12 m beside it) is on that surface: every ray from it reads 0 there.
+    ``o_rows`` are the distinct origins: (1, 2) when every ray starts at one point, else ``o``.
+    """
     e = b - a  # (N, 2)
     denom = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]  # cross(d, e)
     ao = a[None, :, :] - o[:, None, :]  # (R, N, 2)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         t = (ao[..., 0] * e[None, :, 1] - ao[..., 1] * e[None, :, 0]) / denom
         u = (ao[..., 0] * d[:, None, 1] - ao[..., 1] * d[:, None, 0]) / denom
-    ok = (np.abs(denom) > EPS) & (u >= 0) & (u <= 1) & (t > EPS)
     length = np.linalg.norm(e, axis=1)
-    return np.where(ok, t, np.inf), np.where(ok, u, 0.0) * length[None, :]
+    slack = EPS / np.where(length > 0, length, np.inf)
+    ahead = (np.abs(denom) > EPS) & (t > 0)
+    ok = ahead & (u >= 0) & (u <= 1)
+    t_hit = np.where(ok, t, np.inf)
+    s_hit = np.where(ok, u, 0.0) * length[None, :]
+    end = ahead & ~ok & (u >= -slack) & (u <= 1 + slack)
+    on, u_on = _on_segments(o_rows, a, e, length)
+    if on.any():
+        t_hit = np.where(on, 0.0, t_hit)
+        s_hit = np.where(on, u_on * length[None, :], s_hit)
+        end &= ~on
+    t_end = np.where(end, t, np.inf)
+    s_end = np.where(end & (u > 1), 1.0, 0.0) * length[None, :]
+    return t_hit, s_hit, t_end, s_end
 
 
-def _ray_circles(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: np.ndarray):
-    """Distance t (R, K) along rays to circles (first entry point), and arc position s."""
-    oc = o[:, None, :] - c[None, :, :]  # (R, K, 2)
-    bq = np.einsum("rkj,rj->rk", oc, d)
-    cq = np.einsum("rkj,rkj->rk", oc, oc) - r[None, :] ** 2
-    disc = bq * bq - cq
-    with np.errstate(invalid="ignore"):
+def _join_ends(t: np.ndarray, s: np.ndarray, t_end: np.ndarray, s_end: np.ndarray):
+    """Add the segment-end hits to ``t``, ``s`` (R, N + K) where they close a gap.
+
+    A ray through the point where two walls meet may, by rounding, pass just beyond the end
+    of each; it then meets them at their ends. Where it does meet another surface at that
+    distance (a door frame continuing the wall), that surface is what it sees and the end
+    hit is dropped, so that only gaps change.
+    """
+    rows = np.flatnonzero(np.isfinite(t_end).any(axis=1))
+    if rows.size == 0:
+        return t, s
+    te = t_end[rows]  # (k, N)
+    with np.errstate(invalid="ignore"):  # inf - inf: no hit on either
+        near = (np.abs(t[rows][:, None, :] - te[:, :, None]) <= EPS).any(axis=2)
+    use = np.isfinite(te) & ~near
+    if not use.any():
+        return t, s
+    t, s = t.copy(), s.copy()
+    n = te.shape[1]
+    t[rows, :n] = np.where(use, te, t[rows, :n])
+    s[rows, :n] = np.where(use, s_end[rows], s[rows, :n])
+    return t, s
+
+
+def _on_segments(o: np.ndarray, a: np.ndarray, e: np.ndarray, length: np.ndarray):
+    """(R, N): origin r within ``EPS`` of segment n, and the offset (0..1) nearest to it."""
+    ao = o[:, None, :] - a[None, :, :]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        u = np.einsum("rnj,nj->rn", ao, e) / (length * length)[None, :]
+        u = np.clip(np.where(np.isfinite(u), u, 0.0), 0.0, 1.0)
+        gap = ao - u[..., None] * e[None, :, :]
+        dist = np.hypot(gap[..., 0], gap[..., 1])
+    return dist <= EPS, u
+
+
+def _ray_circles(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: np.ndarray,
+                 o_rows: np.ndarray):
+    """Distance t (R, K) along rays to circles (entry point), and arc position s.
+
+    An origin within ``EPS`` of a circle (touching a person) is on that surface: every ray
+    from it reads 0 there, as pymunk's segment query does. From further inside, a ray meets
+    the circle where it leaves it (people are shells; pymunk would read 0): notebook 01 lets
+    people walk through the robot, and its results depend on what the sensors see there.
+    """
+    with np.errstate(invalid="ignore", over="ignore"):  # far origins (1e300 m): no hit
+        oc = o[:, None, :] - c[None, :, :]  # (R, K, 2)
+        bq = np.einsum("rkj,rj->rk", oc, d)
+        cq = np.einsum("rkj,rkj->rk", oc, oc) - r[None, :] ** 2
+        disc = bq * bq - cq
         sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
     t0, t1 = -bq - sq, -bq + sq
-    t = np.where(t0 > EPS, t0, np.where(t1 > EPS, t1, np.nan))  # origin inside: exit point
+    t = np.where(t0 > 0, t0, np.where(t1 > 0, t1, np.nan))  # entry point; from inside: exit
     t = np.where(np.isfinite(t), t, np.inf)
     hit = o[:, None, :] + np.where(np.isfinite(t), t, 0.0)[..., None] * d[:, None, :]
     ang = np.arctan2(hit[..., 1] - c[None, :, 1], hit[..., 0] - c[None, :, 0])
-    return t, np.where(np.isfinite(t), (ang + np.pi) * r[None, :], 0.0)
+    s = np.where(np.isfinite(t), (ang + np.pi) * r[None, :], 0.0)
+    oc_rows = o_rows[:, None, :] - c[None, :, :]
+    on = np.abs(np.hypot(oc_rows[..., 0], oc_rows[..., 1]) - r[None, :]) <= EPS
+    if on.any():
+        ang_o = np.arctan2(oc_rows[..., 1], oc_rows[..., 0])
+        t = np.where(on, 0.0, t)
+        s = np.where(on, (ang_o + np.pi) * r[None, :], s)
+    return t, s
+
+
+def _rays(origins, directions):
+    """Checked ray origins (R, 2), unit directions (R, 2) and the distinct origins."""
+    d = as_array("directions", directions)
+    if d.ndim == 1:
+        d = d[None, :]
+    if d.ndim != 2 or d.shape[1] != 2:
+        raise ValueError(f"directions must have shape (R, 2) or (2,), got {np.shape(directions)}")
+    o = as_array("origins", origins)
+    if o.size and np.abs(o).max() > MAX_COORD:
+        raise ValueError(f"origins must lie within {MAX_COORD:g} m of the origin, got a "
+                         f"coordinate of {float(np.abs(o).max()):g}")
+    if o.shape in ((2,), (1, 2)):
+        o_rows = o.reshape(1, 2)
+    elif o.shape == d.shape:
+        o_rows = o
+    else:
+        raise ValueError(f"origins must have shape (2,) or {d.shape} (one per direction), "
+                         f"got {o.shape}")
+    o = np.broadcast_to(o, d.shape)
+    zero = ~np.any(d != 0, axis=1)
+    if zero.any():
+        raise ValueError(f"directions: ray {int(np.flatnonzero(zero)[0])} has direction (0, 0)")
+    with np.errstate(over="ignore", under="ignore"):
+        n = np.linalg.norm(d, axis=1, keepdims=True)
+    bad = ~np.isfinite(n[:, 0]) | (n[:, 0] == 0)  # |d| overflows or underflows
+    if bad.any():
+        big = np.max(np.abs(d[bad]), axis=1, keepdims=True)
+        n = n.copy()
+        d = d.copy()
+        d[bad] = d[bad] / big
+        n[bad] = np.linalg.norm(d[bad], axis=1, keepdims=True)
+    return o, d / n, o_rows
 
 
 def intersect_all(world, origins, directions, *, include_circles: bool = True) -> Hits:
@@ -77,22 +183,33 @@ def intersect_all(world, origins, directions, *, include_circles: bool = True) -
     Parameters
     ----------
     world : :class:`repro.world.World`
-    origins : (R, 2) or (2,) ray origins.
-    directions : (R, 2) directions (normalised here).
+    origins : (2,) one origin for every ray, or (R, 2); finite, within 1e9 m of (0, 0).
+    directions : (R, 2) or (2,) finite, non-zero directions (normalised here).
     include_circles : False ignores people and round objects.
+
+    A ray starting on a surface (within ``EPS`` of a wall or a circle) meets it at t = 0, in
+    every direction; from strictly inside a circle it meets the circle where it leaves it. A
+    ray through the point two walls share meets them there (see :func:`_join_ends`).
     """
-    d = np.atleast_2d(np.asarray(directions, float))
-    o = np.broadcast_to(np.asarray(origins, float), d.shape)
-    d = d / np.linalg.norm(d, axis=1, keepdims=True)
+    h, t_end, s_end = _intersect(world, origins, directions, include_circles)
+    t, s = _join_ends(h.t, h.s, t_end, s_end)
+    return replace(h, t=t, s=s)
+
+
+def _intersect(world, origins, directions, include_circles):
+    """:func:`intersect_all` before the segment-end hits are joined in, and those hits."""
+    _check_world(world)
+    o, d, o_rows = _rays(origins, directions)
+    include_circles = as_bool("include_circles", include_circles)
     seg = world.segments()
-    t_s, s_s = _ray_segments(o, d, seg.a, seg.b)
+    t_s, s_s, t_end, s_end = _ray_segments(o, d, seg.a, seg.b, o_rows)
     parts_t, parts_s = [t_s], [s_s]
     bottom, height, color = [seg.bottom], [seg.height], [seg.color]
     texture, kind, name = list(seg.texture), list(seg.kind), list(seg.name)
     if include_circles:
         cir = world.circles()
         if len(cir):
-            t_c, s_c = _ray_circles(o, d, cir.center, cir.radius)
+            t_c, s_c = _ray_circles(o, d, cir.center, cir.radius, o_rows)
             parts_t.append(t_c)
             parts_s.append(s_c)
             bottom.append(cir.bottom)
@@ -101,8 +218,15 @@ def intersect_all(world, origins, directions, *, include_circles: bool = True) -
             texture += ["plain"] * len(cir)
             kind += cir.kind
             name += cir.name
-    return Hits(np.hstack(parts_t), np.hstack(parts_s), np.concatenate(bottom),
+    hits = Hits(np.hstack(parts_t), np.hstack(parts_s), np.concatenate(bottom),
                 np.concatenate(height), np.vstack(color), texture, kind, name, len(seg))
+    return hits, t_end, s_end
+
+
+def _check_world(world) -> None:
+    if not (callable(getattr(world, "segments", None)) and callable(getattr(world, "circles",
+                                                                            None))):
+        raise TypeError(f"world must be a repro.world.World, got {type(world).__name__}")
 
 
 def cast_rays(world, origins, directions, max_range: float, *, z: float | None = None,
@@ -112,8 +236,9 @@ def cast_rays(world, origins, directions, max_range: float, *, z: float | None =
     Parameters
     ----------
     world : the world.
-    origins, directions : (R, 2) each (origins may be a single (2,) point).
-    max_range : rays that hit nothing nearer return ``max_range``.
+    origins, directions : (R, 2) each (origins may be a single (2,) point); directions finite
+        and non-zero.
+    max_range : rays that hit nothing nearer return ``max_range`` (positive, finite).
     z : if given, only surfaces whose vertical span contains this height are hit (a laser
         mounted at height z passes over low objects).
     include_circles : include people and round objects.
@@ -121,17 +246,25 @@ def cast_rays(world, origins, directions, max_range: float, *, z: float | None =
 
     Returns
     -------
-    dist : (R,) distance to the first hit, or ``max_range``.
+    dist : (R,) distance to the first hit, or ``max_range``; 0 for a ray starting on a
+        surface (within ``EPS`` of a wall or a circle), whatever its direction, as pymunk reads
+        it; from strictly inside a circle, the distance to where the ray leaves it.
     hit : (R,) index of the surface hit (segments first, then circles), -1 for none.
     """
-    if not np.isfinite(max_range) or max_range <= 0:
-        raise ValueError(f"max_range must be a positive finite number, got {max_range!r}")
-    h = intersect_all(world, origins, directions, include_circles=include_circles)
+    max_range = as_real("max_range", max_range, lo=0, lo_open=True)
+    if z is not None:
+        z = as_real("z", z)
+    if isinstance(ignore_kinds, str) or not all(isinstance(k, str) for k in ignore_kinds):
+        raise TypeError(f"ignore_kinds must be a tuple of surface kinds (strings), "
+                        f"got {ignore_kinds!r}")
+    h, t_end, s_end = _intersect(world, origins, directions, include_circles)
     t = h.t.copy()
     mask = np.array([k in ignore_kinds for k in h.kind], bool)
     if z is not None:
         mask |= (h.bottom > z) | (h.height < z)
     t[:, mask] = np.inf
+    t_end = np.where(mask[None, :h.n_segments], np.inf, t_end)  # ignored walls have no ends
+    t, _ = _join_ends(t, h.s, t_end, s_end)
     if t.shape[1] == 0:
         return np.full(len(t), float(max_range)), np.full(len(t), -1)
     idx = np.argmin(t, axis=1)
@@ -145,10 +278,11 @@ def cast_rays_pymunk(world, origins, directions, max_range: float) -> np.ndarray
 
     Posters and door frames have no pymunk shape, so this sees walls, closed doors, objects
     and people: the same geometry as ``cast_rays(..., ignore_kinds=("poster", "door_frame"))``.
+    pymunk reads 0 for a ray starting on a segment or inside a circle.
     """
-    d = np.atleast_2d(np.asarray(directions, float))
-    o = np.broadcast_to(np.asarray(origins, float), d.shape)
-    d = d / np.linalg.norm(d, axis=1, keepdims=True)
+    _check_world(world)
+    max_range = as_real("max_range", max_range, lo=0, lo_open=True)
+    o, d, _ = _rays(origins, directions)
     out = np.full(len(d), float(max_range))
     flt = pymunk.ShapeFilter()
     for i in range(len(d)):
