@@ -660,17 +660,10 @@ _V_BLOCK = 1 << 19
 
 
 def entropy_fast(model: EntropyModel, particles, weights, shifts) -> np.ndarray:
-    """H(u) of Fig. 1 (exact phi at x_i(u)): the compiled kernel of
-    :mod:`repro.active.entropy_kernel`, equal to the literal version to 1e-9 with the same
-    argmin (tested); :func:`entropy_fast_numpy` is the same computation in numpy.
-    """
-    from repro.active.entropy_kernel import evaluate  # imports this module: import here
-
-    return evaluate(model, particles, weights, shifts)
-
-
-def entropy_fast_numpy(model: EntropyModel, particles, weights, shifts) -> np.ndarray:
     """H(u) of Fig. 1 (exact phi at x_i(u)), vectorised; equal to the literal version.
+
+    (:func:`repro.active.entropy_kernel.evaluate` is the same computation compiled with numba,
+    benchmarked against this one; it is not yet used by the experiments.)
 
     All (action, observation) pairs (u, y), y in Y_u, become the rows r of one sparse matrix
     S[r, c] = lambda of training point n among the neighbours of y, with c the column of

@@ -19,8 +19,7 @@ import time
 
 import numpy as np
 
-from repro.active.entropy import entropy_fast_numpy as entropy_fast
-from repro.active.entropy import entropy_fig1_literal, select_action
+from repro.active.entropy import entropy_fast, entropy_fig1_literal, select_action
 from repro.active.entropy_kernel import evaluate, operation_counts, throughput
 from repro.bench import BenchRow, per_call
 from repro.benchmarks.entropy import paper_problem

@@ -51,7 +51,8 @@ def test_kernel_equals_literal_fig1_both_paths(seed, n_part, translate):
     for general in (False, True):
         h = evaluate(model, x, w, shifts, force_general=general)
         np.testing.assert_allclose(h, h_lit, rtol=1e-9, atol=1e-9)
-        assert select_action(h) == select_action(h_lit)
+        # the chosen action is the literal argmin, or ties with it to 1e-9 (then either is right)
+        assert h_lit[select_action(h)] <= h_lit.min() + 1e-9
 
 
 @settings(max_examples=10, deadline=None)
@@ -67,7 +68,7 @@ def test_kernel_equals_literal_without_grid(seed, n_part):
     h_lit = entropy_fig1_literal(model, x, w, shifts)
     h = evaluate(model, x, w, shifts)
     np.testing.assert_allclose(h, h_lit, rtol=1e-9, atol=1e-9)
-    assert select_action(h) == select_action(h_lit)
+    assert h_lit[select_action(h)] <= h_lit.min() + 1e-9  # the argmin, up to 1e-9 ties
 
 
 def test_kernel_keeps_terms_of_far_particles_and_underflow():
