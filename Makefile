@@ -13,7 +13,7 @@ export MPLBACKEND := Agg
 export PYTHONHASHSEED := 0
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 
-.PHONY: help venv reproduce notebooks claims test unit nbtest lint lab lock bench clean
+.PHONY: help venv reproduce notebooks claims test unit nbtest book lint lab lock bench clean
 
 ## help: list the targets
 help:
@@ -51,8 +51,8 @@ claims: $(PKG)
 	$(BIN)/python -m repro claims --check
 	$(BIN)/python -m repro claims --readme
 
-## test: lint, unit and property tests, then every notebook under nbval (leaves the tree clean)
-test: lint unit nbtest
+## test: lint, unit and property tests, every notebook under nbval, then the book (leaves the tree clean)
+test: lint unit nbtest book
 
 ## lint: ruff over the package, the tests and the notebooks' py twins
 lint: $(PKG)
@@ -69,6 +69,12 @@ nbtest: $(PKG)
 	REPRO_OUTPUT_DIR=$$out REPRO_PROGRESS=plain $(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile \
 	  --nbval-lax --nbval-current-env notebooks; rc=$$?; rm -rf $$out; exit $$rc
 
+## book: the HTML book in build/book/ from the notebooks' stored outputs (warnings are errors)
+book: $(PKG)
+	$(BIN)/python -m repro.book build/book-src
+	$(BIN)/sphinx-build -q -W --keep-going -b html -d build/book-doctrees build/book-src build/book
+	@echo "book: build/book/index.html"
+
 ## bench: benchmarks as ratios against a baseline in the same run (python -m repro bench)
 bench: $(PKG)
 	$(BIN)/python -m repro bench
@@ -83,6 +89,6 @@ lock:
 	$(BIN)/uv pip compile pyproject.toml --all-extras --generate-hashes --python-version 3.11 \
 	  --no-header --quiet -o environment.lock
 
-## clean: remove .venv and caches
+## clean: remove .venv, build/ and caches
 clean:
-	rm -rf $(VENV) .pytest_cache .hypothesis
+	rm -rf $(VENV) build .pytest_cache .hypothesis

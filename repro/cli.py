@@ -11,7 +11,8 @@ import importlib
 import sys
 from pathlib import Path
 
-from repro.reference import ROOT, ReferenceFileError
+from repro import paths
+from repro.reference import ReferenceFileError
 
 
 class CLIError(Exception):
@@ -20,6 +21,14 @@ class CLIError(Exception):
 
 def _plural(n: int, one: str, many: str | None = None) -> str:
     return f"{n} {one if n == 1 else (many or one + 's')}"
+
+
+def _checkout(command: str, *parts: str) -> Path:
+    """``paths.require_checkout`` as a one-line CLI error."""
+    try:
+        return paths.require_checkout(command, *parts)
+    except paths.CheckoutRequiredError as exc:
+        raise CLIError(str(exc)) from None
 
 
 MAX_WARNINGS = 20  # per file; the rest are counted
@@ -65,11 +74,16 @@ def _world(args) -> int:
     for stream in (sys.stdout, sys.stderr):  # names may hold any printable character
         if hasattr(stream, "reconfigure"):
             stream.reconfigure(errors="backslashreplace")
+    for path in args.files:  # a repository path given outside a checkout
+        if not path.exists() and not path.is_absolute() and path.parts[:1] == ("data",):
+            raise CLIError(f"{path}: no such file in {Path.cwd()}: the world files are in "
+                           "a checkout's data/worlds/ (run from the repository's top directory)")
     ok = [_world_check_one(path) for path in args.files]
     return 0 if all(ok) else 2
 
 
 def _claims(args) -> int:
+    root = _checkout("repro claims", "data/reference")
     from repro.claims import ClaimRuleError, claims_markdown, verify_table
     from repro.reference import CLAIMS_FILE
 
@@ -98,7 +112,7 @@ def _claims(args) -> int:
     except ReferenceFileError as exc:
         raise CLIError(str(exc)) from None
     if args.readme:
-        readme = ROOT / "README.md"
+        readme = root / "README.md"
         text = readme.read_text()
         start, end = "<!-- claims:start -->", "<!-- claims:end -->"
         if start not in text or end not in text:
@@ -115,6 +129,7 @@ def _claims(args) -> int:
 
 
 def _bench(args) -> int:
+    _checkout("repro bench", "data/worlds")
     from repro import bench
 
     try:
@@ -134,10 +149,11 @@ def _run(args) -> int:
         run_trials,
     )
 
+    _checkout("repro run", "data/worlds")
     try:
         mod = importlib.import_module(f"repro.experiments.{args.experiment}")
     except ModuleNotFoundError:
-        names = sorted(p.stem for p in (ROOT / "repro" / "experiments").glob("[a-z]*.py"))
+        names = sorted(p.stem for p in (Path(__file__).parent / "experiments").glob("[a-z]*.py"))
         raise CLIError(f"no experiment {args.experiment!r}; available: {', '.join(names)}"
                        ) from None
     trial_name = args.trial
@@ -161,9 +177,10 @@ def _run(args) -> int:
 
 
 def _figures(args) -> int:
-    figs = sorted((ROOT / "figures").glob("*.png"))
+    root = _checkout("repro figures", "figures")
+    figs = sorted((root / "figures").glob("*.png"))
     for f in figs:
-        print(f.relative_to(ROOT))
+        print(f.relative_to(root))
     print(f"{len(figs)} figures (regenerate with: make reproduce)")
     return 0
 

@@ -50,3 +50,32 @@ def claims_file() -> Path:
     ``data/reference/claims.csv``."""
     out = output_dir()
     return REPO_CLAIMS if out is None else out / "claims.csv"
+
+
+class CheckoutRequiredError(RuntimeError):
+    """A command needs the repository's data, figures or results and they are not there."""
+
+
+def require_checkout(command: str, *parts: str) -> Path:
+    """Check that the repository's files are next to the package and return ``ROOT``.
+
+    The worlds, the reference values, the table, the figures and the results live in the
+    repository, not in the installed package: installed without ``pip install -e .``,
+    ``ROOT`` points into site-packages and holds none of them. Raise
+    :class:`CheckoutRequiredError` with one line naming where it looked.
+
+    Parameters
+    ----------
+    command : str
+        What needs them (used in the message), e.g. ``"repro claims"``.
+    *parts : str
+        Directories under ``ROOT`` that must exist (default ``data/reference``).
+    """
+    parts = parts or ("data/reference",)
+    missing = [p for p in parts if not (ROOT / p).is_dir()]
+    if missing:
+        raise CheckoutRequiredError(
+            f"{command} needs a checkout of the repository: looked for "
+            f"{', '.join(p.rstrip('/') + '/' for p in missing)} in {ROOT} and found none "
+            "(clone the repository and install it with `pip install -e .`, or run `make venv`)")
+    return ROOT

@@ -164,3 +164,38 @@ def test_world_check_reports_an_internal_error_in_one_line(tmp_path, monkeypatch
     assert rc == 2 and out == ""
     assert err == (f"{path}: <internal>: unexpected ZeroDivisionError while checking (please "
                    "report): boom\\nsecond line\n")
+
+
+def _main_capture(argv):
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        rc = main(argv)
+    return rc, err.getvalue()
+
+
+@pytest.mark.parametrize("argv, needs", [
+    (["claims"], "data/reference/"), (["claims", "--check"], "data/reference/"),
+    (["figures"], "figures/"), (["bench", "sensors"], "data/worlds/"),
+    (["run", "kluge"], "data/worlds/"),
+])
+def test_non_checkout_install_says_where_it_looked(argv, needs, tmp_path, monkeypatch):
+    import repro.paths
+
+    monkeypatch.setattr(repro.paths, "ROOT", tmp_path)  # an install without the repository
+    rc, err = _main_capture(argv)
+    lines = err.strip().splitlines()
+    assert rc == 2 and len(lines) == 1, err
+    assert "needs a checkout" in lines[0] and needs in lines[0] and str(tmp_path) in lines[0]
+
+
+def test_require_checkout_passes_in_the_repository():
+    from repro.paths import ROOT, require_checkout
+
+    assert require_checkout("x", "data/reference", "data/worlds", "figures") == ROOT
+
+
+def test_world_check_of_a_repository_path_outside_a_checkout(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    rc, err = _main_capture(["world", "check", "data/worlds/corridor.json"])
+    lines = err.strip().splitlines()
+    assert rc == 2 and len(lines) == 1 and "checkout" in lines[0] and str(tmp_path) in lines[0]

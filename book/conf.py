@@ -1,0 +1,31 @@
+"""Sphinx configuration of the HTML book (``make book``).
+
+The source directory is laid out under ``build/`` by ``python -m repro.book`` from this folder,
+the executed notebooks and the generated pages; the notebooks are rendered from their stored
+outputs (nothing is executed) and nothing is fetched from the network.
+"""
+
+project = "repro: five robot-localization and tracking papers, reproduced"
+author = "the repro contributors"
+copyright = "the repro contributors"
+
+extensions = ["myst_nb"]
+nb_execution_mode = "off"  # show the stored outputs of the executed notebooks
+nb_merge_streams = True
+myst_enable_extensions = ["dollarmath", "amsmath"]
+myst_heading_anchors = 3
+
+exclude_patterns = ["_build", "**.ipynb_checkpoints"]
+suppress_warnings = ["mystnb.unknown_mime_type"]
+
+html_theme = "sphinx_book_theme"
+html_title = "repro"
+html_static_path = []
+html_theme_options = {
+    "show_toc_level": 2,
+    "home_page_in_toc": True,
+    "use_download_button": False,
+    "use_fullscreen_button": False,
+    "use_repository_button": False,
+}
+html_last_updated_fmt = None

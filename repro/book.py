@@ -1,0 +1,138 @@
+"""Source of the HTML book (``make book``): the executed notebooks and generated pages.
+
+``python -m repro.book SRC`` lays out a Sphinx source directory ``SRC`` (under ``build/``):
+the hand-written pages of ``book/``, copies of the executed ``notebooks/*.ipynb`` (their
+stored outputs are shown; nothing is executed), the figures, and four pages generated from
+the repository's data: the reproduction table (``data/reference/claims.csv`` through
+:func:`repro.claims.claims_markdown`), the gallery (``data/gallery.json``), the papers'
+references (``data/papers.json``) and, when ``results/bench.json`` exists, the benchmarks.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+from pathlib import Path
+
+from repro import paths
+
+NOTEBOOK_GLOB = "[0-9][0-9]_*.ipynb"
+TOC_MARKER = "<!-- chapters -->"  # in book/index.md, replaced by the page names
+
+
+def load_papers(root: Path | None = None) -> dict[str, dict]:
+    """The papers' full references from ``data/papers.json``, keyed by paper letter."""
+    root = paths.ROOT if root is None else root
+    data = json.loads((root / "data" / "papers.json").read_text(encoding="utf-8"))
+    return {k: v for k, v in data.items() if not k.startswith("_")}
+
+
+def reference(paper: dict) -> str:
+    """One paper as a sentence: ``authors (year). title. venue.``"""
+    return f"{paper['authors']} ({paper['year']}). *{paper['title']}*. {paper['venue']}."
+
+
+def papers_page(papers: dict[str, dict]) -> str:
+    lines = ["# The papers", "",
+             "The five papers reproduced here, by the letter that prefixes their item IDs.", ""]
+    for letter, p in papers.items():
+        lines += [f"## {letter}: {p['title']}", "", reference(p), "",
+                  f"Notebook: [{p['notebook']}](notebooks/{p['notebook']}.ipynb).", ""]
+    return "\n".join(lines)
+
+
+def table_page(claims_csv: Path | None = None) -> str:
+    from repro.claims import claims_markdown
+
+    return ("# Reproduction table\n\n"
+            "Every claim of the papers with the paper's value, ours, the rule stated before "
+            "running, and the verdict that follows from the rule and the recorded results "
+            "(`python -m repro claims` prints the same table).\n\n"
+            + claims_markdown(claims_csv))
+
+
+def gallery_page(gallery: dict, figures: Path) -> str:
+    """The gallery: each item's figure with what the paper shows there.
+
+    Raises ValueError naming the item when a listed figure is missing, so the book cannot
+    silently drop one.
+    """
+    lines = ["# Gallery", "",
+             "Each item of the papers beside our figure. The papers' images are not reproduced; "
+             "their captions say what they show.", ""]
+    for entry in gallery["items"] + gallery.get("animations", []):
+        if not (figures / entry["figure"]).is_file():
+            raise ValueError(f"gallery item {entry['item']}: no figure {figures / entry['figure']}")
+        lines += [f"## {entry['item']}", "", f"**The paper:** {entry['paper']}.", "",
+                  f"```{{image}} figures/{entry['figure']}",
+                  f":alt: {entry['item']}: our figure", ":width: 100%", "```", ""]
+    return "\n".join(lines)
+
+
+def bench_page(bench_json: Path) -> str | None:
+    """The benchmarks page from ``results/bench.json``, or None when it does not exist."""
+    if not bench_json.is_file():
+        return None
+    from repro.bench import BenchRow, table
+
+    data = json.loads(bench_json.read_text(encoding="utf-8"))
+    rows = data.get("rows", data) if isinstance(data, dict) else data
+    head = ("# Benchmarks\n\nTime per call and the ratio against a baseline timed in the same run "
+            "(`python -m repro bench`; machine-dependent, reported, not checked).\n\n")
+    try:
+        return head + table([BenchRow(**r) for r in rows]) + "\n"
+    except TypeError:
+        return head + "```json\n" + json.dumps(data, indent=1) + "\n```\n"
+
+
+def build_source(dest: Path, root: Path | None = None) -> list[str]:
+    """Lay out the book's Sphinx source in ``dest`` (emptied first); return the page names."""
+    root = paths.require_checkout("the book", "book", "notebooks", "figures", "data/reference") \
+        if root is None else root
+    if dest.exists():
+        shutil.rmtree(dest)
+    shutil.copytree(root / "book", dest)
+    notebooks = sorted((root / "notebooks").glob(NOTEBOOK_GLOB))
+    if not notebooks:
+        raise ValueError(f"no executed notebooks {NOTEBOOK_GLOB} in {root / 'notebooks'}")
+    (dest / "notebooks").mkdir()
+    for nb in notebooks:  # as in the repository, so that their ../figures/ links resolve
+        shutil.copy2(nb, dest / "notebooks" / nb.name)
+    shutil.copytree(root / "figures", dest / "figures")
+    pages = {
+        "table": table_page(root / "data" / "reference" / "claims.csv"),
+        "gallery": gallery_page(json.loads((root / "data" / "gallery.json").read_text("utf-8")),
+                                root / "figures"),
+        "papers": papers_page(load_papers(root)),
+    }
+    bench = bench_page(root / "results" / "bench.json")
+    if bench is not None:
+        pages["benchmarks"] = bench
+    for name, text in pages.items():
+        (dest / f"{name}.md").write_text(text, encoding="utf-8")
+    toc = [f"notebooks/{nb.stem}" for nb in notebooks] + list(pages)
+    index = dest / "index.md"
+    text = index.read_text(encoding="utf-8")
+    if TOC_MARKER not in text:
+        raise ValueError(f"{root / 'book' / 'index.md'}: no {TOC_MARKER} line for the chapters")
+    index.write_text(text.replace(TOC_MARKER, "\n".join(toc)), encoding="utf-8")
+    return toc
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    if len(args) != 1:
+        print("usage: python -m repro.book SRC_DIR", file=sys.stderr)
+        return 2
+    try:
+        toc = build_source(Path(args[0]))
+    except (ValueError, paths.CheckoutRequiredError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"book source in {args[0]}: {len(toc)} pages")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

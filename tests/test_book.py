@@ -1,0 +1,63 @@
+"""The HTML book's generated pages (repro.book); the Sphinx build itself runs in ``make book``."""
+
+import json
+
+import pytest
+
+from repro import book
+from repro.paths import ROOT
+
+
+def test_every_paper_has_a_full_reference():
+    papers = book.load_papers()
+    assert sorted(papers) == ["H", "K", "M", "P", "T"]
+    for letter, p in papers.items():
+        assert all(str(p[k]).strip() for k in ("authors", "title", "venue", "year")), letter
+        assert 1990 < int(p["year"]) < 2030
+        assert (ROOT / "notebooks" / f"{p['notebook']}.ipynb").is_file(), letter
+        assert p["title"] in book.papers_page(papers)
+
+
+def test_gallery_lists_existing_figures_once_each_including_p_c1():
+    gallery = json.loads((ROOT / "data" / "gallery.json").read_text("utf-8"))
+    items = [g["item"] for g in gallery["items"]]
+    assert len(items) == len(set(items)) and "P-C1" in items
+    page = book.gallery_page(gallery, ROOT / "figures")
+    for g in gallery["items"]:
+        assert f"figures/{g['figure']}" in page and g["paper"] in page
+
+
+def test_gallery_refuses_a_missing_figure(tmp_path):
+    gallery = {"items": [{"item": "X-F1", "figure": "X-F1_none.png", "paper": "nothing"}]}
+    with pytest.raises(ValueError, match="X-F1"):
+        book.gallery_page(gallery, tmp_path)
+
+
+def test_table_page_has_every_row_and_the_count_line():
+    from repro.claims import load_claims, summary_line
+
+    df = load_claims(ROOT / "data" / "reference" / "claims.csv")
+    page = book.table_page(ROOT / "data" / "reference" / "claims.csv")
+    assert summary_line(df) in page
+    assert sum(line.startswith("| ") for line in page.splitlines()) == len(df) + 1  # + header
+
+
+def test_bench_page_is_skipped_without_results_and_renders_rows(tmp_path):
+    assert book.bench_page(tmp_path / "bench.json") is None
+    rows = [{"name": "fast thing", "seconds": 0.001, "baseline": "slow thing",
+             "baseline_seconds": 0.1}]
+    (tmp_path / "bench.json").write_text(json.dumps(rows))
+    page = book.bench_page(tmp_path / "bench.json")
+    assert "| fast thing | 1.00 ms |" in page and "100.0x" in page
+
+
+def test_build_source_lays_out_every_notebook_and_page(tmp_path):
+    dest = tmp_path / "src"
+    toc = book.build_source(dest, ROOT)
+    notebooks = sorted(f"notebooks/{p.stem}" for p in (ROOT / "notebooks").glob(book.NOTEBOOK_GLOB))
+    assert toc[:len(notebooks)] == notebooks and {"table", "gallery", "papers"} <= set(toc)
+    index = (dest / "index.md").read_text("utf-8")
+    assert book.TOC_MARKER not in index and "\n".join(toc) in index
+    assert all((dest / f"{name}.ipynb").is_file() or (dest / f"{name}.md").is_file()
+               for name in toc)
+    assert ("benchmarks" in toc) == (ROOT / "results" / "bench.json").is_file()
