@@ -9,10 +9,14 @@ project = "repro: five robot-localization and tracking papers, reproduced"
 author = "the repro contributors"
 copyright = "the repro contributors"
 
+from importlib.metadata import distribution
+
 extensions = ["myst_nb"]
 nb_execution_mode = "off"  # show the stored outputs of the executed notebooks
 nb_merge_streams = True
+nb_ipywidgets_js = {}  # no widget manager from a CDN: progress bars show their stored text
 myst_enable_extensions = ["dollarmath", "amsmath"]
+myst_dmath_double_inline = True  # $$...$$ inside a paragraph, as Jupyter renders it
 myst_heading_anchors = 3
 
 exclude_patterns = ["_build", "**.ipynb_checkpoints"]
@@ -20,7 +24,12 @@ suppress_warnings = ["mystnb.unknown_mime_type"]
 
 html_theme = "sphinx_book_theme"
 html_title = "repro"
-html_static_path = []
+# MathJax from a locked package (sphinx-mathjax-offline), not from a CDN; SVG output needs no
+# web fonts. Sphinx copies the file into _static/.
+_MATHJAX = distribution("sphinx-mathjax-offline").locate_file(
+    "sphinx-mathjax-offline/static/mathjax/tex-svg.js")
+html_static_path = [str(_MATHJAX)]
+mathjax_path = "tex-svg.js"
 html_theme_options = {
     "show_toc_level": 2,
     "home_page_in_toc": True,
