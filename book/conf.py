@@ -28,7 +28,8 @@ html_title = "repro"
 # web fonts. Sphinx copies the file into _static/.
 _MATHJAX = distribution("sphinx-mathjax-offline").locate_file(
     "sphinx-mathjax-offline/static/mathjax/tex-svg.js")
-html_static_path = [str(_MATHJAX)]
+html_static_path = ["_static", str(_MATHJAX)]
+html_css_files = ["book.css"]
 mathjax_path = "tex-svg.js"
 html_theme_options = {
     "show_toc_level": 2,

@@ -45,11 +45,14 @@ def papers_page(papers: dict[str, dict]) -> str:
 def table_page(claims_csv: Path | None = None) -> str:
     from repro.claims import claims_markdown
 
-    return ("# Reproduction table\n\n"
+    return ("---\nhtml_theme.sidebar_secondary.remove: true\n---\n\n"
+            "# Reproduction table\n\n"
             "Every claim of the papers with the paper's value, ours, the rule stated before "
             "running, and the verdict that follows from the rule and the recorded results "
             "(`python -m repro claims` prints the same table).\n\n"
-            + claims_markdown(claims_csv))
+            + claims_markdown(claims_csv).replace(
+                "\n| item |", "\n```{table}\n:class: repro-claims\n\n| item |", 1)
+            + "```\n")
 
 
 def gallery_page(gallery: dict, figures: Path) -> str:
@@ -61,10 +64,12 @@ def gallery_page(gallery: dict, figures: Path) -> str:
     lines = ["# Gallery", "",
              "Each item of the papers beside our figure. The papers' images are not reproduced; "
              "their captions say what they show.", ""]
-    for entry in gallery["items"] + gallery.get("animations", []):
+    entries = [(e, "") for e in gallery["items"]]
+    entries += [(e, " (animation)") for e in gallery.get("animations", [])]
+    for entry, kind in entries:
         if not (figures / entry["figure"]).is_file():
             raise ValueError(f"gallery item {entry['item']}: no figure {figures / entry['figure']}")
-        lines += [f"## {entry['item']}", "", f"**The paper:** {entry['paper']}.", "",
+        lines += [f"## {entry['item']}{kind}", "", f"**The paper:** {entry['paper']}.", "",
                   f"```{{image}} figures/{entry['figure']}",
                   f":alt: {entry['item']}: our figure", ":width: 100%", "```", ""]
     return "\n".join(lines)
