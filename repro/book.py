@@ -91,6 +91,26 @@ def bench_page(bench_json: Path) -> str | None:
         return head + "```json\n" + json.dumps(data, indent=1) + "\n```\n"
 
 
+WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
+
+
+def without_widgets(notebook_json: str) -> str:
+    """The notebook without widget state and widget views (progress bars): a static page
+    cannot run them, and their text twin is the finished bar in the stream output."""
+    nb = json.loads(notebook_json)
+    nb.get("metadata", {}).pop("widgets", None)
+    for cell in nb.get("cells", []):
+        outputs = cell.get("outputs", [])
+        for out in outputs:
+            out.get("data", {}).pop(WIDGET_VIEW, None)
+        cell_outputs = [o for o in outputs if o.get("output_type") not in
+                        ("display_data", "execute_result") or
+                        set(o.get("data", {})) - {"text/plain"}]
+        if "outputs" in cell:
+            cell["outputs"] = cell_outputs
+    return json.dumps(nb, ensure_ascii=False)
+
+
 def build_source(dest: Path, root: Path | None = None) -> list[str]:
     """Lay out the book's Sphinx source in ``dest`` (emptied first); return the page names."""
     root = paths.require_checkout("the book", "book", "notebooks", "figures", "data/reference") \
@@ -103,7 +123,8 @@ def build_source(dest: Path, root: Path | None = None) -> list[str]:
         raise ValueError(f"no executed notebooks {NOTEBOOK_GLOB} in {root / 'notebooks'}")
     (dest / "notebooks").mkdir()
     for nb in notebooks:  # as in the repository, so that their ../figures/ links resolve
-        shutil.copy2(nb, dest / "notebooks" / nb.name)
+        (dest / "notebooks" / nb.name).write_text(without_widgets(nb.read_text("utf-8")),
+                                                  encoding="utf-8")
     shutil.copytree(root / "figures", dest / "figures")
     pages = {
         "table": table_page(root / "data" / "reference" / "claims.csv"),

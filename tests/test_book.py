@@ -61,3 +61,17 @@ def test_build_source_lays_out_every_notebook_and_page(tmp_path):
     assert all((dest / f"{name}.ipynb").is_file() or (dest / f"{name}.md").is_file()
                for name in toc)
     assert ("benchmarks" in toc) == (ROOT / "results" / "bench.json").is_file()
+
+
+def test_without_widgets_drops_state_and_views_but_keeps_other_outputs():
+    widget = {"output_type": "display_data", "metadata": {},
+              "data": {book.WIDGET_VIEW: {"model_id": "x"}, "text/plain": "HBox(children=())"}}
+    text = {"output_type": "stream", "name": "stderr", "text": "100%|##| 2/2\n"}
+    image = {"output_type": "display_data", "metadata": {},
+             "data": {"image/png": "AAAA", "text/plain": "<Figure>"}}
+    nb = {"metadata": {"widgets": {"state": {}}}, "nbformat": 4, "nbformat_minor": 5,
+          "cells": [{"cell_type": "code", "source": "", "metadata": {}, "execution_count": 1,
+                     "outputs": [widget, text, image]}]}
+    out = json.loads(book.without_widgets(json.dumps(nb)))
+    assert "widgets" not in out["metadata"]
+    assert out["cells"][0]["outputs"] == [text, image]
