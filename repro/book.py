@@ -38,7 +38,7 @@ def papers_page(papers: dict[str, dict]) -> str:
              "The five papers reproduced here, by the letter that prefixes their item IDs.", ""]
     for letter, p in papers.items():
         lines += [f"## {letter}: {p['title']}", "", reference(p), "",
-                  f"Notebook: [{p['notebook']}](notebooks/{p['notebook']}.ipynb).", ""]
+                  f"Notebook: [](notebooks/{p['notebook']}.ipynb).", ""]
     return "\n".join(lines)
 
 
@@ -71,7 +71,7 @@ def gallery_page(gallery: dict, figures: Path) -> str:
             raise ValueError(f"gallery item {entry['item']}: no figure {figures / entry['figure']}")
         lines += [f"## {entry['item']}{kind}", "", f"**The paper:** {entry['paper']}.", "",
                   f"```{{image}} figures/{entry['figure']}",
-                  f":alt: {entry['item']}: our figure", ":width: 100%", "```", ""]
+                  f":alt: {entry['item']}: our figure", "```", ""]
     return "\n".join(lines)
 
 
