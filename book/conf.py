@@ -27,10 +27,10 @@ html_title = "repro"
 # MathJax from a locked package (sphinx-mathjax-offline), not from a CDN; SVG output needs no
 # web fonts. Sphinx copies the file into _static/.
 _MATHJAX = distribution("sphinx-mathjax-offline").locate_file(
-    "sphinx-mathjax-offline/static/mathjax/tex-svg.js")
+    "sphinx-mathjax-offline/static/mathjax/tex-svg-full.js")
 html_static_path = ["_static", str(_MATHJAX)]
 html_css_files = ["book.css"]
-mathjax_path = "tex-svg.js"
+mathjax_path = "tex-svg-full.js"  # every TeX extension built in: nothing autoloaded
 html_theme_options = {
     "show_toc_level": 2,
     "home_page_in_toc": True,
