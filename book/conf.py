@@ -20,7 +20,6 @@ myst_dmath_double_inline = True  # $$...$$ inside a paragraph, as Jupyter render
 myst_heading_anchors = 3
 
 exclude_patterns = ["_build", "**.ipynb_checkpoints"]
-suppress_warnings = ["mystnb.unknown_mime_type"]
 
 html_theme = "sphinx_book_theme"
 html_title = "repro"
