@@ -34,8 +34,10 @@ $(PKG): $(STAMP) pyproject.toml
 venv: $(PKG)
 
 ## reproduce: execute every notebook in place, refresh figures/, results/ and the README's table
-reproduce: notebooks claims
-	@echo "figures: $$(ls figures/*.png | wc -l) files in figures/"
+reproduce: $(PKG)
+	@start=$$(date +%s); $(MAKE) --no-print-directory notebooks claims || exit 1; \
+	echo "figures: $$(ls figures/*.png | wc -l) files in figures/"; \
+	echo "make reproduce: $$(( $$(date +%s) - start )) s wall"
 
 ## notebooks: pair (jupytext) and execute every notebook in place, writing figures/ and results/
 notebooks: $(PKG)
@@ -52,7 +54,9 @@ claims: $(PKG)
 	$(BIN)/python -m repro claims --readme
 
 ## test: lint, unit and property tests, every notebook under nbval, then the book (leaves the tree clean)
-test: lint unit nbtest book
+test: $(PKG)
+	@start=$$(date +%s); $(MAKE) --no-print-directory lint unit nbtest book || exit 1; \
+	echo "make test: $$(( $$(date +%s) - start )) s wall"
 
 ## lint: ruff over the package, the tests and the notebooks' py twins
 lint: $(PKG)
@@ -75,9 +79,11 @@ book: $(PKG)
 	$(BIN)/sphinx-build -q -W --keep-going -b html -d build/book-doctrees build/book-src build/book
 	@echo "book: build/book/index.html"
 
-## bench: benchmarks as ratios against a baseline in the same run (python -m repro bench)
+## bench: benchmarks as ratios against a baseline in the same run; keeps the latest run in
+## results/bench.json and prints each ratio's change against the stored one
 bench: $(PKG)
-	$(BIN)/python -m repro bench
+	@out=$${REPRO_OUTPUT_DIR:-.}/results/bench.json; \
+	$(BIN)/python -m repro bench --compare $$out --json $$out
 
 ## lab: JupyterLab on notebooks/
 lab: $(PKG)

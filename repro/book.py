@@ -76,19 +76,29 @@ def gallery_page(gallery: dict, figures: Path) -> str:
 
 
 def bench_page(bench_json: Path) -> str | None:
-    """The benchmarks page from ``results/bench.json``, or None when it does not exist."""
+    """The benchmarks page from ``results/bench.json`` (:func:`repro.bench.write_json`), or
+    None when it does not exist; ValueError naming the file if it is not a results file."""
     if not bench_json.is_file():
         return None
-    from repro.bench import BenchRow, table
+    from dataclasses import fields
 
-    data = json.loads(bench_json.read_text(encoding="utf-8"))
-    rows = data.get("rows", data) if isinstance(data, dict) else data
-    head = ("# Benchmarks\n\nTime per call and the ratio against a baseline timed in the same run "
-            "(`python -m repro bench`; machine-dependent, reported, not checked).\n\n")
+    from repro.bench import BenchRow, read_json, table
+
+    doc = read_json(bench_json)
+    names = {f.name for f in fields(BenchRow)}
     try:
-        return head + table([BenchRow(**r) for r in rows]) + "\n"
-    except TypeError:
-        return head + "```json\n" + json.dumps(data, indent=1) + "\n```\n"
+        rows = [BenchRow(**{k: v for k, v in r.items() if k in names}) for r in doc["rows"]]
+    except TypeError as exc:
+        raise ValueError(f"{bench_json}: a row is not a benchmark row ({exc})") from None
+    machine = doc.get("machine", {})
+    where = ", ".join(f"{k} {machine[k]}" for k in ("cpu", "cores", "python", "numpy")
+                      if k in machine)
+    return ("# Benchmarks\n\n"
+            "Time per call and the ratio against a baseline timed in the same run "
+            "(`make bench`, i.e. `python -m repro bench`). Timings depend on the machine and "
+            "are reported, not checked; the ratios are what the claims read.\n\n"
+            f"Stored run: {doc.get('created', 'date not recorded')}"
+            + (f"; {where}" if where else "") + ".\n\n" + table(rows) + "\n")
 
 
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"

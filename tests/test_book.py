@@ -46,9 +46,13 @@ def test_bench_page_is_skipped_without_results_and_renders_rows(tmp_path):
     assert book.bench_page(tmp_path / "bench.json") is None
     rows = [{"name": "fast thing", "seconds": 0.001, "baseline": "slow thing",
              "baseline_seconds": 0.1}]
-    (tmp_path / "bench.json").write_text(json.dumps(rows))
+    rows[0]["ratio"] = 100.0  # stored derived fields are recomputed, not read
+    (tmp_path / "bench.json").write_text(json.dumps({"created": "today", "rows": rows}))
     page = book.bench_page(tmp_path / "bench.json")
-    assert "| fast thing | 1.00 ms |" in page and "100.0x" in page
+    assert "| fast thing | 1.00 ms |" in page and "100.0x" in page and "today" in page
+    (tmp_path / "bench.json").write_text(json.dumps(rows))
+    with pytest.raises(ValueError, match="bench.json"):
+        book.bench_page(tmp_path / "bench.json")
 
 
 def test_build_source_lays_out_every_notebook_and_page(tmp_path):
