@@ -42,17 +42,24 @@ def papers_page(papers: dict[str, dict]) -> str:
     return "\n".join(lines)
 
 
+WIDE_PAGE = "---\nhtml_theme.sidebar_secondary.remove: true\n---\n\n"
+
+
+def wide_table(markdown_table: str) -> str:
+    """A Markdown table in the book's full-width small-type style (``book/_static/book.css``)."""
+    return "```{table}\n:class: repro-wide\n\n" + markdown_table.rstrip("\n") + "\n```\n"
+
+
 def table_page(claims_csv: Path | None = None) -> str:
     from repro.claims import claims_markdown
 
-    return ("---\nhtml_theme.sidebar_secondary.remove: true\n---\n\n"
-            "# Reproduction table\n\n"
+    md = claims_markdown(claims_csv)
+    head, rows = md.split("\n| item |", 1)
+    return (WIDE_PAGE + "# Reproduction table\n\n"
             "Every claim of the papers with the paper's value, ours, the rule stated before "
             "running, and the verdict that follows from the rule and the recorded results "
             "(`python -m repro claims` prints the same table).\n\n"
-            + claims_markdown(claims_csv).replace(
-                "\n| item |", "\n```{table}\n:class: repro-claims\n\n| item |", 1)
-            + "```\n")
+            + head + "\n" + wide_table("| item |" + rows))
 
 
 def gallery_page(gallery: dict, figures: Path) -> str:
@@ -93,12 +100,12 @@ def bench_page(bench_json: Path) -> str | None:
     machine = doc.get("machine", {})
     where = ", ".join(f"{k} {machine[k]}" for k in ("cpu", "cores", "python", "numpy")
                       if k in machine)
-    return ("# Benchmarks\n\n"
+    return (WIDE_PAGE + "# Benchmarks\n\n"
             "Time per call and the ratio against a baseline timed in the same run "
             "(`make bench`, i.e. `python -m repro bench`). Timings depend on the machine and "
-            "are reported, not checked; the ratios are what the claims read.\n\n"
+            "are reported, not checked.\n\n"
             f"Stored run: {doc.get('created', 'date not recorded')}"
-            + (f"; {where}" if where else "") + ".\n\n" + table(rows) + "\n")
+            + (f"; {where}" if where else "") + ".\n\n" + wide_table(table(rows)))
 
 
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
