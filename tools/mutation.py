@@ -1,0 +1,177 @@
+"""Mutation testing of the algorithm modules against the unit tests (``make mutation``).
+
+For each module (default: every entry of ``MODULES``) the script builds a scratch copy of the
+package, the tests and the data in a temporary directory, configures ``mutmut`` there to
+mutate only ``repro/<module>/`` and to run only the module's mirrored tests
+(``tests/<module>/``), runs ``mutmut run``, reads the verdict of every mutant from mutmut's
+``mutants/**/*.py.meta`` files and records, per module,
+
+* the counts per verdict (killed, survived, timeout, no tests, ...),
+* the score ``(killed + timeout) / (every mutant that was run)``,
+* every surviving mutant with its diff (``mutmut show``),
+
+in ``results/mutation.json`` (through :func:`repro.paths.results_dir`). The file is rewritten
+atomically (temporary file + rename) and merged with the modules already in it, so modules can
+be run one at a time::
+
+    python tools/mutation.py tracking
+    python tools/mutation.py estimation active --max-children 2
+
+The work tree is never modified: mutmut writes only inside the scratch directory. Not part of
+CI (a full run takes tens of minutes); not imported by the package.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from collections import Counter
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from repro.paths import results_dir  # noqa: E402
+
+#: the algorithm modules under mutation and the tests run against each
+MODULES = {
+    "estimation": ["tests/estimation"],
+    "active": ["tests/active"],
+    "tracking": ["tests/tracking"],
+    "appearance": ["tests/appearance"],
+    "sensors": ["tests/sensors"],
+}
+#: mutmut exit codes, as in mutmut.stats.status_by_exit_code (kept here so that a mutmut
+#: upgrade that changes them shows up as an "unknown" verdict instead of a wrong score)
+STATUS = {1: "killed", 3: "killed", 0: "survived", 5: "no tests", 33: "no tests",
+          34: "skipped", 35: "suspicious", 36: "timeout", 37: "caught by type check",
+          24: "timeout", -24: "timeout", 152: "timeout", 255: "timeout", -11: "segfault",
+          -9: "segfault", None: "not checked", 2: "interrupted"}
+COPIED = ("repro", "tests", "data")
+
+
+def _toml_list(items) -> str:
+    return "[" + ", ".join(json.dumps(str(i)) for i in items) + "]"
+
+
+def _scratch(module: str, tests: list[str], work: Path) -> Path:
+    """A copy of the project in which mutmut mutates ``repro/<module>`` only."""
+    for name in COPIED:
+        shutil.copytree(ROOT / name, work / name,
+                        ignore=shutil.ignore_patterns("__pycache__", "*.pyc", ".hypothesis"))
+    text = (ROOT / "pyproject.toml").read_text()
+    if "[tool.mutmut]" in text:
+        raise SystemExit("pyproject.toml already has a [tool.mutmut] section; this script "
+                         "writes its own per module")
+    text += (
+        "\n[tool.mutmut]\n"
+        'source_paths = ["repro"]\n'
+        f'only_mutate = ["repro/{module}/*"]\n'
+        f"pytest_add_cli_args_test_selection = {_toml_list(tests)}\n"
+        'pytest_add_cli_args = ["-p", "no:cacheprovider", "-q"]\n'
+        'also_copy = ["data"]\n'
+    )
+    (work / "pyproject.toml").write_text(text)
+    return work
+
+
+def _verdicts(work: Path) -> dict[str, str]:
+    out = {}
+    for meta in sorted((work / "mutants").rglob("*.py.meta")):
+        data = json.loads(meta.read_text())
+        for name, code in data["exit_code_by_key"].items():
+            out[name] = STATUS.get(code, f"unknown ({code})")
+    return out
+
+
+def _show(work: Path, name: str, env: dict) -> str:
+    res = subprocess.run([str(Path(sys.executable).parent / "mutmut"), "show", name], cwd=work,
+                         env=env, capture_output=True, text=True, timeout=120)
+    lines = [ln for ln in res.stdout.splitlines() if ln.startswith(("+", "-"))
+             and not ln.startswith(("+++", "---"))]
+    return "\n".join(lines)
+
+
+def run_module(module: str, tests: list[str], max_children: int) -> dict:
+    """Run mutmut on one module; returns its entry of results/mutation.json."""
+    env = dict(os.environ, PYTHONHASHSEED="0", MPLBACKEND="Agg", REPRO_PROGRESS="off")
+    env.pop("REPRO_OUTPUT_DIR", None)
+    t0 = time.monotonic()
+    with tempfile.TemporaryDirectory(prefix=f"repro-mutation-{module}-") as tmp:
+        work = _scratch(module, tests, Path(tmp))
+        mutmut = str(Path(sys.executable).parent / "mutmut")
+        log = subprocess.run([mutmut, "run", "--max-children", str(max_children)], cwd=work,
+                             env=env, capture_output=True, text=True)
+        verdicts = _verdicts(work)
+        if not verdicts:
+            sys.stderr.write(log.stdout[-4000:] + log.stderr[-4000:])
+            raise SystemExit(f"mutmut produced no mutants for repro/{module} "
+                             f"(exit code {log.returncode})")
+        counts = Counter(verdicts.values())
+        survivors = {n: _show(work, n, env) for n, v in verdicts.items() if v == "survived"}
+    run = sum(c for v, c in counts.items() if v not in ("not checked", "skipped", "no tests"))
+    killed = counts["killed"] + counts["timeout"]
+    return {
+        "module": f"repro/{module}",
+        "tests": tests,
+        "mutants": len(verdicts),
+        "counts": dict(sorted(counts.items())),
+        "score": round(killed / run, 4) if run else None,
+        "survived": survivors,
+        "no_tests": sorted(n for n, v in verdicts.items() if v == "no tests"),
+        "seconds": round(time.monotonic() - t0, 1),
+    }
+
+
+def write_atomic(path: Path, data: dict) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            json.dump(data, f, indent=1, sort_keys=True)
+            f.write("\n")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("modules", nargs="*", default=list(MODULES),
+                    help=f"modules under repro/ (default: {' '.join(MODULES)})")
+    ap.add_argument("--max-children", type=int, default=os.cpu_count() or 2)
+    ap.add_argument("--out", type=Path, default=None,
+                    help="output file (default: results/mutation.json)")
+    args = ap.parse_args(argv)
+    bad = [m for m in args.modules if m not in MODULES]
+    if bad:
+        ap.error(f"modules: unknown {bad}; choose from {sorted(MODULES)}")
+    out = args.out or results_dir() / "mutation.json"
+    data = json.loads(out.read_text()) if out.exists() else {}
+    data.setdefault("modules", {})
+    for m in args.modules:
+        print(f"== mutation testing repro/{m} against {' '.join(MODULES[m])}", flush=True)
+        entry = run_module(m, MODULES[m], args.max_children)
+        data["modules"][m] = entry
+        data["tool"] = "mutmut " + _mutmut_version()
+        write_atomic(out, data)  # after every module, so an interrupted run keeps its results
+        print(f"   {entry['mutants']} mutants, score {entry['score']}, "
+              f"{len(entry['survived'])} survived ({entry['seconds']} s)", flush=True)
+    return 0
+
+
+def _mutmut_version() -> str:
+    from importlib.metadata import version
+
+    return version("mutmut")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
