@@ -1,0 +1,93 @@
+"""The nearest-neighbour sensor model (Porta et al. 2003, eq. 5) pinned to its reconstruction:
+default bandwidth h = median over training images of the distance to the nearest ("nearest")
+or J-th nearest ("kth") other training image; lambda_j ~ exp(-||y - y_j||^2 / 2 h^2);
+phi a product of 1-D normal densities with wrapped angular differences."""
+
+import math
+
+import numpy as np
+import pytest
+
+from repro.appearance.sensor_model import NearestNeighbourSensorModel
+
+
+def _data(seed=0, n=15, q=3):
+    rng = np.random.default_rng(seed)
+    y = rng.normal(size=(n, q)) * [1.0, 2.0, 0.5]
+    x = np.column_stack([rng.uniform(0, 4, n), rng.uniform(0, 2, n),
+                         rng.uniform(-np.pi, np.pi, n)])
+    return y, x
+
+
+def _kth_distance_median(y, rank):
+    n = len(y)
+    per = []
+    for i in range(n):
+        d = sorted(math.dist(y[i], y[k]) for k in range(n) if k != i)
+        per.append(d[rank - 1])
+    return float(np.median(per))
+
+
+@pytest.mark.parametrize("j", [1, 3, 6])
+def test_bandwidth_rules_are_the_median_neighbour_distance_of_the_stated_rank(j):
+    y, x = _data()
+    near = NearestNeighbourSensorModel.fit(y, x, j, 0.5)
+    assert near.feature_bandwidth == pytest.approx(_kth_distance_median(y, 1), rel=1e-9)
+    kth = NearestNeighbourSensorModel.fit(y, x, j, 0.5, bandwidth_rule="kth")
+    assert kth.feature_bandwidth == pytest.approx(_kth_distance_median(y, j), rel=1e-9)
+    if j > 1:
+        assert kth.feature_bandwidth > near.feature_bandwidth
+
+
+def test_kth_rule_with_j_equal_to_n_uses_the_farthest_other_image():
+    # odd N, so that the median is one image's distance (for even N the module takes the
+    # square root of the median squared distance)
+    y, x = _data(n=7)
+    m = NearestNeighbourSensorModel.fit(y, x, 7, 0.5, bandwidth_rule="kth")
+    assert m.feature_bandwidth == pytest.approx(_kth_distance_median(y, 6), rel=1e-9)
+
+
+def test_explicit_bandwidth_and_fallbacks():
+    y, x = _data()
+    assert NearestNeighbourSensorModel.fit(y, x, 3, 0.5, feature_bandwidth=0.7) \
+        .feature_bandwidth == 0.7
+    same = NearestNeighbourSensorModel.fit(np.zeros((4, 2)), x[:4], 2, 0.5)
+    assert same.feature_bandwidth == 1.0  # identical images: the rule gives 0
+    one = NearestNeighbourSensorModel.fit(y[:1], x[:1], 1, 0.5)
+    assert one.feature_bandwidth == 1.0
+    with pytest.raises(ValueError, match="bandwidth_rule"):
+        NearestNeighbourSensorModel.fit(y, x, 3, 0.5, bandwidth_rule="mean")
+    with pytest.raises(ValueError, match="feature_bandwidth"):
+        NearestNeighbourSensorModel.fit(y, x, 3, 0.5, feature_bandwidth=0.0)
+
+
+def test_lambdas_and_likelihood_from_the_formula():
+    y, x = _data(1)
+    sig = np.array([0.3, 0.4, 0.25])
+    m = NearestNeighbourSensorModel.fit(y, x, 4, sig, periodic=[False, False, True],
+                                        feature_bandwidth=0.8)
+    obs = np.array([0.1, -0.3, 0.2])
+    d2 = ((y - obs) ** 2).sum(1)
+    idx = np.argsort(d2, kind="stable")[:4]
+    lam = np.exp(-d2[idx] / (2 * 0.8**2))
+    lam /= lam.sum()
+    got_idx, got_lam = m.neighbours(obs)
+    np.testing.assert_array_equal(got_idx, idx)
+    np.testing.assert_allclose(got_lam, lam, rtol=1e-12)
+    poses = np.array([[1.0, 1.0, 3.1], [2.0, 0.5, -3.1], [0.0, 0.0, 0.0]])
+    expected = []
+    for p in poses:
+        tot = 0.0
+        for jj, lj in zip(idx, lam, strict=True):
+            dth = (p[2] - x[jj, 2] + np.pi) % (2 * np.pi) - np.pi
+            diff = np.array([p[0] - x[jj, 0], p[1] - x[jj, 1], dth])
+            dens = np.prod(np.exp(-0.5 * (diff / sig) ** 2) / (np.sqrt(2 * np.pi) * sig))
+            tot += lj * dens
+        expected.append(tot)
+    np.testing.assert_allclose(m.likelihood(obs, poses), expected, rtol=1e-12)
+    assert m.peak_density == pytest.approx(np.prod(1 / (np.sqrt(2 * np.pi) * sig)))
+    # the precomputed training neighbours are the same computation
+    i0, l0 = m.neighbours(y[5])
+    np.testing.assert_array_equal(m.train_neighbours[5], i0)
+    np.testing.assert_allclose(m.train_lambdas[5], l0)
+    np.testing.assert_allclose(m.likelihood_train(5, poses), m.likelihood(y[5], poses))
