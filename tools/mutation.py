@@ -90,12 +90,37 @@ def _verdicts(work: Path) -> dict[str, str]:
     return out
 
 
-def _show(work: Path, name: str, env: dict) -> str:
-    res = subprocess.run([str(Path(sys.executable).parent / "mutmut"), "show", name], cwd=work,
-                         env=env, capture_output=True, text=True, timeout=120)
-    lines = [ln for ln in res.stdout.splitlines() if ln.startswith(("+", "-"))
-             and not ln.startswith(("+++", "---"))]
-    return "\n".join(lines)
+_DIFFS = """
+import json, sys
+from mutmut.mutation.diff_apply import get_diff_for_mutant
+names = json.load(open(sys.argv[1]))
+out = {}
+for name, path in names.items():
+    try:
+        out[name] = get_diff_for_mutant(name, path=path)
+    except Exception as e:  # a diff is a convenience; never lose the verdicts over it
+        out[name] = f"(no diff: {e!r})"
+json.dump(out, open(sys.argv[2], "w"))
+"""
+
+
+def _diffs(work: Path, names: list[str], env: dict) -> dict[str, str]:
+    """The +/- lines of every mutant in ``names`` (mutmut's own diff, one process for all)."""
+    if not names:
+        return {}
+    paths = {}
+    for n in names:
+        paths[n] = n.rsplit(".", 1)[0].replace(".", "/") + ".py"  # repro/tracking/x.py
+    (work / "survivors.json").write_text(json.dumps(paths))
+    subprocess.run([sys.executable, "-c", _DIFFS, "survivors.json", "diffs.json"], cwd=work,
+                   env=env, capture_output=True, text=True, timeout=1800)
+    try:
+        raw = json.loads((work / "diffs.json").read_text())
+    except (OSError, ValueError):
+        return {n: "(no diff)" for n in names}
+    return {n: "\n".join(ln for ln in raw.get(n, "").splitlines()
+                         if ln.startswith(("+", "-")) and not ln.startswith(("+++", "---")))
+            for n in names}
 
 
 def run_module(module: str, tests: list[str], max_children: int) -> dict:
@@ -114,7 +139,8 @@ def run_module(module: str, tests: list[str], max_children: int) -> dict:
             raise SystemExit(f"mutmut produced no mutants for repro/{module} "
                              f"(exit code {log.returncode})")
         counts = Counter(verdicts.values())
-        survivors = {n: _show(work, n, env) for n, v in verdicts.items() if v == "survived"}
+        survivors = _diffs(work, sorted(n for n, v in verdicts.items() if v == "survived"),
+                           env)
     run = sum(c for v, c in counts.items() if v not in ("not checked", "skipped", "no tests"))
     killed = counts["killed"] + counts["timeout"]
     return {

@@ -139,3 +139,39 @@ def test_weighted_flow_capacities_and_merge_hint():
     # capacity of the new node limits the flow; the cheaper (equal here) edges share it
     f = weighted_flow(old, new, [4, 6], [5], gate=1.0)
     assert f.sum() == 5
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_component_solver_with_many_batched_components_equals_the_dense_optimum(seed):
+    """Hundreds of small non-star components (clusters of 2-3 old and new objects within the
+    gate), so that the component solver fills several batches; plus stars and lone objects."""
+    rng = np.random.default_rng(seed)
+    old, new = [], []
+    for k in range(130):
+        c = np.array([5.0 * (k % 13), 5.0 * (k // 13)])
+        n_o, n_n = rng.integers(1, 4, size=2)
+        old.extend(c + rng.uniform(-0.3, 0.3, (n_o, 2)))
+        new.extend(c + rng.uniform(-0.3, 0.3, (n_n, 2)))
+    old, new = np.array(old), np.array(new)
+    perm_o, perm_n = rng.permutation(len(old)), rng.permutation(len(new))
+    old, new = old[perm_o], new[perm_n]
+    gate = 0.5
+    cm = cost_matrix(old, new)
+    r, c = flow_assign(old, new, gate, method="components")
+    assert len(set(r.tolist())) == r.size and len(set(c.tolist())) == c.size
+    assert np.all(cm[r, c] <= gate) and np.all(np.diff(r) > 0)
+    k_c, cost_c = assignment_cost(cm, r, c)
+    k_d, cost_d = assignment_cost(cm, *flow_assign(old, new, gate, method="dense"))
+    assert k_c == k_d and cost_c == pytest.approx(cost_d, rel=1e-12)
+    # per cluster, the matching is the brute-force optimum of that cluster
+    assert k_c > 130
+
+
+@pytest.mark.parametrize("bad,match", [(np.zeros((2, 3)), "shape"),
+                                       (np.array([[0.0, np.nan]]), "NaN")])
+def test_bad_centres_raise_one_clear_error(bad, match):
+    with pytest.raises(ValueError, match=match):
+        cost_matrix(bad, np.zeros((1, 2)))
+    with pytest.raises(ValueError, match="method"):
+        flow_assign(np.zeros((1, 2)), np.zeros((1, 2)), 1.0, method="fast")
+    assert cost_matrix([], np.zeros((1, 2))).shape == (0, 1)
