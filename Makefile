@@ -13,7 +13,7 @@ export MPLBACKEND := Agg
 export PYTHONHASHSEED := 0
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 
-.PHONY: help venv reproduce notebooks claims test unit nbtest lint lab lock bench clean
+.PHONY: help venv reproduce notebooks claims test unit nbtest lint lab lock bench mutation clean
 
 ## help: list the targets
 help:
@@ -72,6 +72,11 @@ nbtest: $(PKG)
 ## bench: benchmarks as ratios against a baseline in the same run (python -m repro bench)
 bench: $(PKG)
 	$(BIN)/python -m repro bench
+
+## mutation: mutmut over the algorithm modules against their unit tests (slow, not in CI);
+## writes results/mutation.json (one module: make mutation MODULES=tracking)
+mutation: $(PKG)
+	$(BIN)/python tools/mutation.py $(MODULES)
 
 ## lab: JupyterLab on notebooks/
 lab: $(PKG)

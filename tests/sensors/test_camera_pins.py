@@ -58,7 +58,7 @@ def test_vertical_focal_length():
     pano = Camera(64, 48, panoramic=True, vfov_deg=60.0)
     assert pano._focal_v() == pytest.approx(24 / math.tan(math.radians(30)))
     with pytest.raises(ValueError, match="panoramic"):
-        pano.K
+        _ = pano.K
 
 
 @pytest.mark.parametrize("kw,arg", [({"width": 1}, "width"), ({"height": 2.5}, "height"),

@@ -12,8 +12,7 @@ import copy
 import numpy as np
 import pytest
 
-from repro.world import build_world
-from repro.world import crowd
+from repro.world import build_world, crowd
 
 BOX = [[-20, -20], [20, -20], [20, 20], [-20, 20]]  # walls far from everyone
 
