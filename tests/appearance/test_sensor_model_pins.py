@@ -91,3 +91,12 @@ def test_lambdas_and_likelihood_from_the_formula():
     np.testing.assert_array_equal(m.train_neighbours[5], i0)
     np.testing.assert_allclose(m.train_lambdas[5], l0)
     np.testing.assert_allclose(m.likelihood_train(5, poses), m.likelihood(y[5], poses))
+
+
+@pytest.mark.xfail(strict=True, reason="for an even number of training images the default "
+                   "bandwidth is sqrt(median(d^2)), not the documented median of the "
+                   "distances d (the two differ when the two middle distances differ)")
+def test_nearest_rule_is_the_median_distance_for_an_even_number_of_images():
+    y, x = _data(n=6)
+    m = NearestNeighbourSensorModel.fit(y, x, 2, 0.5)
+    assert m.feature_bandwidth == pytest.approx(_kth_distance_median(y, 1), rel=1e-9)
