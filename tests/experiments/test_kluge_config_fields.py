@@ -5,7 +5,6 @@ import dataclasses
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from repro.experiments import kluge as K
@@ -20,14 +19,6 @@ def _output(cfg: K.SceneConfig, seed: int = 0):
             c.gt_pos, c.gt_visible, c.vo and {k: v for k, v in c.vo.items()})
            for c in sc.log]
     return log, [sc.mot(m) for m in cfg.methods]
-
-
-def _same(a, b) -> bool:
-    try:
-        np.testing.assert_equal(a, b)
-    except AssertionError:
-        return False
-    return True
 
 
 CHANGES = {
@@ -77,16 +68,16 @@ def test_every_field_is_listed():
 
 
 @pytest.mark.parametrize("field", sorted(CHANGES))
-def test_changing_a_field_changes_the_output(field, base_output, short_world):
+def test_changing_a_field_changes_the_output(field, base_output, short_world, same_output):
     value = short_world if field == "world" else CHANGES[field]
     cfg = dataclasses.replace(BASE, **{field: value})
     assert getattr(cfg, field) != getattr(BASE, field)
-    assert not _same(_output(cfg), base_output), field
+    assert not same_output(_output(cfg), base_output), field
 
 
-def test_guide_stops_at_end(short_world):
+def test_guide_stops_at_end(short_world, same_output):
     """The flag acts only once the guide reaches its last waypoint: on the short route."""
     fast = dataclasses.replace(BASE, world=short_world, n_people=1, n_cycles=15)
     a = _output(fast)
     b = _output(dataclasses.replace(fast, guide_stops_at_end=False))
-    assert not _same(a, b)
+    assert not same_output(a, b)

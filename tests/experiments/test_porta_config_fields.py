@@ -84,21 +84,13 @@ def _episode(cfg):
     return {k: v for k, v in out.items() if k not in ("particles", "weights")}
 
 
-def _same(a, b) -> bool:
-    try:
-        np.testing.assert_equal(a, b)
-    except AssertionError:
-        return False
-    return True
-
-
 @pytest.mark.parametrize("field", sorted(CHANGES))
-def test_changing_a_field_changes_the_episode(field):
+def test_changing_a_field_changes_the_episode(field, same_output):
     ctx = CONTEXT.get(field, {})
     base = dataclasses.replace(BASE, **ctx)
     cfg = dataclasses.replace(base, **{field: CHANGES[field]})
     a, b = _episode(base), _episode(cfg)
-    assert not _same(a, b), field
+    assert not same_output(a, b), field
 
 
 def test_rendering_fields_reach_the_camera_and_the_pixels():
@@ -117,11 +109,11 @@ def test_rendering_fields_reach_the_camera_and_the_pixels():
         40, 30, 60.0, True, "other.json")
 
 
-def test_world_field_selects_the_spec(tmp_path):
+def test_world_field_selects_the_spec(tmp_path, same_output):
     spec = json.loads((P.ROOT / BASE.world).read_text())
     spec["meta"]["test_poses"][0][0] += 0.5
     path = tmp_path / "room.json"
     path.write_text(json.dumps(spec))
     cfg = dataclasses.replace(BASE, world=str(path))
     np.testing.assert_allclose(P.test_robot_pose(cfg)[0], P.test_robot_pose(BASE)[0] + 0.5)
-    assert not _same(_episode(cfg), _episode(BASE))
+    assert not same_output(_episode(cfg), _episode(BASE))
