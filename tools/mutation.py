@@ -180,12 +180,12 @@ def main(argv=None) -> int:
     if bad:
         ap.error(f"modules: unknown {bad}; choose from {sorted(MODULES)}")
     out = args.out or results_dir() / "mutation.json"
-    data = json.loads(out.read_text()) if out.exists() else {}
-    data.setdefault("modules", {})
     for m in args.modules:
         print(f"== mutation testing repro/{m} against {' '.join(MODULES[m])}", flush=True)
         entry = run_module(m, MODULES[m], args.max_children)
-        data["modules"][m] = entry
+        # re-read just before writing: other modules may have been written meanwhile
+        data = json.loads(out.read_text()) if out.exists() else {}
+        data.setdefault("modules", {})[m] = entry
         data["tool"] = "mutmut " + _mutmut_version()
         write_atomic(out, data)  # after every module, so an interrupted run keeps its results
         print(f"   {entry['mutants']} mutants, score {entry['score']}, "
