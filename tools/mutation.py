@@ -24,6 +24,7 @@ CI (a full run takes tens of minutes); not imported by the package.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import shutil
@@ -123,17 +124,37 @@ def _diffs(work: Path, names: list[str], env: dict) -> dict[str, str]:
             for n in names}
 
 
-def run_module(module: str, tests: list[str], max_children: int) -> dict:
-    """Run mutmut on one module; returns its entry of results/mutation.json."""
+def source_digest(module: str) -> str:
+    """sha256 over the module's source files: a re-check is valid only for the same code."""
+    h = hashlib.sha256()
+    for path in sorted((ROOT / "repro" / module).rglob("*.py")):
+        h.update(str(path.relative_to(ROOT)).encode() + b"\0" + path.read_bytes())
+    return h.hexdigest()
+
+
+def run_module(module: str, tests: list[str], max_children: int,
+               previous: dict | None = None) -> dict:
+    """Run mutmut on one module; returns its entry of results/mutation.json.
+
+    With ``previous`` (the module's entry of an earlier run on the same source), only its
+    surviving mutants are run again: tests are only ever added, so a mutant killed then is
+    still killed, and its earlier verdict is kept.
+    """
     env = dict(os.environ, PYTHONHASHSEED="0", MPLBACKEND="Agg", REPRO_PROGRESS="off")
     env.pop("REPRO_OUTPUT_DIR", None)
     t0 = time.monotonic()
     with tempfile.TemporaryDirectory(prefix=f"repro-mutation-{module}-") as tmp:
         work = _scratch(module, tests, Path(tmp))
         mutmut = str(Path(sys.executable).parent / "mutmut")
-        log = subprocess.run([mutmut, "run", "--max-children", str(max_children)], cwd=work,
-                             env=env, capture_output=True, text=True)
+        names = sorted(previous["survived"]) if previous else []
+        log = subprocess.run([mutmut, "run", "--max-children", str(max_children), *names],
+                             cwd=work, env=env, capture_output=True, text=True)
         verdicts = _verdicts(work)
+        if previous:
+            verdicts = {n: v for n, v in verdicts.items() if n in previous["survived"]}
+            if set(verdicts) != set(names):
+                raise SystemExit(f"re-check of repro/{module}: the earlier survivors are not "
+                                 "all mutants of the current code; run it in full")
         if not verdicts:
             sys.stderr.write(log.stdout[-4000:] + log.stderr[-4000:])
             raise SystemExit(f"mutmut produced no mutants for repro/{module} "
@@ -141,16 +162,21 @@ def run_module(module: str, tests: list[str], max_children: int) -> dict:
         counts = Counter(verdicts.values())
         survivors = _diffs(work, sorted(n for n, v in verdicts.items() if v == "survived"),
                            env)
+    if previous:  # earlier verdicts of every mutant that was not run again
+        counts = Counter(previous["counts"]) - Counter({"survived": len(names)}) + counts
     run = sum(c for v, c in counts.items() if v not in ("not checked", "skipped", "no tests"))
     killed = counts["killed"] + counts["timeout"]
     return {
         "module": f"repro/{module}",
         "tests": tests,
-        "mutants": len(verdicts),
+        "mutants": sum(counts.values()),
+        "source_sha256": source_digest(module),
+        "rechecked_survivors": len(names),
         "counts": dict(sorted(counts.items())),
         "score": round(killed / run, 4) if run else None,
         "survived": survivors,
-        "no_tests": sorted(n for n, v in verdicts.items() if v == "no tests"),
+        "no_tests": sorted(set(previous.get("no_tests", []) if previous else [])
+                           | {n for n, v in verdicts.items() if v == "no tests"}),
         "seconds": round(time.monotonic() - t0, 1),
     }
 
@@ -173,6 +199,8 @@ def main(argv=None) -> int:
     ap.add_argument("modules", nargs="*", default=list(MODULES),
                     help=f"modules under repro/ (default: {' '.join(MODULES)})")
     ap.add_argument("--max-children", type=int, default=os.cpu_count() or 2)
+    ap.add_argument("--recheck", action="store_true",
+                    help="run only the survivors of the last run (same source code required)")
     ap.add_argument("--out", type=Path, default=None,
                     help="output file (default: results/mutation.json)")
     args = ap.parse_args(argv)
@@ -182,7 +210,13 @@ def main(argv=None) -> int:
     out = args.out or results_dir() / "mutation.json"
     for m in args.modules:
         print(f"== mutation testing repro/{m} against {' '.join(MODULES[m])}", flush=True)
-        entry = run_module(m, MODULES[m], args.max_children)
+        previous = None
+        if args.recheck:
+            old = json.loads(out.read_text()).get("modules", {}) if out.exists() else {}
+            previous = old.get(m)
+            if previous is None or previous.get("source_sha256") not in (None, source_digest(m)):
+                raise SystemExit(f"--recheck: no earlier run of repro/{m} on this source")
+        entry = run_module(m, MODULES[m], args.max_children, previous)
         # re-read just before writing: other modules may have been written meanwhile
         data = json.loads(out.read_text()) if out.exists() else {}
         data.setdefault("modules", {})[m] = entry

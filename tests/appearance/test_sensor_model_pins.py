@@ -40,8 +40,6 @@ def test_bandwidth_rules_are_the_median_neighbour_distance_of_the_stated_rank(j)
 
 
 def test_kth_rule_with_j_equal_to_n_uses_the_farthest_other_image():
-    # odd N, so that the median is one image's distance (for even N the module takes the
-    # square root of the median squared distance)
     y, x = _data(n=7)
     m = NearestNeighbourSensorModel.fit(y, x, 7, 0.5, bandwidth_rule="kth")
     assert m.feature_bandwidth == pytest.approx(_kth_distance_median(y, 6), rel=1e-9)
@@ -93,9 +91,6 @@ def test_lambdas_and_likelihood_from_the_formula():
     np.testing.assert_allclose(m.likelihood_train(5, poses), m.likelihood(y[5], poses))
 
 
-@pytest.mark.xfail(strict=True, reason="for an even number of training images the default "
-                   "bandwidth is sqrt(median(d^2)), not the documented median of the "
-                   "distances d (the two differ when the two middle distances differ)")
 def test_nearest_rule_is_the_median_distance_for_an_even_number_of_images():
     y, x = _data(n=6)
     m = NearestNeighbourSensorModel.fit(y, x, 2, 0.5)

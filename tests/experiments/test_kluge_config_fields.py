@@ -15,10 +15,11 @@ BASE = K.SceneConfig(n_people=6, n_cycles=8, standing_every=2)
 
 def _output(cfg: K.SceneConfig, seed: int = 0):
     sc = K.run_station(cfg, seed)
+    extra = (sc.guide_events, sc.contacts)
     log = [(c.pose, c.cog, c.extent, sorted(c.ids.items()), c.guide_track, c.points, c.vel,
             c.gt_pos, c.gt_visible, c.vo and {k: v for k, v in c.vo.items()})
            for c in sc.log]
-    return log, [sc.mot(m) for m in cfg.methods]
+    return log, [sc.mot(m) for m in cfg.methods], extra
 
 
 CHANGES = {
@@ -43,7 +44,16 @@ CHANGES = {
     "randomize_people": False,
     "record_points": True,
     "vo": VOParams(v_max=0.3),
+    "guide_indicate_radius": 0.01,
 }
+#: fields that act only after the guide's track is lost (re-acquisition) or when someone
+#: touches the wheelchair (its radius): a longer run in a dense crowd in which the guide's
+#: track is lost (test_fields_of_a_longer_run)
+LONG = {"guide_reacquire": False, "reacquire_timeout": 0.0, "robot_radius": 1.5}
+#: reacquire_radius acts only when, within reacquire_timeout of the loss, a track is born near
+#: the lost guide's predicted position; no small trial found reaches that (in the long run the
+#: loss comes at cycle 39 of 45 and no track is born near it), so it has no test here
+UNTESTED = {"reacquire_radius"}
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +74,7 @@ def base_output():
 def test_every_field_is_listed():
     names = {f.name for f in dataclasses.fields(K.SceneConfig)}
     # guide_stops_at_end: see test_guide_stops_at_end below (needs a run to the route's end)
-    assert names == set(CHANGES) | {"guide_stops_at_end"}
+    assert names == set(CHANGES) | set(LONG) | UNTESTED | {"guide_stops_at_end"}
 
 
 @pytest.mark.parametrize("field", sorted(CHANGES))
@@ -81,3 +91,18 @@ def test_guide_stops_at_end(short_world, same_output):
     a = _output(fast)
     b = _output(dataclasses.replace(fast, guide_stops_at_end=False))
     assert not same_output(a, b)
+
+
+@pytest.fixture(scope="module")
+def long_run():
+    cfg = dataclasses.replace(K.SceneConfig(), n_people=20, standing_every=3, n_cycles=45)
+    sc = K.run_station(cfg, 1)
+    assert "lost" in [e["kind"] for e in sc.guide_events]  # the case these fields act in
+    return cfg, _output(cfg, 1)
+
+
+@pytest.mark.parametrize("field", sorted(LONG))
+def test_fields_of_a_longer_run(field, long_run, same_output):
+    cfg, base = long_run
+    assert not same_output(_output(dataclasses.replace(cfg, **{field: LONG[field]}), 1), base), \
+        field

@@ -8,13 +8,14 @@ import numpy as np
 import pytest
 
 from repro.experiments import martin as M
+from repro.experiments.martin_sensor import estimate_sensor_model
 
 SEED = 4
 
 
 @pytest.fixture(scope="module")
 def base():
-    model, _ = M.estimate_sensor_model(M.MartinConfig(), n_per_state=1, seed=3)
+    model, _ = estimate_sensor_model(M.MartinConfig(), n_per_state=1, seed=3)
     return dataclasses.replace(M.MartinConfig(), sensor_tables=tuple(model.tables), n_steps=3)
 
 
@@ -28,6 +29,8 @@ def _other_tables(cfg):
 CHANGES = {
     "turn_probs": (0.0, 1.0, 0.0, 0.0),
     "forward_probs": (0.0, 1.0, 0.0, 0.0),
+    "sim_turn_probs": (0.0, 0.0, 1.0, 0.0),
+    "sim_forward_probs": (0.0, 0.0, 1.0, 0.0),
     "speed": 0.5,
     "sigma_d": 0.3,
     "sigma_theta": 0.3,
@@ -61,6 +64,7 @@ NOT_HERE = {"on_zero", "world"}
 #: settings under which a field acts at all, applied to both runs being compared: delta is
 #: the known start's spread (eq 2-3); the first turn and the first side landmark come later
 CONTEXT = {"delta": {"initial": "known"}, "turn_probs": {"n_steps": 10},
+           "sim_turn_probs": {"n_steps": 10},
            "side_cam": {"n_steps": 10}}
 
 

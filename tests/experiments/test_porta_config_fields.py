@@ -68,6 +68,7 @@ CHANGES = {
     "fixed_stride": 3,
     "desk_changed": False,
     "collapse_floor": 0.5,
+    "merge_duplicates": True,
 }
 #: fixed_stride acts under the fixed policy only
 CONTEXT = {"fixed_stride": {"policy": "fixed"}}
