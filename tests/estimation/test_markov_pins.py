@@ -114,3 +114,35 @@ def test_correct_is_bayes_rule():
     post, deg = correct(bel, lik)
     np.testing.assert_allclose(post, bel * lik / (bel * lik).sum(), rtol=1e-14)
     assert not deg
+
+
+def test_bad_probabilities_beliefs_and_entropy_inputs_raise():
+    from repro.estimation.markov import uniform_belief
+
+    nb = _plus_map()
+    for bad in [(), (0.5, -0.1, 0.6), (np.nan, 1.0), ((0.5, 0.5),), (0.5, 0.5 + 2e-9)]:
+        with pytest.raises(ValueError, match="turn_probs"):
+            build_action_model(nb, turn_probs=bad)
+        with pytest.raises(ValueError, match="forward_probs"):
+            build_action_model(nb, forward_probs=bad)
+    build_action_model(nb, forward_probs=(0.5, 0.5 + 1e-10))  # within 1e-9
+    with pytest.raises(ValueError, match="neighbors"):
+        build_action_model(np.full((2, 4), -2))
+    with pytest.raises(ValueError, match="neighbors"):
+        build_action_model(np.full((2, 4), 2))
+    build_action_model(np.full((2, 4), 1))
+    with pytest.raises(ValueError, match="no nodes"):
+        build_action_model(np.zeros((0, 4), dtype=int))
+    with pytest.raises(ValueError, match="n_states"):
+        uniform_belief(0)
+    assert uniform_belief(1).tolist() == [1.0]
+    with pytest.raises(ValueError, match="delta"):
+        known_belief(5, 1, delta=0.01)
+    known_belief(5, 1, delta=0.0)
+    for bad in [np.zeros(0), np.ones((2, 2)), np.array([0.5, -0.1]), np.array([np.inf, 1.0]),
+                np.zeros(3)]:
+        with pytest.raises(ValueError, match="entropy"):
+            entropy(bad)
+    assert entropy(np.array([2.0, 2.0])) == pytest.approx(1.0)  # normalised first
+    assert entropy(np.array([1.0, 0.0]), normalised=True) == 0.0
+    assert entropy(np.array([0.5, 0.5]), normalised=False) == pytest.approx(np.log(2))

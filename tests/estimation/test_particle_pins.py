@@ -110,3 +110,63 @@ def test_initial_particles_wrapped_and_uniform_weights():
     assert pf.weights.tolist() == [1.0]
     poses = uniform_poses(500, LOW, HIGH, np.random.default_rng(0), PER)
     assert np.all(poses >= LOW) and np.all(poses < HIGH)
+
+
+def test_second_stage_collapse_reinitialises_from_the_recovery_sampler():
+    """Motion noise carries every particle where p(y|x) = 0: all second-stage weights vanish."""
+    x0 = np.array([[1.0, 1.0, 0.0], [1.1, 1.0, 0.0]])
+    pf = AuxiliaryParticleFilter(x0, np.random.default_rng(0), periodic=PER, bounds=(LOW, HIGH))
+    calls = []
+
+    def recover(n, rng):
+        calls.append(n)
+        return np.full((n, 3), 2.0)
+
+    def lik2(p):  # positive at the predicted points, zero after the noisy move
+        calls.append("lik")
+        return np.ones(len(p)) if len(calls) == 1 else np.zeros(len(p))
+
+    info = pf.step(lik2, noise_sigma=[0.1, 0.1, 0.1], recover=recover)
+    assert info.collapsed and info.log_evidence == -np.inf
+    assert calls[-1] == 2
+    np.testing.assert_array_equal(pf.particles, 2.0)
+    np.testing.assert_allclose(pf.weights, 0.5)
+    assert info.n_distinct == 1
+
+
+def test_first_stage_collapse_without_recovery_uses_the_bounds_and_needs_them():
+    x0 = uniform_poses(30, LOW, HIGH, np.random.default_rng(0), PER)
+    pf = AuxiliaryParticleFilter(x0, np.random.default_rng(5), periodic=PER, bounds=(LOW, HIGH))
+    info = pf.step(lambda p: np.full(len(p), np.nan))
+    assert info.collapsed and info.log_evidence == -np.inf
+    expected = uniform_poses(30, LOW, HIGH, np.random.default_rng(5), PER)
+    np.testing.assert_allclose(pf.particles, expected)
+    bare = AuxiliaryParticleFilter(x0, np.random.default_rng(5), periodic=PER)
+    with pytest.raises(RuntimeError, match="bounds"):
+        bare.step(lambda p: np.zeros(len(p)))
+    bad = AuxiliaryParticleFilter(x0, np.random.default_rng(5), periodic=PER)
+    with pytest.raises(ValueError, match="recovery sampler"):
+        bad.step(lambda p: np.zeros(len(p)), recover=lambda n, r: np.zeros((n, 2)))
+
+
+def test_uniform_poses_and_filter_bad_input():
+    with pytest.raises(ValueError, match="bounds"):
+        uniform_poses(3, [0.0, 1.0], [1.0, 0.0], np.random.default_rng(0))
+    with pytest.raises(ValueError, match="bounds"):
+        uniform_poses(3, [0.0], [1.0, 2.0], np.random.default_rng(0))
+    flat = uniform_poses(4, [0.0, 5.0], [1.0, 5.0], np.random.default_rng(0))
+    assert np.all(flat[:, 1] == 5.0)
+    ang = uniform_poses(200, [3.0], [3.5], np.random.default_rng(0), periodic=[True])
+    assert np.all(ang < np.pi) and np.any(ang < 0)  # wrapped
+    noper = uniform_poses(50, [3.0], [3.5], np.random.default_rng(0), periodic=[False])
+    assert np.all(noper >= 3.0)
+    with pytest.raises(ValueError, match="shape"):
+        AuxiliaryParticleFilter(np.zeros(3), np.random.default_rng(0))
+    with pytest.raises(ValueError, match="NaN"):
+        AuxiliaryParticleFilter([[np.nan, 0.0]], np.random.default_rng(0))
+    pf = AuxiliaryParticleFilter(np.zeros((3, 2)), np.random.default_rng(0))
+    with pytest.raises(ValueError, match="shape"):
+        pf.step(lambda p: np.ones(2))
+    with pytest.raises(ValueError, match="negative"):
+        pf.step(lambda p: -np.ones(3))
+    assert pf.n == 3 and not pf.periodic.any()
