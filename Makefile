@@ -13,7 +13,7 @@ export MPLBACKEND := Agg
 export PYTHONHASHSEED := 0
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 
-.PHONY: help venv reproduce notebooks claims test unit nbtest book lint lab lock bench clean robustness
+.PHONY: help venv reproduce notebooks claims test unit nbtest book lint lab lock bench mutation clean robustness
 
 ## help: list the targets
 help:
@@ -88,6 +88,11 @@ book: $(PKG)
 bench: $(PKG)
 	@out=$${REPRO_OUTPUT_DIR:-.}/results/bench.json; \
 	$(BIN)/python -m repro bench --compare $$out --json $$out
+
+## mutation: mutmut over the algorithm modules against their unit tests (slow, not in CI);
+## writes results/mutation.json (one module: make mutation MODULES=tracking)
+mutation: $(PKG)
+	$(BIN)/python tools/mutation.py $(MODULES)
 
 ## lab: JupyterLab on notebooks/
 lab: $(PKG)

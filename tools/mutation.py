@@ -1,0 +1,237 @@
+"""Mutation testing of the algorithm modules against the unit tests (``make mutation``).
+
+For each module (default: every entry of ``MODULES``) the script builds a scratch copy of the
+package, the tests and the data in a temporary directory, configures ``mutmut`` there to
+mutate only ``repro/<module>/`` and to run only the module's mirrored tests
+(``tests/<module>/``), runs ``mutmut run``, reads the verdict of every mutant from mutmut's
+``mutants/**/*.py.meta`` files and records, per module,
+
+* the counts per verdict (killed, survived, timeout, no tests, ...),
+* the score ``(killed + timeout) / (every mutant that was run)``,
+* every surviving mutant with its diff (``mutmut show``),
+
+in ``results/mutation.json`` (through :func:`repro.paths.results_dir`). The file is rewritten
+atomically (temporary file + rename) and merged with the modules already in it, so modules can
+be run one at a time::
+
+    python tools/mutation.py tracking
+    python tools/mutation.py estimation active --max-children 2
+
+The work tree is never modified: mutmut writes only inside the scratch directory. Not part of
+CI (a full run takes tens of minutes); not imported by the package.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from collections import Counter
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from repro.paths import results_dir  # noqa: E402
+
+#: the algorithm modules under mutation and the tests run against each
+MODULES = {
+    "estimation": ["tests/estimation"],
+    "active": ["tests/active"],
+    "tracking": ["tests/tracking"],
+    "appearance": ["tests/appearance"],
+    "sensors": ["tests/sensors"],
+}
+#: mutmut exit codes, as in mutmut.stats.status_by_exit_code (kept here so that a mutmut
+#: upgrade that changes them shows up as an "unknown" verdict instead of a wrong score)
+STATUS = {1: "killed", 3: "killed", 0: "survived", 5: "no tests", 33: "no tests",
+          34: "skipped", 35: "suspicious", 36: "timeout", 37: "caught by type check",
+          24: "timeout", -24: "timeout", 152: "timeout", 255: "timeout", -11: "segfault",
+          -9: "segfault", None: "not checked", 2: "interrupted"}
+COPIED = ("repro", "tests", "data")
+
+
+def _toml_list(items) -> str:
+    return "[" + ", ".join(json.dumps(str(i)) for i in items) + "]"
+
+
+def _scratch(module: str, tests: list[str], work: Path) -> Path:
+    """A copy of the project in which mutmut mutates ``repro/<module>`` only."""
+    for name in COPIED:
+        shutil.copytree(ROOT / name, work / name,
+                        ignore=shutil.ignore_patterns("__pycache__", "*.pyc", ".hypothesis"))
+    text = (ROOT / "pyproject.toml").read_text()
+    if "[tool.mutmut]" in text:
+        raise SystemExit("pyproject.toml already has a [tool.mutmut] section; this script "
+                         "writes its own per module")
+    text += (
+        "\n[tool.mutmut]\n"
+        'source_paths = ["repro"]\n'
+        f'only_mutate = ["repro/{module}/*"]\n'
+        f"pytest_add_cli_args_test_selection = {_toml_list(tests)}\n"
+        'pytest_add_cli_args = ["-p", "no:cacheprovider", "-q"]\n'
+        'also_copy = ["data"]\n'
+    )
+    (work / "pyproject.toml").write_text(text)
+    return work
+
+
+def _verdicts(work: Path) -> dict[str, str]:
+    out = {}
+    for meta in sorted((work / "mutants").rglob("*.py.meta")):
+        data = json.loads(meta.read_text())
+        for name, code in data["exit_code_by_key"].items():
+            out[name] = STATUS.get(code, f"unknown ({code})")
+    return out
+
+
+_DIFFS = """
+import json, sys
+from mutmut.mutation.diff_apply import get_diff_for_mutant
+names = json.load(open(sys.argv[1]))
+out = {}
+for name, path in names.items():
+    try:
+        out[name] = get_diff_for_mutant(name, path=path)
+    except Exception as e:  # a diff is a convenience; never lose the verdicts over it
+        out[name] = f"(no diff: {e!r})"
+json.dump(out, open(sys.argv[2], "w"))
+"""
+
+
+def _diffs(work: Path, names: list[str], env: dict) -> dict[str, str]:
+    """The +/- lines of every mutant in ``names`` (mutmut's own diff, one process for all)."""
+    if not names:
+        return {}
+    paths = {}
+    for n in names:
+        paths[n] = n.rsplit(".", 1)[0].replace(".", "/") + ".py"  # repro/tracking/x.py
+    (work / "survivors.json").write_text(json.dumps(paths))
+    subprocess.run([sys.executable, "-c", _DIFFS, "survivors.json", "diffs.json"], cwd=work,
+                   env=env, capture_output=True, text=True, timeout=1800)
+    try:
+        raw = json.loads((work / "diffs.json").read_text())
+    except (OSError, ValueError):
+        return {n: "(no diff)" for n in names}
+    return {n: "\n".join(ln for ln in raw.get(n, "").splitlines()
+                         if ln.startswith(("+", "-")) and not ln.startswith(("+++", "---")))
+            for n in names}
+
+
+def source_digest(module: str) -> str:
+    """sha256 over the module's source files: a re-check is valid only for the same code."""
+    h = hashlib.sha256()
+    for path in sorted((ROOT / "repro" / module).rglob("*.py")):
+        h.update(str(path.relative_to(ROOT)).encode() + b"\0" + path.read_bytes())
+    return h.hexdigest()
+
+
+def run_module(module: str, tests: list[str], max_children: int,
+               previous: dict | None = None) -> dict:
+    """Run mutmut on one module; returns its entry of results/mutation.json.
+
+    With ``previous`` (the module's entry of an earlier run on the same source), only its
+    surviving mutants are run again: tests are only ever added, so a mutant killed then is
+    still killed, and its earlier verdict is kept.
+    """
+    env = dict(os.environ, PYTHONHASHSEED="0", MPLBACKEND="Agg", REPRO_PROGRESS="off")
+    env.pop("REPRO_OUTPUT_DIR", None)
+    t0 = time.monotonic()
+    with tempfile.TemporaryDirectory(prefix=f"repro-mutation-{module}-") as tmp:
+        work = _scratch(module, tests, Path(tmp))
+        mutmut = str(Path(sys.executable).parent / "mutmut")
+        names = sorted(previous["survived"]) if previous else []
+        log = subprocess.run([mutmut, "run", "--max-children", str(max_children), *names],
+                             cwd=work, env=env, capture_output=True, text=True)
+        verdicts = _verdicts(work)
+        if previous:
+            verdicts = {n: v for n, v in verdicts.items() if n in previous["survived"]}
+            if set(verdicts) != set(names):
+                raise SystemExit(f"re-check of repro/{module}: the earlier survivors are not "
+                                 "all mutants of the current code; run it in full")
+        if not verdicts:
+            sys.stderr.write(log.stdout[-4000:] + log.stderr[-4000:])
+            raise SystemExit(f"mutmut produced no mutants for repro/{module} "
+                             f"(exit code {log.returncode})")
+        counts = Counter(verdicts.values())
+        survivors = _diffs(work, sorted(n for n, v in verdicts.items() if v == "survived"),
+                           env)
+    if previous:  # earlier verdicts of every mutant that was not run again
+        counts = Counter(previous["counts"]) - Counter({"survived": len(names)}) + counts
+    run = sum(c for v, c in counts.items() if v not in ("not checked", "skipped", "no tests"))
+    killed = counts["killed"] + counts["timeout"]
+    return {
+        "module": f"repro/{module}",
+        "tests": tests,
+        "mutants": sum(counts.values()),
+        "source_sha256": source_digest(module),
+        "rechecked_survivors": len(names),
+        "counts": dict(sorted(counts.items())),
+        "score": round(killed / run, 4) if run else None,
+        "survived": survivors,
+        "no_tests": sorted(set(previous.get("no_tests", []) if previous else [])
+                           | {n for n, v in verdicts.items() if v == "no tests"}),
+        "seconds": round(time.monotonic() - t0, 1),
+    }
+
+
+def write_atomic(path: Path, data: dict) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            json.dump(data, f, indent=1, sort_keys=True)
+            f.write("\n")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("modules", nargs="*", default=list(MODULES),
+                    help=f"modules under repro/ (default: {' '.join(MODULES)})")
+    ap.add_argument("--max-children", type=int, default=os.cpu_count() or 2)
+    ap.add_argument("--recheck", action="store_true",
+                    help="run only the survivors of the last run (same source code required)")
+    ap.add_argument("--out", type=Path, default=None,
+                    help="output file (default: results/mutation.json)")
+    args = ap.parse_args(argv)
+    bad = [m for m in args.modules if m not in MODULES]
+    if bad:
+        ap.error(f"modules: unknown {bad}; choose from {sorted(MODULES)}")
+    out = args.out or results_dir() / "mutation.json"
+    for m in args.modules:
+        print(f"== mutation testing repro/{m} against {' '.join(MODULES[m])}", flush=True)
+        previous = None
+        if args.recheck:
+            old = json.loads(out.read_text()).get("modules", {}) if out.exists() else {}
+            previous = old.get(m)
+            if previous is None or previous.get("source_sha256") not in (None, source_digest(m)):
+                raise SystemExit(f"--recheck: no earlier run of repro/{m} on this source")
+        entry = run_module(m, MODULES[m], args.max_children, previous)
+        # re-read just before writing: other modules may have been written meanwhile
+        data = json.loads(out.read_text()) if out.exists() else {}
+        data.setdefault("modules", {})[m] = entry
+        data["tool"] = "mutmut " + _mutmut_version()
+        write_atomic(out, data)  # after every module, so an interrupted run keeps its results
+        print(f"   {entry['mutants']} mutants, score {entry['score']}, "
+              f"{len(entry['survived'])} survived ({entry['seconds']} s)", flush=True)
+    return 0
+
+
+def _mutmut_version() -> str:
+    from importlib.metadata import version
+
+    return version("mutmut")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
