@@ -65,5 +65,6 @@ def test_vertical_focal_length():
                                     ({"fov_deg": 180.0}, "fov_deg"),
                                     ({"panoramic": True, "vfov_deg": 0.0}, "vfov_deg")])
 def test_bad_camera_raises(kw, arg):
-    with pytest.raises(ValueError, match=arg):
+    # a value of the wrong kind (2.5 pixels) is a TypeError, one out of range a ValueError
+    with pytest.raises((TypeError, ValueError), match=arg):
         Camera(**kw)
