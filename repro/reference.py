@@ -176,6 +176,9 @@ def update_claims(rows: list[dict], letter: str, path: Path | None = None) -> No
         old = load_claims(path)
         keep = old[~old["item"].str.startswith(f"{letter}-")]
         new = pd.concat([keep, pd.DataFrame(rows, columns=CLAIM_COLUMNS)], ignore_index=True)
+        from repro.claims import item_order  # paper order, so rewrites do not reorder the file
+
+        new = new.iloc[sorted(range(len(new)), key=lambda i: item_order(new.iloc[i]["item"]))]
         tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
         new.to_csv(tmp, index=False)
         os.replace(tmp, path)
