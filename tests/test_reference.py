@@ -80,7 +80,7 @@ def test_update_claims_replaces_only_that_paper(tmp_path):
     update_claims([row], "M", path)
     df = load_claims(path)
     assert df["item"].tolist() == ["M-C1", "P-C1"]  # paper order, whatever order it came in
-    assert df.iloc[1]["verdict"] == "reproduced"
+    assert df.iloc[0]["verdict"] == "reproduced" and df.iloc[1]["verdict"] == "partly"
     with pytest.raises(ValueError, match="not an item of paper"):
         update_claims([dict(row, item="T-1")], "M", path)
     with pytest.raises(ValueError, match="verdict"):
