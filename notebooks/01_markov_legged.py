@@ -59,7 +59,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from repro.claims import render_rows, write_claims
+from repro.claims import render_rows, write_claims  # rows from rules + results, via update_claims
 from repro.estimation.markov import (
     TABLE1_FORWARD,
     TABLE1_TURN,

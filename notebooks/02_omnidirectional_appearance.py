@@ -58,7 +58,7 @@ from repro.appearance.risk import (
 from repro.appearance.supervised import loo_risk_and_grad, loo_risk_and_grad_literal
 from repro.bench import table as bench_table
 from repro.benchmarks import appearance as bench_appearance
-from repro.claims import render_rows, write_claims
+from repro.claims import render_rows, write_claims  # rows from rules + results, via update_claims
 from repro.experiments.krose import KroseConfig, analysis, scene, study
 from repro.plotting import krose as kplot
 from repro.plotting.common import savefig

@@ -65,7 +65,7 @@ from repro.active.entropy import (
 )
 from repro.bench import table as bench_table
 from repro.benchmarks import entropy as bench_entropy
-from repro.claims import load_rules, write_claims
+from repro.claims import load_rules, write_claims  # rows from rules + results, via update_claims
 from repro.experiments import porta
 from repro.plotting import porta as pplot
 from repro.plotting.common import savefig

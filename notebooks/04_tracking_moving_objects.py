@@ -53,7 +53,7 @@ import pandas as pd
 
 from repro.bench import per_call
 from repro.benchmarks.tracking import cost_growth, crowd_pair, growth_exponent, synthetic_scan
-from repro.claims import render_rows, write_claims
+from repro.claims import render_rows, write_claims  # rows from rules + results, via update_claims
 from repro.experiments import kluge as K
 from repro.paths import figures_dir
 from repro.plotting import kluge as KP

@@ -54,7 +54,7 @@ import pandas as pd
 
 from repro.bench import table as bench_table
 from repro.benchmarks import humanoid as bench_humanoid
-from repro.claims import render_rows, write_claims
+from repro.claims import render_rows, write_claims  # rows from rules + results, via update_claims
 from repro.experiments import humanoid as H
 from repro.humanoid.directions import promising_directions, walking_plane
 from repro.humanoid.evaluate import SIDES
