@@ -17,6 +17,7 @@ import os
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from repro.paths import REFERENCE_DIR, ROOT, claims_file, results_dir  # noqa: F401
@@ -182,3 +183,71 @@ def update_claims(rows: list[dict], letter: str, path: Path | None = None) -> No
         tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
         new.to_csv(tmp, index=False)
         os.replace(tmp, path)
+
+
+# --- tolerances from the spread over seeds ----------------------------------------------------
+
+SPREAD_K = 3.0  # tolerance = SPREAD_K standard errors: a change of RNG order passes ~99.7%
+_STATISTICS = {"mean": np.mean, "median": np.median}
+
+
+def _statistic(values: Any, statistic: str) -> tuple[np.ndarray, float]:
+    v = np.asarray(values, float).ravel()
+    if v.size < 2:
+        raise ValueError(f"need at least 2 independent values for a spread, got {v.size}")
+    if not np.all(np.isfinite(v)):
+        raise ValueError("values for a spread tolerance must be finite")
+    if statistic not in _STATISTICS:
+        raise ValueError(f"statistic must be one of {sorted(_STATISTICS)}, got {statistic!r}")
+    return v, float(_STATISTICS[statistic](v))
+
+
+def spread_tolerance(values: Any, statistic: str = "mean", *, resolution: float = 0.0,
+                     n_boot: int = 2000, seed: int = 0) -> dict:
+    """A reference entry whose tolerance comes from the spread of ``values`` over seeds.
+
+    ``values`` are the independent units a summary statistic is computed from (one per seed,
+    episode or run). The standard error of the statistic is the standard deviation of its
+    bootstrap distribution (``n_boot`` resamples from a seeded Generator), and
+
+        abs_tol = max(SPREAD_K * se, resolution)
+
+    ``resolution`` is the smallest change the statistic can show, e.g. ``1/n`` for a rate over
+    ``n`` runs, so that a statistic that did not vary over the seeds still tolerates one unit.
+    The returned dict is the entry to store in ``data/reference/<L>.json``; its ``spread``
+    field records how the tolerance was set, and :func:`check_spread` re-derives it.
+    """
+    v, stat = _statistic(values, statistic)
+    rng = np.random.default_rng(seed)
+    boots = _STATISTICS[statistic](v[rng.integers(0, v.size, (n_boot, v.size))], axis=1)
+    se = float(np.std(boots, ddof=1))
+    tol = max(SPREAD_K * se, float(resolution))
+    return {"expected": round(stat, 6), "abs_tol": float(f"{tol:.2g}") if tol else 0.0,
+            "spread": {"statistic": statistic, "n": int(v.size), "se": round(se, 6),
+                       "k": SPREAD_K, "resolution": float(resolution)}}
+
+
+def check_spread(key: str, values: Any, *, references: dict | None = None) -> float:
+    """Check the summary statistic of ``values`` against its spread-derived entry; return it.
+
+    The entry for ``key`` must carry a ``spread`` field (written by :func:`spread_tolerance`).
+    Besides the value, the number of units must match, and the current standard error must
+    lie within a factor of 2 of the stored one: a change that makes the runs much more (or
+    less) variable is a change too, and it would make the stored tolerance wrong.
+    """
+    refs = load_references() if references is None else references
+    if key not in refs:
+        raise KeyError(f"no reference value for {key!r} in {REFERENCE_DIR}")
+    sp = refs[key].get("spread")
+    if not isinstance(sp, dict):
+        raise ReferenceFileError(f"{key}: no 'spread' field; derive the entry with "
+                                 "repro.reference.spread_tolerance")
+    v, stat = _statistic(values, sp["statistic"])
+    if v.size != sp["n"]:
+        raise ReferenceCheckError(f"{key}: expected {sp['n']} values, got {v.size}")
+    now = spread_tolerance(v, sp["statistic"], resolution=sp.get("resolution", 0.0))
+    se, se0 = now["spread"]["se"], sp["se"]
+    if (se0 > 0 or se > 0) and not (0.5 * se0 <= se <= 2.0 * se0):
+        raise ReferenceCheckError(f"{key}: spread over seeds changed: standard error {se:.3g}, "
+                                  f"stored {se0:.3g} (more than a factor of 2)")
+    return check(key, stat, references=refs)

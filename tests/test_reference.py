@@ -85,3 +85,62 @@ def test_update_claims_replaces_only_that_paper(tmp_path):
         update_claims([dict(row, item="T-1")], "M", path)
     with pytest.raises(ValueError, match="verdict"):
         update_claims([dict(row, verdict="yes")], "M", path)
+
+
+# --- spread-derived tolerances ------------------------------------------------------------------
+
+def _spread_refs(values, statistic="mean", **kw):
+    from repro.reference import spread_tolerance
+    return {"X-1/stat": spread_tolerance(values, statistic, **kw)}
+
+
+def test_spread_tolerance_is_three_bootstrap_standard_errors():
+    import numpy as np
+
+    from repro.reference import SPREAD_K, spread_tolerance
+    v = np.random.default_rng(1).normal(5.0, 2.0, 40)
+    e = spread_tolerance(v)
+    # the bootstrap SE of a mean is close to sd / sqrt(n)
+    assert abs(e["spread"]["se"] - v.std(ddof=1) / np.sqrt(40)) < 0.05
+    assert e["abs_tol"] == float(f"{SPREAD_K * e['spread']['se']:.2g}")
+    assert e["expected"] == round(float(v.mean()), 6)
+
+
+def test_spread_tolerance_floor_is_resolution():
+    from repro.reference import spread_tolerance
+    e = spread_tolerance([1.0] * 10, resolution=0.1)
+    assert e["spread"]["se"] == 0 and e["abs_tol"] == 0.1
+
+
+def test_check_spread_passes_the_same_values_and_fails_a_shift():
+    import numpy as np
+    import pytest
+
+    from repro.reference import ReferenceCheckError, check_spread
+    v = np.random.default_rng(2).normal(0.0, 1.0, 30)
+    refs = _spread_refs(v, "median")
+    assert check_spread("X-1/stat", v, references=refs) == pytest.approx(np.median(v))
+    with pytest.raises(ReferenceCheckError, match="expected"):
+        check_spread("X-1/stat", v + 1.0, references=refs)
+
+
+def test_check_spread_fails_when_spread_or_count_changes():
+    import numpy as np
+    import pytest
+
+    from repro.reference import ReferenceCheckError, check_spread
+    v = np.random.default_rng(3).normal(0.0, 1.0, 30)
+    refs = _spread_refs(v)
+    with pytest.raises(ReferenceCheckError, match="spread over seeds changed"):
+        check_spread("X-1/stat", (v - v.mean()) * 5 + v.mean(), references=refs)
+    with pytest.raises(ReferenceCheckError, match="expected 30 values"):
+        check_spread("X-1/stat", v[:20], references=refs)
+
+
+def test_check_spread_needs_a_spread_entry():
+    import pytest
+
+    from repro.reference import ReferenceFileError, check_spread
+    refs = {"X-1/stat": {"expected": 1.0, "abs_tol": 0.1}}
+    with pytest.raises(ReferenceFileError, match="spread"):
+        check_spread("X-1/stat", [1.0, 1.0], references=refs)
