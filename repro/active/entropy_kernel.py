@@ -24,6 +24,22 @@ The kernels are compiled with numba (``cache=True``: compiled once per machine, 
 and loop over blocks of particles that stay in the first-level cache, one (u, y) row at a
 time; the logarithm is a branch-free fdlibm ``log`` (relative error < 1e-15) that the
 compiler vectorises, which the library ``log`` is not.
+
+Speed and the arithmetic limit (issue 15; notebook 03, section P-C2): the kernel meets neither
+target (1 ms at 150 particles, 50 ms at 5000, 22 pans).  :func:`operation_counts` counts the
+work of one evaluation and :func:`throughput` this machine's seconds per operation; their
+product (:func:`arithmetic_limit`) is above the 1 ms target at 150 particles and close to or
+above the 50 ms one at 5000, so no restructuring of the same arithmetic meets them.  Tried:
+a table-driven logarithm without the division (slower: the table reads are gathers);
+sharing logarithms between actions, views or particles is impossible, since G differs for
+every (u, y, i) (except for identical particles, which the filter does produce, but the
+benchmark's uniform particles do not).
+
+Not wired into :func:`repro.active.entropy.entropy_fast` (the experiments' policy): on the
+filter's beliefs (a few dozen distinct states) it saves about a millisecond per decision, no
+target is met either way, and its different summation order could flip near-tied choices and
+move every result of notebook 03 without any change of the method.  It is benchmarked
+(``python -m repro bench entropy_kernel``) and tested against the literal Fig. 1.
 """
 
 from __future__ import annotations
@@ -34,7 +50,7 @@ from numba import njit
 from repro.active.entropy import EntropyModel, _clean_weights, shift_poses
 from repro.geometry import wrap_angle
 
-__all__ = ["evaluate", "fast_log"]
+__all__ = ["evaluate", "fast_log", "operation_counts", "throughput", "arithmetic_limit"]
 
 BLOCK = 256  # particles per block
 
@@ -305,11 +321,20 @@ def evaluate(model: EntropyModel, particles, weights, shifts, *,
 
 
 def operation_counts(model: EntropyModel, particles, weights, shifts) -> dict[str, int]:
-    """Work of :func:`evaluate` on a product grid: logarithms and multiply-adds.
+    """Arithmetic of one :func:`evaluate` on a product grid (all actions), counted exactly.
 
-    ``logs`` = sum over (u, y in Y_u) of I (one log G per particle and row); ``fma`` = the
-    multiply-adds of G (|M_y| per row and particle) plus those building V (J per training
-    image, particle and position shift); ``rows`` = the number of (u, y) pairs.
+    With I particles, R = sum_u |Y_u| rows (u, y), |M_y| distinct neighbour orientations of
+    y, J neighbours, G distinct position shifts, P positions and K distinct orientation
+    offsets:
+
+    * ``logs`` = R I: one log G per row and particle (the kernel's inner logarithm);
+    * ``logs_other`` = I + U N: log pi_i once per particle and log p(y|u) once per pair;
+    * ``exps`` = (G P + K) I: the position and orientation factors of phi;
+    * ``fma`` = sum_rows |M_y| I (G = sum_m b V) + sum over (shift group, y used by an
+      action of that group) of J I (building V) + 2 R I (the two sums over i per row);
+    * ``rows`` = R.
+
+    Only ``logs`` and ``fma`` grow with U I |Y_u|; the other counts are O((U + G P + K) I).
     """
     x, w = _clean_weights(particles, weights)
     shifts = np.atleast_2d(np.asarray(shifts, dtype=np.float64))
@@ -320,12 +345,16 @@ def operation_counts(model: EntropyModel, particles, weights, shifts) -> dict[st
     k = model.snap(shift_poses(x, shifts, sen.periodic))
     present = np.zeros((nu, n), dtype=bool)
     present[np.repeat(np.arange(nu), ni), k.ravel()] = True
-    _, g_of_u, _, _ = _shift_keys(model, shifts)
+    pos_shift, g_of_u, offsets, _ = _shift_keys(model, shifts)
     cnt = _neighbour_orientations(model)[3]
-    n_groups = int(g_of_u.max()) + 1
+    group_y = np.zeros((len(pos_shift), n), dtype=bool)  # y needed by some action of group g
+    np.logical_or.at(group_y, g_of_u, present)
     rows = int(present.sum())
-    return {"rows": rows, "logs": rows * ni,
-            "fma": int((present * cnt[None, :]).sum()) * ni + n_groups * n * sen.n_neighbours * ni}
+    fma = (int((present * cnt[None, :]).sum()) + int(group_y.sum()) * sen.n_neighbours
+           + 2 * rows) * ni
+    return {"rows": rows, "logs": rows * ni, "logs_other": ni + nu * n,
+            "exps": (len(pos_shift) * len(model.grid_positions) + len(offsets)) * ni,
+            "fma": fma}
 
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
@@ -337,10 +366,11 @@ def _fma_block(g, b, v, repeats):
 
 
 def throughput(repeats: int = 4000, clock=None) -> dict[str, float]:
-    """Seconds per operation of this machine for the kernel's two operations, in cache:
-    ``log`` (the kernel's vectorised logarithm), ``fma`` (its multiply-add loop) and
-    ``numpy_log`` (numpy's logarithm, for comparison).  Best of 5; ``clock`` defaults to
-    ``time.perf_counter`` (wall time)."""
+    """Seconds per operation of this machine for the kernel's operations, in cache:
+    ``log`` (the kernel's vectorised logarithm), ``fma`` (its multiply-add loop),
+    ``numpy_log`` (numpy's logarithm: log pi and log p) and ``exp`` (numpy's exponential, the
+    factor tables of phi).  Best of 5; ``clock`` defaults to ``time.perf_counter`` (wall
+    time)."""
     import time
 
     clock = time.perf_counter if clock is None else clock
@@ -369,5 +399,18 @@ def throughput(repeats: int = 4000, clock=None) -> dict[str, float]:
 
     res["log"] = best(logs)
     res["fma"] = best(lambda: _fma_block(out, b, v, repeats))
+    def np_exps():
+        for _ in range(repeats // 10):
+            np.exp(g, out=out)
+
     res["numpy_log"] = best(np_logs) * 10
+    res["exp"] = best(np_exps) * 10
     return res
+
+
+def arithmetic_limit(ops: dict[str, int], per_op: dict[str, float]) -> float:
+    """Seconds below which :func:`evaluate` cannot go without doing less arithmetic: the
+    operation counts of :func:`operation_counts` times the measured seconds per operation of
+    :func:`throughput` (each operation at its in-cache, vectorised speed)."""
+    return (ops["logs"] * per_op["log"] + ops["logs_other"] * per_op["numpy_log"]
+            + ops["exps"] * per_op["exp"] + ops["fma"] * per_op["fma"])

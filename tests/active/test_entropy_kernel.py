@@ -1,12 +1,14 @@
 """Compiled exact H(u) (Porta et al. 2003, Fig. 1): equal to the literal algorithm."""
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from repro.active.entropy import EntropyModel, entropy_fig1_literal, select_action
-from repro.active.entropy_kernel import evaluate, fast_log
+from repro.active.entropy import EntropyModel, entropy_fig1_literal, select_action, shift_poses
+from repro.active.entropy_kernel import arithmetic_limit, evaluate, fast_log, operation_counts
 from repro.appearance.sensor_model import NearestNeighbourSensorModel
 
 
@@ -104,3 +106,51 @@ def test_bad_shapes_are_rejected():
         evaluate(model, np.zeros((2, 3)), np.ones(2), np.zeros((3, 2)))
     with pytest.raises(ValueError, match="weights"):
         evaluate(model, np.zeros((2, 3)), np.ones(3), np.zeros((3, 3)))
+
+
+def _counted_case():
+    """A small grid case where every term of Fig. 1 has g > 0 (no 0 log 0 skipped)."""
+    rng = np.random.default_rng(7)
+    model, ori = _model(rng, 3, 2, 5, 4)
+    x = np.column_stack([rng.uniform(0.0, 1.2, 9), rng.uniform(0.0, 0.7, 9),
+                         rng.uniform(-np.pi, np.pi, 9)])
+    w = rng.random(9) + 0.1
+    shifts = np.zeros((4, 3))
+    shifts[:, 2] = ori[:4] - ori[2]
+    shifts[3, :2] = [0.6, 0.0]  # a second position shift: two groups of actions
+    return model, x, w, shifts
+
+
+def test_operation_counts_match_a_counted_evaluation(monkeypatch):
+    model, x, w, shifts = _counted_case()
+    # logs: the literal Fig. 1 takes one math.log per (u, y in Y_u, i) term with g > 0
+    calls = []
+    real_log = math.log
+    monkeypatch.setattr(math, "log", lambda v: calls.append(v) or real_log(v))
+    entropy_fig1_literal(model, x, w, shifts)
+    monkeypatch.undo()
+    assert all(v > 0 for v in calls)
+    ops = operation_counts(model, x, w, shifts)
+    ni, nu, n = len(x), len(shifts), model.sensor.n_train
+    assert ops["logs"] == len(calls)
+    # rows and multiply-adds counted by brute force from the definitions
+    sen = model.sensor
+    ys = [set(model.snap(shift_poses(x, s[None], sen.periodic)[0]).tolist()) for s in shifts]
+    rows = sum(len(y) for y in ys)
+    n_ori = len(model.grid_orientations)
+    m_y = [len({int(nb) % n_ori for nb in sen.train_neighbours[y]}) for y in range(n)]
+    groups = {}
+    for u, s in enumerate(shifts):
+        groups.setdefault(tuple(s[:2]), set()).update(ys[u])
+    fma = (sum(m_y[y] for yu in ys for y in yu) + sum(len(g) for g in groups.values())
+           * sen.n_neighbours + 2 * rows) * ni
+    n_off = len({round(float(v), 9) for v in
+                 np.mod(shifts[:, 2, None] - model.grid_orientations[None, :], 2 * np.pi).ravel()})
+    assert ops == {"rows": rows, "logs": rows * ni, "logs_other": ni + nu * n, "fma": fma,
+                   "exps": (len(groups) * len(model.grid_positions) + n_off) * ni}
+
+
+def test_arithmetic_limit_is_counts_times_seconds():
+    ops = {"logs": 10, "logs_other": 3, "exps": 2, "fma": 100}
+    per = {"log": 2.0, "numpy_log": 5.0, "exp": 7.0, "fma": 0.5}
+    assert arithmetic_limit(ops, per) == 10 * 2.0 + 3 * 5.0 + 2 * 7.0 + 100 * 0.5
