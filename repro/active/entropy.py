@@ -58,6 +58,7 @@ __all__ = [
     "EntropyModel",
     "entropy_fig1_literal",
     "entropy_fast",
+    "fast_path",
     "entropy_snapped_literal",
     "entropy_snapped_fast",
     "entropy_merged",
@@ -659,11 +660,32 @@ _DENSE_BLOCK = 1 << 16
 _V_BLOCK = 1 << 19
 
 
+def _use_dense(model: EntropyModel, plan: _GridPlan, n_rows: int, nu: int) -> bool:
+    """The BLAS path of :func:`entropy_fast` (one position shift, many rows (u, y))."""
+    return bool(len(plan.pos_shift) == 1 and n_rows * model.sensor.n_neighbours
+                > _DENSE_RATIO * nu * model.sensor.n_train * len(model.grid_orientations))
+
+
+def fast_path(model: EntropyModel, particles, weights, shifts) -> str:
+    """The code path :func:`entropy_fast` takes for these inputs: ``"dense"`` (batched BLAS
+    products over all (u, y), :func:`_glogg_dense`), ``"sparse"`` (the J-neighbour product
+    over the rows (u, y in Y_u)) on a product grid, or ``"general"`` (phi tabulated per
+    (u, n), any training set).  For checks that must reach every path."""
+    x, w = _clean_weights(particles, weights)
+    shifts = np.atleast_2d(np.asarray(shifts, dtype=np.float64))
+    if not (model.is_grid and shifts.shape[1] == 3):
+        return "general"
+    nu, n = shifts.shape[0], model.sensor.n_train
+    k = model.snap(shift_poses(x, shifts, model.sensor.periodic))
+    n_rows = len(np.unique((k + n * np.arange(nu)[:, None]).ravel()))
+    return "dense" if _use_dense(model, _grid_plan(model, shifts), n_rows, nu) else "sparse"
+
+
 def entropy_fast(model: EntropyModel, particles, weights, shifts) -> np.ndarray:
     """H(u) of Fig. 1 (exact phi at x_i(u)), vectorised; equal to the literal version.
 
     (:func:`repro.active.entropy_kernel.evaluate` is the same computation compiled with numba,
-    benchmarked against this one; it is not yet used by the experiments.)
+    benchmarked against this one; not used by the experiments, see its module docstring.)
 
     All (action, observation) pairs (u, y), y in Y_u, become the rows r of one sparse matrix
     S[r, c] = lambda of training point n among the neighbours of y, with c the column of
@@ -690,7 +712,6 @@ def entropy_fast(model: EntropyModel, particles, weights, shifts) -> np.ndarray:
     p_uy = np.bincount(flat, weights=np.tile(w, nu), minlength=nu * n)  # p(y|u), (U*N,)
     rows = np.flatnonzero(p_uy)  # the pairs (u, y in Y_u), sorted by u
     ru, ry = np.divmod(rows, n)
-    jn = sen.n_neighbours
     wl = np.column_stack([w, w * np.log(w)])  # (I, 2)
     dense = False
     if model.is_grid and shifts.shape[1] == 3:
@@ -700,8 +721,7 @@ def entropy_fast(model: EntropyModel, particles, weights, shifts) -> np.ndarray:
         lin_c = np.stack([((a * wl[:, q]) @ b.T)[plan.col_pos, plan.col_ori] for q in (0, 1)],
                          axis=1)  # (C, 2): sum_i [pi, pi log pi]_i Phi[c, i]
 
-        dense = (len(plan.pos_shift) == 1
-                 and len(rows) * jn > _DENSE_RATIO * nu * n * len(model.grid_orientations))
+        dense = _use_dense(model, plan, len(rows), nu)
         if not dense:
             phi = _grid_phi(plan, a, b)  # (C, I)
     else:

@@ -106,6 +106,7 @@ def test_both_sides_of_the_switch_are_reached_and_agree(monkeypatch, spread, n_p
     spy = _Spy(monkeypatch)
     _check(model, x, w, shifts)
     assert spy.calls and set(spy.calls) == {path}
+    assert ent.fast_path(model, x, w, shifts) == path.removeprefix("_glogg_")
 
 
 @settings(max_examples=4, deadline=None)
