@@ -136,7 +136,9 @@ class NearestNeighbourSensorModel:
                                      f"got {bandwidth_rule!r}")
                 rank = 1 if bandwidth_rule == "nearest" else min(j, n - 1)
                 kth = np.sort(d2, axis=1)[:, rank - 1]
-                h = float(np.sqrt(np.median(kth)))
+                # the median of the distances (for even N the mean of the two middle ones),
+                # not the root of the median squared distance, which differs for even N
+                h = float(np.median(np.sqrt(kth)))
             else:
                 h = 0.0
             if not h > 0:

@@ -91,10 +91,11 @@ def test_lambdas_and_likelihood_from_the_formula():
     np.testing.assert_allclose(m.likelihood_train(5, poses), m.likelihood(y[5], poses))
 
 
-@pytest.mark.xfail(strict=True, reason="for an even number of training images the default "
-                   "bandwidth is sqrt(median(d^2)), not the documented median of the "
-                   "distances d: the two differ when the two middle distances differ")
 def test_kth_rule_is_the_median_distance_for_an_even_number_of_images():
+    # for even N the median averages the two middle distances; sqrt(median(d^2)) would
+    # average the two middle squared distances instead (fixed bug)
     y, x = _data(n=6)
     m = NearestNeighbourSensorModel.fit(y, x, 6, 0.5, bandwidth_rule="kth")
     assert m.feature_bandwidth == pytest.approx(_kth_distance_median(y, 5), rel=1e-9)
+    near = NearestNeighbourSensorModel.fit(y, x, 6, 0.5)
+    assert near.feature_bandwidth == pytest.approx(_kth_distance_median(y, 1), rel=1e-9)
