@@ -28,18 +28,18 @@ compiler vectorises, which the library ``log`` is not.
 Speed and the arithmetic limit (issue 15; notebook 03, section P-C2): the kernel meets neither
 target (1 ms at 150 particles, 50 ms at 5000, 22 pans).  :func:`operation_counts` counts the
 work of one evaluation and :func:`throughput` this machine's seconds per operation; their
-product (:func:`arithmetic_limit`) is above the 1 ms target at 150 particles and close to or
-above the 50 ms one at 5000, so no restructuring of the same arithmetic meets them.  Tried:
-a table-driven logarithm without the division (slower: the table reads are gathers);
-sharing logarithms between actions, views or particles is impossible, since G differs for
-every (u, y, i) (except for identical particles, which the filter does produce, but the
-benchmark's uniform particles do not).
+product (:func:`arithmetic_limit`) is above both targets, so no restructuring of the same
+arithmetic meets them.  Tried: a table-driven logarithm without the division (slower: the
+table reads are gathers); sharing logarithms between actions, views or particles is
+impossible, since G differs for every (u, y, i) (except for identical particles, which the
+filter does produce, but the benchmark's uniform particles do not).
 
 Not wired into :func:`repro.active.entropy.entropy_fast` (the experiments' policy): on the
-filter's beliefs (a few dozen distinct states) it saves about a millisecond per decision, no
-target is met either way, and its different summation order could flip near-tied choices and
-move every result of notebook 03 without any change of the method.  It is benchmarked
-(``python -m repro bench entropy_kernel``) and tested against the literal Fig. 1.
+filter's beliefs (a few dozen distinct states) it saves a fraction of a millisecond per
+decision (printed in notebook 03), no target is met either way, and its different summation
+order could flip near-tied choices and move every result of notebook 03 without any change of
+the method.  It is benchmarked (``python -m repro bench entropy_kernel``) and tested against
+the literal Fig. 1.
 """
 
 from __future__ import annotations
