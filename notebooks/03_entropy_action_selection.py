@@ -43,6 +43,7 @@
 
 # %% tags=["hide-input"]
 import os
+import time
 
 # BLAS on one thread (unless set otherwise): the products here are small (at most 352 x 352),
 # where a second thread only adds synchronisation, and on a shared machine a waiting thread
@@ -59,17 +60,19 @@ from repro.active.entropy import (
     entropy_fig1_literal,
     entropy_merged,
     entropy_snapped_fast,
+    fast_path,
     merge_identical,
     select_action,
     split_particle,
 )
 from repro.bench import table as bench_table
 from repro.benchmarks import entropy as bench_entropy
+from repro.benchmarks import entropy_kernel as bench_kernel
 from repro.claims import load_rules, write_claims  # rows from rules + results, via update_claims
 from repro.experiments import porta
 from repro.plotting import porta as pplot
 from repro.plotting.common import savefig
-from repro.reference import check, record
+from repro.reference import check, check_spread, record
 from repro.runner import scaled
 
 plt.rcParams["figure.dpi"] = 80
@@ -204,6 +207,19 @@ var5 = app.pca.variance_kept(5)
 q70 = int(np.searchsorted(app.pca.variance_curve(), 0.70) + 1)
 print(f"variance kept by 5 features: {var5:.1%} (paper: ~70%); 70% needs q = {q70}")
 print(f"feature bandwidth h = {app.sensor.feature_bandwidth:.1f}; J = {app.sensor.n_neighbours}")
+check("P-C1/variance_kept", var5)  # deterministic: the same images give the same PCA
+# the default bandwidth is the median distance to the nearest other training image (for the
+# even N = 352 the mean of the two middle ones); the root of the median squared distance, used
+# before a fix, differs slightly
+d2 = ((app.sensor.features[:, None, :] - app.sensor.features[None, :, :]) ** 2).sum(-1)
+np.fill_diagonal(d2, np.inf)
+d_near = np.sqrt(d2.min(axis=1))
+bw = {"bandwidth_h": app.sensor.feature_bandwidth,
+      "bandwidth_h_before_fix": float(np.sqrt(np.median(d_near**2)))}
+if not np.isclose(bw["bandwidth_h"], np.median(d_near), rtol=1e-12, atol=0):
+    raise RuntimeError(f"h = {bw['bandwidth_h']} is not the median nearest distance")
+print(f"h = median nearest-neighbour distance {bw['bandwidth_h']:.4f} (root of the median "
+      f"squared distance: {bw['bandwidth_h_before_fix']:.4f})")
 fig = pplot.plot_variance_and_eigenimages(app.pca, imgs.shape[1:])
 savefig(fig, "P-model_pca", dpi=80)
 plt.show()
@@ -313,9 +329,7 @@ shifts = porta.pan_shifts(c0, ep["pan_index"][0])
 h_lit = entropy_fig1_literal(app.entropy, x1, w1, shifts)
 h_fast = entropy_fast(app.entropy, x1, w1, shifts)
 h_snap = entropy_snapped_fast(app.entropy, x1, w1, shifts)
-fig1_same = bool(np.allclose(h_fast, h_lit, rtol=1e-9, atol=1e-9)
-                 and select_action(h_fast) == select_action(h_lit))
-print(f"max |fast - literal| = {np.max(np.abs(h_fast - h_lit)):.2e}; same choice: {fig1_same}")
+print(f"max |fast - literal| = {np.max(np.abs(h_fast - h_lit)):.2e}")
 print(f"chosen pan: exact {np.rad2deg(pans[select_action(h_fast)]):.0f} deg, "
       f"snapped {np.rad2deg(pans[select_action(h_snap)]):.0f} deg")
 fig = pplot.plot_entropies(np.rad2deg(pans), h_fast, select_action(h_fast), k_desk)
@@ -328,6 +342,40 @@ h_hand = np.array([entropy_of_action(x1, w1, s, app.entropy.sensor, app.entropy.
                    for s in shifts])
 np.testing.assert_allclose(h_hand, h_lit, rtol=1e-10, atol=1e-12)
 print(f"entropy_of_action == entropy_fig1_literal for all {len(shifts)} pans (rtol 1e-10)")
+
+# %% [markdown]
+# `entropy_fast` computes $\sum_i \pi_i G \log G$ in one of two ways on a grid: a sparse
+# product over the $J$ neighbours of each pair $(u, y \in Y_u)$ when $Y_u$ holds few views (the
+# belief above), or batched BLAS products over all pairs when the particles propose most views
+# (`fast_path` names the one taken). The equality with the literal loop is checked on both:
+# the belief above, and 300 particles spread uniformly over the grid area with the first two
+# pans, which takes the dense path.
+
+# %%
+pos_g = grid["positions"]
+half = 0.5 * np.diff(np.unique(pos_g[:, 0]))[0]  # half a grid spacing around the grid
+rng_d = np.random.default_rng(3)
+x_d = np.column_stack([rng_d.uniform(pos_g[:, 0].min() - half, pos_g[:, 0].max() + half, 300),
+                       rng_d.uniform(pos_g[:, 1].min() - half, pos_g[:, 1].max() + half, 300),
+                       rng_d.uniform(-np.pi, np.pi, 300)])
+w_d = rng_d.random(300)
+eq = {}
+for xx, ww, ss, hl in ((x1, w1, shifts, h_lit),
+                       (x_d, w_d, shifts[:2], entropy_fig1_literal(app.entropy, x_d, w_d,
+                                                                   shifts[:2]))):
+    hf = entropy_fast(app.entropy, xx, ww, ss)
+    eq[fast_path(app.entropy, xx, ww, ss)] = {
+        "particles": len(xx), "actions": len(ss), "max_abs_diff": float(np.max(np.abs(hf - hl))),
+        "same_choice": int(select_action(hf) == select_action(hl))}
+print(pd.DataFrame(eq).T.to_string())
+if set(eq) != {"sparse", "dense"}:
+    raise RuntimeError(f"the equality check must reach both paths, got {sorted(eq)}")
+fig1_same = all(e["same_choice"] == 1 and e["max_abs_diff"] <= 1e-9 for e in eq.values())
+
+# %% tags=["hide-input"]
+for path, e in eq.items():
+    check(f"P-C2/max_abs_fast_minus_literal_{path}", e["max_abs_diff"])
+    check(f"P-C2/same_choice_fast_literal_{path}", e["same_choice"])
 
 # %% [markdown]
 # ## Duplicated particles in Fig. 1
@@ -414,7 +462,7 @@ def _f3(d):
 
 
 f3 = {**{f"{k}_10runs": v for k, v in _f3(df).items()},
-      **{f"{k}_many": v for k, v in _f3(df_big).items()}, "n_many": n_big}
+      **{f"{k}_many": v for k, v in _f3(df_big).items()}, "n_many": n_big, **bw}
 curve = df_big[df_big["policy"] == "entropy"].groupby("image")["error_cm"].mean()
 f3.update(error_img2_cm_entropy_many=float(curve[2]), error_img8_cm_entropy_many=float(curve[8]),
           best_error_cm_entropy_many=float(curve.min()),
@@ -526,6 +574,7 @@ near = df_big[df_big["image"] == 4].assign(near=lambda d: d["error_cm"] < 75.0)
 c1.update({f"within_75cm_{p}_many": float(v)
            for p, v in near.groupby("policy")["near"].mean().items()})
 c1["variance_kept"] = var5
+c1.update(bw)
 c1["n_many"] = n_big
 fig = pplot.plot_success(df_big)
 pplot.save(fig, "P-C1_success")
@@ -625,15 +674,44 @@ print({k: round(v, 3) for k, v in {**merged, **{k: f3[k] for k in f3 if "merged"
 # is read off the table: the merged variant picks the pan most informative about the few
 # hypotheses left, which cannot bring back a truth that is not among them.
 
+# %% [markdown]
+# **Checks.** Every number of the summary below and every value a rule of the reproduction
+# table reads is checked against `data/reference/P.json`. Values averaged over runs are
+# checked with `check_spread`: the per-run values (one per run and test position; for the
+# merged choices, one per decision) give the statistic, its bootstrap standard error, and the
+# tolerance of 3 standard errors (for a rate at least one run), derived once from these runs
+# and stored with the entry; the check also fails if the spread itself changes by more than a
+# factor of 2. Deterministic quantities (the PCA, P-F2's ratios, the equality of the fast and
+# literal $H(u)$) are checked exactly.
+
 # %% tags=["hide-input"]
-check("P-F3/error_img4_cm_entropy_10runs", f3["error_img4_cm_entropy_10runs"])
-check("P-F3/entropy_minus_random_img4_cm_many",
-      f3["error_img4_cm_entropy_many"] - f3["error_img4_cm_random_many"])
-check("P-F3/merged_same_choice", f3["merged_same_choice"])
+def _at(d, policy, image, column):
+    """One value per run (test position, trial) of ``policy`` after ``image`` images."""
+    sel = d[(d["policy"] == policy) & (d["image"] == image)].sort_values(["test", "trial"])
+    return sel[column].to_numpy(float)
+
+
+per_run = {"P-F3/merged_same_choice": choices["same_choice"].to_numpy(float),
+           "P-F4/frac_collapsed_correct": runs["collapsed_correct"].to_numpy(float),
+           "P-F4/frac_collapsed": runs["collapsed"].to_numpy(float),
+           "P-C1/within_75cm_entropy_many": (_at(df_big, "entropy", 4, "error_cm") < 75.0)
+           .astype(float),
+           "P-F3/entropy_minus_random_img4_cm_many": _at(df_big, "entropy", 4, "error_cm")
+           - _at(df_big, "random", 4, "error_cm")}
+for tag, d in (("10runs", df), ("many", df_big)):
+    # the first image is the same for every policy on a seed: one value per run
+    per_run[f"P-F3/error_img1_cm_{tag}"] = _at(d, "entropy", 1, "error_cm")
+    for pol in ("entropy", "random", "fixed"):
+        per_run[f"P-F3/error_img4_cm_{pol}_{tag}"] = _at(d, pol, 4, "error_cm")
+        per_run[f"P-C1/success_{pol}_{tag}"] = _at(d, pol, 4, "success")
+recorded = {"P-F3": f3, "P-F4": f4, "P-C1": c1}
+for key, values in per_run.items():
+    stat = check_spread(key, values)
+    item, name = key.split("/")
+    if name in recorded[item] and not np.isclose(stat, recorded[item][name], rtol=0, atol=1e-9):
+        raise RuntimeError(f"{key}: per-run values give {stat}, recorded {recorded[item][name]}")
+print(f"{len(per_run)} values checked against their spread over the runs")
 record("P-F3", f3)
-check("P-C1/success_entropy_10runs", c1["success_entropy_10runs"])
-check("P-C1/success_entropy_many", c1["success_entropy_many"])
-check("P-C1/within_75cm_entropy_many", c1["within_75cm_entropy_many"])
 record("P-C1", c1)
 
 # %% [markdown]
@@ -679,7 +757,87 @@ print({k: (round(v, 3) if isinstance(v, float) else v) for k, v in c2.items()})
 # snapped variant's inner step is a table lookup, so its growth in $I$ is flatter than $I^2$
 # at these sizes (the closest-point search dominates), and $J$ does not enter it at all.
 
+# %% [markdown]
+# ## P-C2 · Why the exact H(u) cannot reach 1 ms (150 particles) or 50 ms (5000) here
+#
+# Our targets for the exact $H(u)$ of all 22 pans (not the paper's) are 1 ms with 150 particles
+# and 50 ms with 5000. The fastest exact path is a compiled kernel
+# (`repro/active/entropy_kernel.py`, equal to the literal Fig. 1 to 1e-9 in the property
+# tests). Written as $\sum_i g \log(g/p) = \sum_i \pi_i G (\log G + \log \pi_i) - \log p
+# \sum_i \pi_i G$, with $G_{u,y,i} = \sum_{m \in M_y} b(\theta_i + s_u - \theta_m)\,V_{y,m,i}$
+# on the product grid ($M_y$: the distinct orientations among the $J$ neighbours of $y$), one
+# evaluation needs, with $R = \sum_u |Y_u|$ pairs $(u, y)$ and $I$ particles:
+#
+# * $R I$ logarithms of $G$ (one per term of Fig. 1: nothing is shared between actions, views
+#   or particles, since $G$ differs for each);
+# * $\sum_{(u,y)} |M_y|\, I$ multiply-adds for $G$, $J I$ per view to build $V$, and $2 R I$
+#   for the two sums over the particles;
+# * $(G P + K) I$ exponentials for the factors of $\phi$ and $I + U N$ other logarithms
+#   ($\log \pi_i$, $\log p(y|u)$).
+#
+# `operation_counts` counts them (its unit test checks the count against the logarithms the
+# literal loop actually takes and a brute-force count of the rest), `throughput` measures in
+# this process the seconds per operation at in-cache, vectorised speed (the kernel's own
+# logarithm and multiply-add loop, numpy's exp), and their product is the time below which
+# no implementation of this computation can go on this machine without doing less arithmetic.
+# Times are the process's CPU time and vary by machine and load; they are printed and
+# plotted, not checked. The operation counts are deterministic and checked exactly.
+
+# %%
+lim = bench_kernel.limit_curve()
+tab = pd.DataFrame(lim["ops"], index=pd.Index(lim["sizes"], name="particles"))
+tab["limit ms"] = np.array(lim["limit_s"]) * 1e3
+tab["kernel ms"] = np.array(lim["kernel_s"]) * 1e3
+tab["kernel / limit"] = tab["kernel ms"] / tab["limit ms"]
+print("seconds per operation (ns): "
+      + ", ".join(f"{k} {v * 1e9:.2f}" for k, v in lim["per_op"].items()))
+print(tab.round(2).to_string())
+fig, ax = plt.subplots(figsize=(6, 3.2))
+ax.loglog(tab.index, tab["kernel ms"], "o-", label="compiled kernel (exact)")
+ax.loglog(tab.index, tab["limit ms"], "s--", label="arithmetic limit (counts x throughput)")
+for n, t in bench_kernel.TARGETS.items():
+    ax.plot(n, t * 1e3, "r*", ms=10, label="target" if n == min(bench_kernel.TARGETS) else None)
+ax.set_xlabel("particles I (22 pans, 352 training images, J = 10)")
+ax.set_ylabel("CPU ms per evaluation")
+ax.legend(fontsize=7)
+pplot.save(fig, "P-C2_arithmetic_limit")
+plt.show()
+for n, t in bench_kernel.TARGETS.items():
+    r = tab.loc[n]
+    print(f"{n} particles: {r['logs']:.3g} logs + {r['fma']:.3g} multiply-adds -> limit "
+          f"{r['limit ms']:.2f} ms, {'above' if r['limit ms'] > t * 1e3 else 'below'} the "
+          f"{t * 1e3:.0f} ms target; kernel {r['kernel ms']:.2f} ms "
+          f"({r['kernel / limit']:.1f} x the limit)")
+c2.update({f"{k}_{n}_ms": float(tab.loc[n, col]) for n in bench_kernel.TARGETS
+           for k, col in (("kernel", "kernel ms"), ("limit", "limit ms"))})
+
+# %% [markdown]
+# Where the limit lies above a target, no restructuring of the same arithmetic meets it on
+# this machine; only evaluating fewer terms would (the snapped variant, or dropping particles
+# and views, which changes what is computed). Tried and measured: a table-driven logarithm
+# without division (slower here: the table lookups are gathers); sharing logarithms between
+# actions or views (impossible: $G$ differs for every $(u, y, i)$).
+#
+# **Not wired into the experiments.** `entropy_fast`, which the experiments call, stays the
+# vectorised numpy evaluation. On the beliefs the filter actually holds (a few dozen distinct
+# states, most of $Y_u$ empty) the kernel saves little per decision (measured below), no
+# target is met either way, and a different summation order could flip near-tied choices
+# and move every result of this notebook without any change of the method.
+
+# %%
+t_np = bench_kernel.per_call(lambda: entropy_fast(app.entropy, x1, w1, shifts), min_time=0.05,
+                             repeats=3, clock=time.process_time)
+t_kn = bench_kernel.per_call(lambda: bench_kernel.evaluate(app.entropy, x1, w1, shifts),
+                             min_time=0.05, repeats=3, clock=time.process_time)
+print(f"the belief after the first image ({len(x1)} particles): numpy {t_np * 1e3:.2f} ms, "
+      f"kernel {t_kn * 1e3:.2f} ms per evaluation of the 22 pans (CPU time): the kernel saves "
+      f"{(t_np - t_kn) * 1e3:.2f} ms per decision")
+
 # %% tags=["hide-input"]
+for n, ops in zip(lim["sizes"], lim["ops"], strict=True):
+    if n in bench_kernel.TARGETS:
+        check(f"P-C2/logs_{n}", ops["logs"])
+        check(f"P-C2/fma_{n}", ops["fma"])
 check("P-C2/fast_equals_literal", c2["fast_equals_literal"])
 check("P-C2/exponent_I_literal", c2["exponent_I_literal"])
 check("P-C2/exponent_J_literal", c2["exponent_J_literal"])
