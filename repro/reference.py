@@ -234,6 +234,11 @@ def check_spread(key: str, values: Any, *, references: dict | None = None) -> fl
     Besides the value, the number of units must match, and the current standard error must
     lie within a factor of 2 of the stored one: a change that makes the runs much more (or
     less) variable is a change too, and it would make the stored tolerance wrong.
+
+    Under ``REPRO_SCALE`` (``scaled(n)`` values instead of ``n``) the new statistic and the
+    stored one are two estimates with their own standard errors, so the tolerance becomes
+    ``SPREAD_K * hypot(se_stored, se_now)`` and the spread is compared per value
+    (``se_now * sqrt(n_now / n)``).
     """
     refs = load_references() if references is None else references
     if key not in refs:
@@ -243,10 +248,26 @@ def check_spread(key: str, values: Any, *, references: dict | None = None) -> fl
         raise ReferenceFileError(f"{key}: no 'spread' field; derive the entry with "
                                  "repro.reference.spread_tolerance")
     v, stat = _statistic(values, sp["statistic"])
-    if v.size != sp["n"]:
-        raise ReferenceCheckError(f"{key}: expected {sp['n']} values, got {v.size}")
     now = spread_tolerance(v, sp["statistic"], resolution=sp.get("resolution", 0.0))
     se, se0 = now["spread"]["se"], sp["se"]
+    if v.size != sp["n"]:
+        from repro.runner.sweep import scaled
+
+        if v.size != scaled(sp["n"]) or v.size == sp["n"]:
+            raise ReferenceCheckError(f"{key}: expected {sp['n']} values, got {v.size}")
+        # REPRO_SCALE runs more seeds: compare two estimates of the same quantity, each with
+        # its own standard error (se0 at the stored count, se now), at the same SPREAD_K
+        tol = max(SPREAD_K * math.hypot(se0, se), sp.get("resolution", 0.0))
+        se_at_n0 = se * math.sqrt(v.size / sp["n"])
+        if (se0 > 0 or se > 0) and not (0.5 * se0 <= se_at_n0 <= 2.0 * se0):
+            raise ReferenceCheckError(f"{key}: spread over seeds changed: standard error "
+                                      f"{se_at_n0:.3g} at {sp['n']} values, stored {se0:.3g}")
+        e = refs[key]
+        if abs(stat - e["expected"]) > tol:
+            raise ReferenceCheckError(
+                f"{key}: expected {e['expected']:g} ± {tol:.2g} (at REPRO_SCALE, {v.size} "
+                f"values), measured {stat:.6g}")
+        return stat
     if (se0 > 0 or se > 0) and not (0.5 * se0 <= se <= 2.0 * se0):
         raise ReferenceCheckError(f"{key}: spread over seeds changed: standard error {se:.3g}, "
                                   f"stored {se0:.3g} (more than a factor of 2)")

@@ -144,3 +144,23 @@ def test_check_spread_needs_a_spread_entry():
     refs = {"X-1/stat": {"expected": 1.0, "abs_tol": 0.1}}
     with pytest.raises(ReferenceFileError, match="spread"):
         check_spread("X-1/stat", [1.0, 1.0], references=refs)
+
+
+def test_check_spread_under_repro_scale_compares_two_estimates(monkeypatch):
+    import numpy as np
+    import pytest
+
+    from repro.reference import ReferenceCheckError, check_spread
+    rng = np.random.default_rng(4)
+    refs = _spread_refs(rng.normal(0.0, 1.0, 20))
+    more = rng.normal(0.0, 1.0, 60)  # the same quantity, three times the seeds
+    with pytest.raises(ReferenceCheckError, match="expected 20 values"):
+        check_spread("X-1/stat", more, references=refs)
+    monkeypatch.setenv("REPRO_SCALE", "3")
+    check_spread("X-1/stat", more, references=refs)
+    with pytest.raises(ReferenceCheckError, match="REPRO_SCALE"):
+        check_spread("X-1/stat", more + 2.0, references=refs)
+    with pytest.raises(ReferenceCheckError, match="spread over seeds changed"):
+        check_spread("X-1/stat", more * 10, references=refs)
+    with pytest.raises(ReferenceCheckError, match="expected 20 values"):
+        check_spread("X-1/stat", more[:40], references=refs)
