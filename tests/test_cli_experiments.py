@@ -52,7 +52,7 @@ def test_unknown_trial_lists_the_choices(capsys):
     rc, _, err = _run(capsys, "kluge", "--trial", "nope")
     assert rc == 2
     assert err.strip() == ("error: experiment 'kluge' has no trial 'nope'; choose from: tc1, "
-                           "following, guide")
+                           "following, guide, scale")
 
 
 @pytest.mark.parametrize("helper", ["martin_map", "martin_sensor", "martin_metrics",
@@ -71,6 +71,18 @@ def test_helpers_are_not_experiments(helper, capsys):
 def test_bad_set_is_one_line(setting, match, capsys):
     rc, _, err = _run(capsys, "kluge", "--set", setting)
     assert rc == 2 and len(err.strip().splitlines()) == 1 and match in err
+
+
+def test_kluge_scale_trial_runs_from_the_command_line(capsys):
+    rc, out, err = _run(capsys, "kluge", "--trial", "scale", "--seeds", "1", "--workers", "1",
+                        "--set", "n_people=30", "--set", "n_cycles=3")
+    assert rc == 0, err
+    rows = {line.split()[0]: line.split() for line in out.splitlines() if line.strip()}
+    assert float(rows["n_people"][1]) == 1 and float(rows["n_people"][2]) == 30  # count, mean
+    assert float(rows["n_cycles"][2]) == 3
+    for col in ("world_ms", "scan_ms", "segmentation_ms", "association_ms", "mota",
+                "num_switches"):
+        assert col in rows
 
 
 def test_set_changes_the_config(capsys):

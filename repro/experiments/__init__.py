@@ -17,7 +17,7 @@ EXPERIMENTS: dict[str, tuple[str, tuple[str, ...]]] = {
     "martin": ("repro.experiments.martin", ("state_changes", "localization")),
     "krose": ("repro.experiments.krose", ("risk", "markov", "change")),
     "porta": ("repro.experiments.porta", ("trial",)),
-    "kluge": ("repro.experiments.kluge", ("tc1", "following", "guide")),
+    "kluge": ("repro.experiments.kluge", ("tc1", "following", "guide", "scale")),
     "humanoid": ("repro.experiments.humanoid", ("pnp", "open_loop", "closed_loop")),
 }
 

@@ -272,3 +272,90 @@ def test_pedestrian_coverage_is_consistent():
     assert cov["frac_pedestrians_tracked"] == pytest.approx(
         cov["pedestrians_tracked"] / cov["pedestrians_seen"])
     assert cov["pillar_tracks"] == 0 or cov["pillar_drift_median_m"] >= 0
+    classes = cov["pedestrian_classes"]
+    assert len(classes) == cov["pedestrians_seen"]
+    assert sum(c != "untracked" for c in classes) == cov["pedestrians_tracked"]
+    for k in ("parallel", "crossing", "oblique", "standing"):
+        assert classes.count(k) == cov[f"tracked_{k}"]
+    assert len(cov["pillar_drift_m"]) == cov["pillar_tracks"]
+
+
+# ----------------------------------------------------------------------- the station at scale
+SCALE_SMALL = K.scale_config(n_people=60, n_cycles=8)
+
+
+def test_scale_trial_is_deterministic_for_a_seed():
+    a = K.trial_scale(SCALE_SMALL, seed=2)
+    b = K.trial_scale(SCALE_SMALL, seed=2)
+    c = K.trial_scale(SCALE_SMALL, seed=3)
+    quality = ("objects_per_scan", "visible_per_scan", "person_tracks", "tracks", "mota",
+               "num_switches", "num_objects", "reappearances", "gate_candidates")
+    assert [a[k] for k in quality] == [b[k] for k in quality]
+    assert [a[k] for k in quality] != [c[k] for k in quality]
+
+
+def test_scale_trial_counts_make_sense():
+    sc = K.run_scale(SCALE_SMALL, seed=2)
+    r = K.scale_summary(sc)
+    assert r["n_people"] == 60 and r["n_cycles"] == len(sc.log) == SCALE_SMALL.n_cycles
+    assert "guide" not in sc.log[0].gt_names  # no guide: the cycle is world + tracker only
+    assert [c.pose.tolist() for c in sc.log] == [sc.log[0].pose.tolist()] * len(sc.log)
+    # every track starts from an object, so there are at least as many as the largest scan
+    # holds and at most as many as objects were extracted in all
+    n_obj = [len(c.cog) for c in sc.log]
+    assert max(n_obj) <= r["tracks"] <= sum(n_obj)
+    assert r["person_tracks"] <= r["tracks"]
+    assert r["max_objects_per_scan"] == max(n_obj)
+    assert r["objects_per_scan"] == pytest.approx(np.mean(n_obj))
+    # ground truth: the people and pillars seen by >= 2 beams, each matched at most once
+    assert r["num_objects"] == sum(int(c.gt_visible.sum()) for c in sc.log)
+    assert 0 < r["visible_per_scan"] <= 60 + sum(n.startswith("pillar") for n in
+                                                 sc.log[0].gt_names)
+    assert r["mota"] <= 1.0 and 0 <= r["motp"] <= SCALE_SMALL.mot_max_dist
+    assert r["num_switches"] >= 0 and r["reappearances"] >= 0 and r["gate_candidates"] >= 0
+    for part in (*K.COST_PARTS, "total"):
+        assert r[f"{part}_ms"] > 0
+    assert sum(r[f"{p}_ms"] for p in K.COST_PARTS) <= r["total_ms"] * 1.5  # medians
+
+
+def test_scale_trial_with_more_people_sees_more_objects():
+    few = K.trial_scale(K.scale_config(n_people=10, n_cycles=4), seed=1)
+    many = K.trial_scale(K.scale_config(n_people=120, n_cycles=4), seed=1)
+    assert many["visible_per_scan"] > few["visible_per_scan"]
+    assert many["objects_per_scan"] > few["objects_per_scan"]
+
+
+def test_scale_config_is_the_flow_tracker_without_guide():
+    cfg = K.scale_config()
+    assert (cfg.n_people, cfg.methods, cfg.guide, cfg.scan_hz) == (500, ("flow",), False, 3.0)
+
+
+def test_station_placement_matches_a_loop_over_the_avoid_list():
+    from repro.experiments.kluge import worlds
+
+    def free_point_loop(rng, lo, hi, avoid):  # the rule written out, one avoid entry at a time
+        for _ in range(1000):
+            p = rng.uniform(lo, hi)
+            if all(np.linalg.norm(p - np.asarray(c)) >= r for c, r in avoid):
+                return [round(float(p[0]), 3), round(float(p[1]), 3)]
+        raise RuntimeError("could not place a pedestrian: world too crowded")
+
+    fast = K.station_spec(K.SceneConfig(n_people=80), seed=5)["people"]
+    orig = worlds._free_point
+    try:
+        worlds._free_point = free_point_loop
+        loop = K.station_spec(K.SceneConfig(n_people=80), seed=5)["people"]
+    finally:
+        worlds._free_point = orig
+    assert fast == loop
+    for i, p in enumerate(fast):  # starts at least 0.7 m apart
+        for q in fast[:i]:
+            assert np.hypot(p["start"][0] - q["start"][0], p["start"][1] - q["start"][1]) >= 0.7
+
+
+def test_placement_fails_with_one_line_when_the_world_is_full():
+    from repro.experiments.kluge.worlds import _free_point
+
+    rng = np.random.default_rng(0)
+    with pytest.raises(RuntimeError, match="world too crowded"):
+        _free_point(rng, [0, 0], [1, 1], [((0.5, 0.5), 2.0)])

@@ -2,7 +2,7 @@
 
 - :mod:`.worlds`: the station, the parking place and bare scenes;
 - :mod:`.scene`: the wheelchair, its laser, trackers, guide following (one control cycle);
-- :mod:`.trials`: the runs of T-C1, T-A2, T-F4, T-F3 and T-A1;
+- :mod:`.trials`: the runs of T-C1, T-A2, T-F4, T-F3, T-A1 and the station at scale (T-C2);
 - :mod:`.failures`: the scripted failure cases of section 6 (T-C3);
 - :mod:`.analysis`: scoring of the runs against the ground truth.
 
@@ -22,10 +22,15 @@ from repro.experiments.kluge.analysis import (
 from repro.experiments.kluge.failures import failure_merge, failure_occlusion, failure_shift
 from repro.experiments.kluge.scene import CycleLog, Scene, SceneConfig
 from repro.experiments.kluge.trials import (
+    COST_PARTS,
     run_obstruction,
+    run_scale,
     run_station,
+    scale_config,
+    scale_summary,
     trial_following,
     trial_guide,
+    trial_scale,
     trial_tc1,
 )
 from repro.experiments.kluge.worlds import (
@@ -54,6 +59,11 @@ __all__ = [
     "trial_following",
     "trial_guide",
     "run_obstruction",
+    "COST_PARTS",
+    "scale_config",
+    "run_scale",
+    "scale_summary",
+    "trial_scale",
     "failure_occlusion",
     "failure_shift",
     "failure_merge",
@@ -67,6 +77,7 @@ __all__ = [
     "config_dict",
     "default_config",
     "TRIALS",
+    "TRIAL_CONFIGS",
 ]
 
 
@@ -74,4 +85,6 @@ def default_config() -> SceneConfig:
     return SceneConfig()
 
 
-TRIALS = {"tc1": trial_tc1, "following": trial_following, "guide": trial_guide}  # command line
+TRIALS = {"tc1": trial_tc1, "following": trial_following, "guide": trial_guide,  # command line
+          "scale": trial_scale}
+TRIAL_CONFIGS = {"scale": scale_config}  # the station at 500 people (T-C2 at scale)

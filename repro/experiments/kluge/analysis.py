@@ -173,6 +173,9 @@ def pedestrian_coverage(sc, method: str = "flow", min_cycles: int = 5) -> dict:
     *parallel* (within 30 deg, either way), *crossing* (more than 60 deg) or *oblique*;
     runs shorter than 0.5 m are *standing*.  Static pillars: the drift of each pillar track's
     centre of gravity (max distance from its first value), although the pillar never moves.
+    The units behind the fractions and the median, for tolerances over them:
+    ``pedestrian_classes`` (one class per pedestrian seen, "untracked" if not tracked) and
+    ``pillar_drift_m`` (one drift per pillar track).
     """
     cfg = sc.cfg
     names = [n for n, k in zip(sc.world.circles().name, sc.world.circles().kind, strict=True)
@@ -198,6 +201,7 @@ def pedestrian_coverage(sc, method: str = "flow", min_cycles: int = 5) -> dict:
     u = travel / max(np.linalg.norm(travel), 1e-9)
     seen = tracked = 0
     kinds = {"parallel": 0, "crossing": 0, "oblique": 0, "standing": 0}
+    per_ped = []  # the class of each pedestrian seen: one of kinds, or "untracked"
     for n in names:
         vis = sum(1 for c in sc.log if c.gt_visible[c.gt_names.index(n)])
         if vis < min_cycles:
@@ -205,15 +209,19 @@ def pedestrian_coverage(sc, method: str = "flow", min_cycles: int = 5) -> dict:
         seen += 1
         length, start, _ = _longest_run(ids[n])
         if length < min_cycles:
+            per_ped.append("untracked")
             continue
         tracked += 1
         disp = pos[n][start + length - 1] - pos[n][start]
         if np.linalg.norm(disp) < 0.5:
             kinds["standing"] += 1
+            per_ped.append("standing")
             continue
         cos = abs(float(disp @ u)) / float(np.linalg.norm(disp))
-        kinds["parallel" if cos >= np.cos(np.radians(30)) else
-              "crossing" if cos <= np.cos(np.radians(60)) else "oblique"] += 1
+        kind = ("parallel" if cos >= np.cos(np.radians(30)) else
+                "crossing" if cos <= np.cos(np.radians(60)) else "oblique")
+        kinds[kind] += 1
+        per_ped.append(kind)
     tracks = sc.trackers[method].tracks
     drift = []
     for n in pillars:
@@ -225,7 +233,8 @@ def pedestrian_coverage(sc, method: str = "flow", min_cycles: int = 5) -> dict:
             "frac_pedestrians_tracked": tracked / seen if seen else float("nan"),
             **{f"tracked_{k}": v for k, v in kinds.items()},
             "pillar_tracks": len(drift),
-            "pillar_drift_median_m": float(np.median(drift)) if drift else float("nan")}
+            "pillar_drift_median_m": float(np.median(drift)) if drift else float("nan"),
+            "pedestrian_classes": per_ped, "pillar_drift_m": drift}
 
 
 def paired_differences(df: pd.DataFrame, metrics=("mota", "num_switches", "num_fragmentations"),
@@ -263,10 +272,13 @@ def tc1_summary(df: pd.DataFrame) -> dict:
             out[f"median_d_{m}_{s}"] = float(g[m].median())
         rel = -g["num_switches"] / g["num_switches_b"].where(g["num_switches_b"] > 0)
         out[f"median_switch_reduction_{s}"] = float(rel.median())
+        out[f"switch_reduction_{s}"] = [float(x) for x in rel.dropna()]  # the median's units
         out[f"seeds_flow_fewer_switches_{s}"] = int((g["num_switches"] < 0).sum())
         out[f"seeds_flow_more_switches_{s}"] = int((g["num_switches"] > 0).sum())
         out[f"seeds_flow_fewer_frag_{s}"] = int((g["num_fragmentations"] < 0).sum())
         out[f"seeds_flow_more_frag_{s}"] = int((g["num_fragmentations"] > 0).sum())
         out[f"seeds_flow_higher_mota_{s}"] = int((g["mota"] > 0).sum())
+        per_seed = sub[sub.method == sub.method.iloc[0]]["objects_per_scan"]  # same scans
         out[f"objects_per_scan_{s}"] = float(sub["objects_per_scan"].mean())
+        out[f"objects_per_scan_per_seed_{s}"] = [float(x) for x in per_seed]
     return out

@@ -14,6 +14,7 @@ guide is re-acquired from the tracker's last estimate of it, never from the trut
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -85,6 +86,7 @@ class CycleLog:
     points: np.ndarray | None = None
     vel: np.ndarray | None = None  # robot velocity commanded in this cycle
     vo: dict | None = None  # the velocity-obstacle decision of this cycle (T-A2)
+    cost: dict | None = None  # seconds spent per part of the cycle (see Scene.step_cycle)
 
 
 def _point_segment_dist(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -283,12 +285,23 @@ class Scene:
     # -- one cycle
     def step_cycle(self, drive: bool = True):
         """Scan, extract, associate (every method), update the guide, control, step the
-        world one cycle.  Returns (objects, ids per method, obstruction events)."""
+        world one cycle.  Returns (objects, ids per method, obstruction events).
+
+        The cycle's log records the seconds spent (``CycleLog.cost``, wall-clock seconds of this
+        cycle): ``scan`` (the laser), ``segmentation``, ``association`` (every tracker's
+        update: assignment and track bookkeeping), ``world`` (the crowd's social forces and
+        the pymunk step, every world step of the cycle) and ``total`` (the whole call,
+        including ground truth, logging and the controller)."""
+        clock = time.perf_counter
+        t_start = clock()
         ranges, angles, circ = self.scan()
+        t_scan = clock()
         t = self.world.time
         objects = segment_scan(ranges, angles, self.pose, max_range=self.cfg.max_range,
                                split_dist=self.cfg.split_dist)
+        t_seg = clock()
         ids = {m: tr.update(objects, t) for m, tr in self.trackers.items()}
+        t_assoc = clock()
         names, centres, visible, _ = self.ground_truth(circ)
         lead = ids[self.lead_method]
         lead_tracker = self.trackers[self.lead_method]
@@ -311,13 +324,19 @@ class Scene:
         self.log[-1].vel = self.vel.copy()
         self._guide_wait()
         dt = self.world.dt
+        t_world = 0.0
         for _ in range(self.steps_per_cycle):
             self.body.velocity = (float(self.vel[0]), float(self.vel[1]))
+            t0 = clock()
             self.world.step()
+            t_world += clock() - t0
             self.pose[:2] = np.array(self.body.position)
             self._heading_update(dt)
             self._record_contacts()
         self.cycle += 1
+        self.log[-1].cost = {"scan": t_scan - t_start, "segmentation": t_seg - t_scan,
+                             "association": t_assoc - t_seg, "world": t_world,
+                             "total": clock() - t_start}
         return objects, ids, events
 
     # -- scoring

@@ -11,14 +11,16 @@ from dataclasses import replace
 
 import numpy as np
 
-from repro.experiments.kluge.analysis import following_stats
+from repro.experiments.kluge.analysis import following_stats, person_tracks
 from repro.experiments.kluge.scene import CycleLog, Scene, SceneConfig
 from repro.experiments.kluge.worlds import PARKING_ROUTE, parking_spec, station_spec
 from repro.geometry import wrap_angle
+from repro.tracking.association import cost_matrix
 from repro.tracking.obstruction import ObstructionMonitor, ObstructionParams
 from repro.world import load_spec
 
-__all__ = ["run_station", "trial_tc1", "trial_following", "trial_guide", "run_obstruction"]
+__all__ = ["run_station", "trial_tc1", "trial_following", "trial_guide", "run_obstruction",
+           "COST_PARTS", "scale_config", "run_scale", "scale_summary", "trial_scale"]
 
 
 def _station_scene(cfg: SceneConfig, seed: int) -> Scene:
@@ -49,6 +51,57 @@ def trial_tc1(cfg: SceneConfig, seed: int) -> list[dict]:
         r["objects_per_scan"] = float(np.mean(n_obj))
         out.append(r)
     return out
+
+
+#: The parts of a cycle whose cost the scale run reports (keys of ``CycleLog.cost``).
+COST_PARTS = ("world", "scan", "segmentation", "association")
+
+
+def scale_config(n_people: int = 500, n_cycles: int = 90) -> SceneConfig:
+    """The station at scale (T-C2): ``n_people`` pedestrians, the flow tracker only, no
+    guide; ``n_cycles`` at the paper's 3 Hz (90 cycles = 30 s, a T-C1 trial's length)."""
+    return SceneConfig(n_people=n_people, n_cycles=n_cycles, methods=("flow",), guide=False)
+
+
+def run_scale(cfg: SceneConfig, seed: int) -> Scene:
+    """The station scene of ``cfg`` with the wheelchair standing at its start pose: each
+    cycle steps the crowd, scans, extracts objects and tracks them (no controller, so the
+    cycle's cost is the tracker's and the world's)."""
+    sc = _station_scene(cfg, seed)
+    for _ in range(cfg.n_cycles):
+        sc.step_cycle(drive=False)
+    return sc
+
+
+def scale_summary(sc: Scene, method: str = "flow") -> dict:
+    """Per-cycle cost (ms, median over the cycles, by part of :data:`COST_PARTS` and in
+    total), objects per scan, the mean number of previous-scan objects inside the local
+    search of an object (``gate_candidates``), the number of times a person came back into
+    view after being hidden (``reappearances``) and CLEAR-MOT of ``method`` for a run of
+    :func:`run_scale`."""
+    log = sc.log
+    cost = {f"{k}_ms": 1e3 * float(np.median([c.cost[k] for c in log]))
+            for k in (*COST_PARTS, "total")}
+    # people who come back into view after a gap: without coasting each gets a new track
+    vis = np.array([c.gt_visible for c in log], dtype=bool)
+    seen_before = np.maximum.accumulate(vis, axis=0)
+    back = int((vis[1:] & ~vis[:-1] & seen_before[:-1]).sum())
+    # how many objects of the previous scan lie within the local search of each object
+    cand = [(cost_matrix(a.cog, b.cog) <= sc.cfg.gate).sum(axis=0)
+            for a, b in zip(log[:-1], log[1:], strict=True) if len(a.cog) and len(b.cog)]
+    return {"n_people": sc.cfg.n_people, "n_cycles": len(log),
+            "objects_per_scan": float(np.mean([len(c.cog) for c in log])),
+            "max_objects_per_scan": int(max(len(c.cog) for c in log)),
+            "visible_per_scan": float(np.mean([c.gt_visible.sum() for c in log])),
+            "gate_candidates": float(np.mean(np.concatenate(cand))) if cand else float("nan"),
+            "reappearances": back,
+            "person_tracks": person_tracks(sc, method), "tracks": len(sc.trackers[method].tracks),
+            **cost, **sc.mot(method)}
+
+
+def trial_scale(cfg: SceneConfig, seed: int) -> dict:
+    """T-C2 at scale: :func:`run_scale` summarised by :func:`scale_summary`."""
+    return scale_summary(run_scale(cfg, seed))
 
 
 def trial_following(cfg: SceneConfig, seed: int) -> dict:

@@ -21,9 +21,14 @@ __all__ = ["ROOT", "STATION", "PARKING_ROUTE", "station_spec", "parking_spec", "
 
 
 def _free_point(rng, lo, hi, avoid):
+    """A uniform point in the box [lo, hi] at least r from every (centre, r) of ``avoid``
+    (rejection sampling, up to 1000 draws); the test runs over all of ``avoid`` at once, so
+    placing hundreds of pedestrians stays cheap (same draws, same acceptances as a loop)."""
+    centres = np.array([c for c, _ in avoid], dtype=float).reshape(-1, 2)
+    radii = np.array([r for _, r in avoid], dtype=float)
     for _ in range(1000):
         p = rng.uniform(lo, hi)
-        if all(np.linalg.norm(p - np.asarray(c)) >= r for c, r in avoid):
+        if np.all(np.sqrt(((p - centres) ** 2).sum(axis=1)) >= radii):
             return [round(float(p[0]), 3), round(float(p[1]), 3)]
     raise RuntimeError("could not place a pedestrian: world too crowded")
 
