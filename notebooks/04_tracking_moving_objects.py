@@ -50,6 +50,7 @@ import time
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
+from matplotlib.patches import Wedge
 
 from repro.bench import per_call
 from repro.benchmarks.tracking import cost_growth, crowd_pair, growth_exponent, synthetic_scan
@@ -59,7 +60,7 @@ from repro.paths import figures_dir
 from repro.plotting import kluge as KP
 from repro.plotting.common import savefig
 from repro.progress import progress
-from repro.reference import check, record
+from repro.reference import check, check_spread, record
 from repro.runner import run_trials, scaled
 from repro.tracking.association import (
     DENSE_LIMIT,
@@ -242,7 +243,9 @@ fig = KP.plot_assignment_example(old, new, pairs, gate)
 savefig(fig, "T-M1_assignment")
 
 # %% tags=["hide-input"]
+# seeded cases and deterministic solvers: exact checks
 check("T-M1/flow_optimal_frac", tm1["flow_optimal_frac"])
+check("T-M1/networkx_optimal_frac", tm1["networkx_optimal_frac"])
 check("T-M1/greedy_optimal_frac", tm1["greedy_optimal_frac"])
 record("T-M1", tm1)
 SUMMARY["T-M1 flow optimal (frac)"] = tm1["flow_optimal_frac"]
@@ -312,10 +315,15 @@ fig = KP.plot_tc1(diffs)
 savefig(fig, "T-C1_clear_mot")
 
 # %% tags=["hide-input"]
-check("T-C1/median_switch_reduction_3hz", tc1_res["median_switch_reduction_3hz"])
+# tolerances from the spread over the seeds (3 bootstrap standard errors, data/reference)
+check_spread("T-C1/median_switch_reduction_3hz", tc1_res["switch_reduction_3hz"])
+check_spread("T-C1/frac_seeds_flow_fewer_switches_3hz",
+             np.array(tc1_res["d_num_switches_3hz"]) < 0)
 check("T-C1/seeds_flow_fewer_switches_3hz", tc1_res["seeds_flow_fewer_switches_3hz"])
-check("T-C1/median_d_num_fragmentations_3hz", tc1_res["median_d_num_fragmentations_3hz"])
-check("T-C1/median_switch_reduction_1hz", tc1_res["median_switch_reduction_1hz"])
+check_spread("T-C1/median_d_num_fragmentations_3hz", tc1_res["d_num_fragmentations_3hz"])
+check_spread("T-C1/median_d_mota_3hz", tc1_res["d_mota_3hz"])
+check_spread("T-C1/median_switch_reduction_1hz", tc1_res["switch_reduction_1hz"])
+check_spread("T-C1/median_d_mota_1hz", tc1_res["d_mota_1hz"])
 record("T-C1", tc1_res)
 SUMMARY["T-C1 3Hz median switch reduction"] = tc1_res["median_switch_reduction_3hz"]
 SUMMARY["T-C1 3Hz seeds flow fewer switches"] = tc1_res["seeds_flow_fewer_switches_3hz"]
@@ -381,10 +389,119 @@ print({k: round(v, 3) if isinstance(v, float) else v for k, v in tc2.items()})
 check("T-C2/exp_flow", tc2["exp_flow"])
 check("T-C2/networkx_ratio_1000", tc2["networkx_ratio_1000"])
 check("T-C2/identical_all", float(tc2["identical_all"]))
-check("T-C2/objects_per_scan_station", tc1_res["objects_per_scan_3hz"])
+check_spread("T-C2/objects_per_scan_station", tc1_res["objects_per_scan_per_seed_3hz"])
 record("T-C2", tc2)
 SUMMARY["T-C2 identical to networkx"] = float(tc2["identical_all"])
 SUMMARY["T-C2 objects per scan"] = tc1_res["objects_per_scan_3hz"]
+
+# %% [markdown]
+# ## T-C2 scale · The station at 500 people
+#
+# The cycle of the tracker at scale: the station scene once with 500 pedestrians instead of
+# 40, each cycle the simulation step (the crowd's social forces and the pymunk step), the
+# laser, the segmentation and the association by the flow (with the track bookkeeping),
+# timed part by part, and the tracks scored with CLEAR-MOT against the ground truth as in
+# T-C1.  The same scene with 40 pedestrians, same seed and settings, is the reference.
+#
+# **Reconstruction: 500 people in the station.**  The pedestrians are placed by the same
+# rule as the 40 of the other sections (`station_spec`): uniform rejection sampling in the
+# concourse's box $[-4, 38] \times [-16, 6]$ m, starts at least 0.7 m apart, 1.5 m from
+# pillars and kiosk, 2.5 m from the wheelchair's start, 1 m from the guide's route; every
+# seventh stands still, the others walk through three goals drawn the same way.  The world
+# is large enough for that (the placement would raise an error otherwise); the density it
+# gives is printed below.  There is no guide and no controller: the wheelchair stands at its
+# start, so a cycle's cost is the world's and the tracker's.
+#
+# **Budget.**  nbval re-executes this notebook in `make test`, so the run is one seed of
+# 90 cycles (30 s at 3 Hz, the length of a T-C1 trial); the crowd and the laser make
+# a cycle at 500 people several times as expensive as at 40.  The times are from this run
+# on a shared machine (context, not checked); the tracking numbers are seeded and checked.
+# `python -m repro run kluge --trial scale` runs the same trial from the command line.
+
+# %%
+SCALE_SEED = 0
+sc_scale = {n: K.run_scale(K.scale_config(n_people=n), seed=SCALE_SEED) for n in (40, 500)}
+scale = {n: K.scale_summary(sc) for n, sc in sc_scale.items()}
+area = np.prod(np.subtract([38, 6], [-4, -16]))  # the placement box of station_spec
+cost_cols = [f"{k}_ms" for k in (*K.COST_PARTS, "total")]
+pd.DataFrame(scale).T[["objects_per_scan", "visible_per_scan", *cost_cols, "mota", "motp",
+                       "num_switches", "num_fragmentations", "person_tracks"]].round(2)
+
+# %%
+fig, (ax_cost, ax_scene) = plt.subplots(1, 2, figsize=(11, 4.4),
+                                        gridspec_kw={"width_ratios": [1, 2.6]})
+bottom = np.zeros(len(scale))
+for part in K.COST_PARTS:
+    ms = np.array([scale[n][f"{part}_ms"] for n in scale])
+    ax_cost.bar([f"{n} people" for n in scale], ms, bottom=bottom, label=part)
+    bottom += ms
+ax_cost.set_ylabel("ms per cycle (median)")
+ax_cost.set_title("cost of a cycle, by part")
+ax_cost.legend(fontsize=8)
+big = sc_scale[500]
+KP.plot_tracks(big, ax=ax_scene, title=f"station, 500 people, {len(big.log)} cycles: "
+               "person-sized tracks")
+last = big.log[-1]
+people = np.array([n.startswith("ped") for n in last.gt_names])
+ax_scene.scatter(*last.gt_pos[people].T, s=2, color="0.5", zorder=3)
+ax_scene.scatter(*last.gt_pos[people & last.gt_visible].T, s=8, color="C3", zorder=6)
+ax_scene.plot(*last.pose[:2], "ks", ms=6, zorder=7)  # the wheelchair stands at its start
+heading = np.degrees(last.pose[2])
+ax_scene.add_patch(Wedge(last.pose[:2], K.scale_config().max_range, heading - 90, heading + 90,
+                         fill=False, ls=":", label="laser, 180° × 10 m"))
+ax_scene.plot([], [], "o", ms=2, color="0.5", label="people (last cycle)")
+ax_scene.plot([], [], "o", ms=3, color="C3", label="seen by the laser")
+handles = [(h, lab) for h, lab in zip(*ax_scene.get_legend_handles_labels(), strict=True)
+           if lab != "guide track"]  # no guide in this scene
+ax_scene.legend(*zip(*handles, strict=True), loc="upper right", fontsize=8, framealpha=0.9)
+savefig(fig, "T-C2_scale_station")
+
+# %%
+s40, s500 = scale[40], scale[500]
+main_part = max(K.COST_PARTS, key=lambda k: s500[f"{k}_ms"])
+print(f"Density: {s500['n_people'] / area:.2f} pedestrians per m² at 500 (placement box "
+      f"{area:.0f} m²), {s40['n_people'] / area:.3f} at 40.  The laser sees "
+      f"{s500['visible_per_scan']:.1f} of them per scan (≥ 2 beams; "
+      f"{s40['visible_per_scan']:.1f} at 40): in a dense crowd the nearest people hide the "
+      f"others, so the tracker gets {s500['objects_per_scan']:.1f} objects per scan "
+      f"(max {s500['max_objects_per_scan']}), "
+      f"{s500['objects_per_scan'] / s40['objects_per_scan']:.1f}x as many as at 40 people "
+      f"for {s500['n_people'] / s40['n_people']:.1f}x the people.")
+ratio = {k: s500[f"{k}_ms"] / s40[f"{k}_ms"] for k in K.COST_PARTS}
+own = (s500["segmentation_ms"] + s500["association_ms"]) / s500["total_ms"]
+print(f"Cost of a cycle at 500 people (median over the cycles): {s500['total_ms']:.0f} ms "
+      f"in all: " + ", ".join(f"{k} {s500[f'{k}_ms']:.2f} ms ({ratio[k]:.1f}x the 40-people "
+                               f"scene)" for k in K.COST_PARTS)
+      + f"; the largest part is the {main_part}.  Segmentation and association together "
+      f"take {own:.1%} of the cycle: the tracker works on the {s500['objects_per_scan']:.0f} "
+      f"objects the laser sees, not on the {s500['n_people']} people in the world, while the "
+      f"crowd step and the ray casting grow with every person.")
+print(f"Tracking at 500 people: MOTA {s500['mota']:.3f} (40 people: {s40['mota']:.3f}), "
+      f"{s500['num_switches']:.0f} ID switches for {s500['num_objects']:.0f} visible "
+      f"person-cycles ({s500['num_switches'] / s500['num_objects']:.1%}; 40 people: "
+      f"{s40['num_switches']:.0f}, {s40['num_switches'] / s40['num_objects']:.1%}), "
+      f"{s500['num_false_positives']:.0f} false positives, {s500['num_misses']:.0f} misses. "
+      f"Inside the local search ({K.scale_config().gate:.2f} m) an object has "
+      f"{s500['gate_candidates']:.2f} candidates from the previous scan on average at 500 "
+      f"people and {s40['gate_candidates']:.2f} at 40: the laser sees only the nearest "
+      f"ring of the crowd, whose members stay about as far apart as at 40 people, so the "
+      f"association has hardly more choices.  What grows is occlusion: people came back "
+      f"into view after a hidden scan {s500['reappearances']} times "
+      f"({s500['reappearances'] / s500['num_objects']:.1%} of the visible person-cycles; "
+      f"40 people: {s40['reappearances']}, {s40['reappearances'] / s40['num_objects']:.1%}); "
+      f"without coasting each such return starts a new track (T-C3), which CLEAR-MOT counts "
+      f"as an ID switch when the person had been tracked before.")
+
+# %% tags=["hide-input"]
+# seeded runs: the tracking numbers are checked exactly (times are reported only)
+for n in (40, 500):
+    check(f"T-C2/scale_{n}_mota", scale[n]["mota"])
+    check(f"T-C2/scale_{n}_num_switches", scale[n]["num_switches"])
+    check(f"T-C2/scale_{n}_objects_per_scan", scale[n]["objects_per_scan"])
+record("T-C2/scale", {f"{k}_{n}": v for n, r in scale.items() for k, v in r.items()})
+SUMMARY["T-C2 scale 500 MOTA"] = scale[500]["mota"]
+SUMMARY["T-C2 scale 500 ID switches"] = scale[500]["num_switches"]
+SUMMARY["T-C2 scale 500 objects per scan"] = scale[500]["objects_per_scan"]
 
 # %% [markdown]
 # ## T-A2 · Guide following by velocity obstacles
@@ -469,9 +586,15 @@ for k in ("contact_events", "contact_events_people", "contact_events_guide",
 print(ta2)
 
 # %% tags=["hide-input"]
-check("T-A2/runs_followed", ta2["runs_followed"])
-check("T-A2/median_guide_dist_m", ta2["median_guide_dist_m"])
-check("T-A2/contact_events_total", ta2["contact_events_total"])
+# per run, over the 10 runs: tolerances from their spread (data/reference)
+ta2["per_run"] = {k: df_a2[k].astype(float).tolist() for k in (
+    "followed", "median_guide_dist_m", "contact_events", "contact_events_robot_toward",
+    "reacquisitions", "reacquisitions_wrong")}
+check_spread("T-A2/frac_runs_followed", df_a2.followed)
+check_spread("T-A2/median_guide_dist_m", df_a2.median_guide_dist_m)
+for k in ("contact_events", "contact_events_robot_toward", "reacquisitions",
+          "reacquisitions_wrong"):
+    check_spread(f"T-A2/{k}_per_run", df_a2[k])
 record("T-A2", ta2)
 SUMMARY["T-A2 runs followed"] = ta2["runs_followed"]
 SUMMARY["T-A2 contacts (all)"] = ta2["contact_events_total"]
@@ -513,7 +636,8 @@ tf4 = {"cycles": len(sc_f4.log), "person_tracks": K.person_tracks(sc_f4),
        "end_x": float(end[0]), "end_y": float(end[1]),
        "end_dist_to_30_m10": float(np.hypot(end[0] - 30, end[1] + 10)),
        **K.pedestrian_coverage(sc_f4), "gif_kb": gif.stat().st_size / 1024}
-print({k: round(v, 3) if isinstance(v, float) else v for k, v in tf4.items()})
+print({k: round(v, 3) if isinstance(v, float) else v for k, v in tf4.items()
+       if not isinstance(v, list)})
 
 # %% [markdown]
 # The animation (every second cycle), `figures/T-F4_station.gif`:
@@ -521,8 +645,16 @@ print({k: round(v, 3) if isinstance(v, float) else v for k, v in tf4.items()})
 # ![station animation](../figures/T-F4_station.gif)
 
 # %% tags=["hide-input"]
-check("T-F4/frac_pedestrians_tracked", tf4["frac_pedestrians_tracked"])
+# one seeded run: over the pedestrians seen (and the pillar tracks) as units where the
+# number is a fraction (median) of them, exact where it is one count or position of the run
+classes = np.array(tf4["pedestrian_classes"])
+check_spread("T-F4/frac_pedestrians_tracked", classes != "untracked")
+check_spread("T-F4/frac_tracked_crossing", classes == "crossing")
+check_spread("T-F4/frac_tracked_parallel", classes == "parallel")
+check_spread("T-F4/pillar_drift_median_m", tf4["pillar_drift_m"])
 check("T-F4/person_tracks", tf4["person_tracks"])
+check("T-F4/cycles", tf4["cycles"])
+check("T-F4/end_dist_to_30_m10", tf4["end_dist_to_30_m10"])
 check("T-F4/gif_kb", tf4["gif_kb"])
 record("T-F4", tf4)
 SUMMARY["T-F4 pedestrians tracked (frac)"] = tf4["frac_pedestrians_tracked"]
@@ -564,7 +696,11 @@ tf3 = {"n_runs": len(tab_f3), "max_cycles": MAX_CYCLES,
 print(tf3)
 
 # %% tags=["hide-input"]
-check("T-F3/median_cycles_tracked", tf3["median_cycles_tracked"])
+# over the 5 seeds: tolerances from their spread (data/reference), and at least one
+# occlusion (the previous one-sided guard, tighter than the spread on that side)
+check_spread("T-F3/median_cycles_tracked", tab_f3.cycles_tracked)
+check_spread("T-F3/frac_occluded", tab_f3.cause == "occluded")
+check_spread("T-F3/frac_lost_other", ~tab_f3.cause.isin(["occluded", "not lost"]))
 check("T-F3/n_occluded", tf3["n_occluded"])
 record("T-F3", tf3)
 SUMMARY["T-F3 median cycles tracked"] = tf3["median_cycles_tracked"]
@@ -608,9 +744,19 @@ print(ta1)
 tab_a1
 
 # %% tags=["hide-input"]
+# over the runs (5 per scenario): tolerances from their spread (data/reference), and the
+# previous one-sided guards on the counts, tighter than the spread's value range
+blk, pas = tab_a1.query("scenario == 'blocker'"), tab_a1.query("scenario == 'passers'")
+ta1["per_run"] = {"blocker_detected": (blk.detections > 0).astype(float).tolist(),
+                  "blocker_gave_up": blk.gave_up.astype(float).tolist(),
+                  "false_alarms": tab_a1.false_alarms.astype(float).tolist(),
+                  "passers_in_area": pas.people_in_area.astype(float).tolist()}
+check_spread("T-A1/frac_blocker_runs_detected", blk.detections > 0)
+check_spread("T-A1/frac_blocker_runs_gave_up", blk.gave_up)
+check_spread("T-A1/false_alarms_per_run", tab_a1.false_alarms)
+check_spread("T-A1/passers_in_area_per_run", pas.people_in_area)
 check("T-A1/blocker_runs_detected", ta1["blocker_runs_detected"])
 check("T-A1/false_alarms_total", ta1["false_alarms_total"])
-check("T-A1/passers_in_area_total", ta1["passers_in_area_total"])
 record("T-A1", ta1)
 SUMMARY["T-A1 blocker runs detected (of 5)"] = ta1["blocker_runs_detected"]
 SUMMARY["T-A1 false alarms (10 runs)"] = ta1["false_alarms_total"]
@@ -653,8 +799,11 @@ tc3 = {"occlusion_hidden_cycles": occ["hidden_cycles"], "occlusion_track_ids": o
 print(tc3)
 
 # %% tags=["hide-input"]
+# scripted scenes, deterministic: exact checks
+check("T-C3/occlusion_hidden_cycles", tc3["occlusion_hidden_cycles"])
 check("T-C3/occlusion_track_ids", tc3["occlusion_track_ids"])
 check("T-C3/shift_wrong_flow", tc3["shift_wrong_flow"])
+check("T-C3/shift_wrong_greedy", tc3["shift_wrong_greedy"])
 check("T-C3/shift_wrong_flow_tight_gate", tc3["shift_wrong_flow_tight_gate"])
 check("T-C3/merge_min_tracks", tc3["merge_min_tracks"])
 hint_ok = tc3["merge_hint_cycles"] == [tc3["merge_first_merged_cycle"]]
