@@ -14,4 +14,7 @@ def wrap_angle(a):
     refused: an infinite angle has no direction).
     """
     a = as_array("angle", a)
-    return (a + np.pi) % (2.0 * np.pi) - np.pi
+    w = (a + np.pi) % (2.0 * np.pi) - np.pi
+    # just below -pi, a + pi rounds to a tiny negative number whose remainder rounds up to
+    # 2 pi, which would give +pi: map that back to -pi, the same direction
+    return np.where(w >= np.pi, w - 2.0 * np.pi, w)

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from repro.geometry import wrap_angle
@@ -31,6 +31,19 @@ def test_bad_argument_gives_one_clear_line(refuses, call, exc, match):
 
 @settings(max_examples=200, deadline=None)
 @given(st.floats(-1e6, 1e6))
+# the regimes random floats almost never hit: the ends of the range, odd multiples of pi, the
+# floats next to -pi and pi (just below -pi the remainder rounds up to 2 pi), and tiny values
+@example(-np.pi)
+@example(np.pi)
+@example(float(np.nextafter(-np.pi, -4.0)))
+@example(float(np.nextafter(np.pi, 4.0)))
+@example(float(np.nextafter(np.pi, 0.0)))
+@example(3 * np.pi)
+@example(-3 * np.pi)
+@example(-7 * np.pi)
+@example(2 * np.pi)
+@example(-5e-324)
+@example(0.0)
 def test_wrapped_angle_in_range_and_same_direction(a):
     w = float(wrap_angle(a))
     assert -np.pi <= w < np.pi
