@@ -35,7 +35,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from repro.plotting.common import draw_pose, draw_rays, draw_world, savefig
-from repro.reference import ROOT, check, record
+from repro.reference import ROOT, check, check_spread, record
 from repro.sensors import Camera, Laser, project_points
 from repro.world import load_world
 
@@ -302,18 +302,30 @@ from repro.plotting.crowd import plot_crowd_growth  # noqa: E402
 from repro.world.crowd import crowd_velocities, crowd_velocities_reference  # noqa: E402
 
 
-def steered_positions(steer, n_people=200, steps=40):
-    w = crowd_world(n_people, seed=5)
+def steered_positions(steer, make_world, steps=40):
+    w = make_world()
     segs = w.segments()
     for _ in range(steps):
         for p, v in zip(w.people, steer(w.people, segs, w.rng, w.dt), strict=True):
             p.body.velocity = (float(v[0]), float(v[1]))
         w.space.step(w.dt)
-    return np.array([p.body.position for p in w.people])
+    return np.array([p.body.position for p in w.people]), w
 
 
-crowd_arrays_identical = bool(np.array_equal(steered_positions(crowd_velocities),
-                                             steered_positions(crowd_velocities_reference)))
+# every branch of the array version: a 200-person hall (pairs, walls, speed cap), one person
+# alone (no pairs), and the station over 20 s (standing people, goals reached and renewed)
+crowd_cases = {"200-person hall, 40 steps": (lambda: crowd_world(200, seed=5), 40),
+               "1-person hall, 40 steps": (lambda: crowd_world(1, seed=5), 40),
+               "station, 400 steps": (lambda: load_world(WORLDS / "station.json", seed=7), 400)}
+crowd_same = {}
+for name, (make, steps) in crowd_cases.items():
+    (fast, w_fast), (ref, _) = (steered_positions(f, make, steps)
+                                for f in (crowd_velocities, crowd_velocities_reference))
+    crowd_same[name] = bool(np.array_equal(fast, ref))
+    print(f"{name}: arrays = reference bit for bit: {crowd_same[name]} "
+          f"({sum(p.standing for p in w_fast.people)} standing, "
+          f"{sum(p.goal_index > 0 for p in w_fast.people)} reached a goal)")
+crowd_arrays_identical = all(crowd_same.values())
 growth = growth_timings(min_time=0.05, reference_max=200)
 for n, tv, tr in zip(growth["n"], growth["vectorised"], growth["reference"], strict=True):
     print(f"{n:5d} people: arrays {tv * 1e3:7.2f} ms" + ("" if np.isnan(tr) else
@@ -338,13 +350,21 @@ summary = {
     "no_slip_mean_lateral_m": plain_mean_y,
     "crowd_arrays_identical": crowd_arrays_identical,
 }
+check("W-F2/scan_returns", summary["station_scan_returns"])
 check("W-F2/scan_mean_range_m", summary["station_scan_mean_range_m"])
 check("W-F3/corridor_mean_intensity", summary["corridor_render_mean_intensity"])
 check("W-F4/visible_map_points", summary["corridor_visible_map_points"])
 check("W-F5/same_seed_identical", float(summary["same_seed_identical"]))
 check("W-F5/other_seed_max_diff_m", summary["other_seed_max_diff_m"])
-check("W-F6/slip_mean_lateral_m", slip_mean_y)
-check("W-F6/no_slip_mean_lateral_m", plain_mean_y)
+# the seed-7 run is deterministic (bit-identical above), so any change to the crowd model,
+# its constants or the walls moves the mean distance walked per person
+check("W-F5/seed7_walked_m", float(np.linalg.norm(np.diff(run_a, axis=0), axis=2).sum(axis=0)
+                                   .mean()))
+check_spread("W-F6/slip_mean_lateral_m", ends["noise + slip to the right"][:, 1])
+check_spread("W-F6/no_slip_mean_lateral_m", ends["odometry noise"][:, 1])
+check_spread("W-F6/slip_mean_forward_m", ends["noise + slip to the right"][:, 0])
+check_spread("W-F6/outcome_mean_nodes", draws)
+check("W-F7/crowd_arrays_identical", float(crowd_arrays_identical))
 record("W", summary)
 
 # %% tags=["hide-input"]
