@@ -93,3 +93,32 @@ def test_one_sided_cloud_leaves_a_side_empty():
 def test_bad_input_is_one_clear_error(X, msg):
     with pytest.raises(ValueError, match=msg):
         promising_directions(X)
+
+
+# the regimes random clouds do not reach, each through the fast and the literal version:
+# every point on the optical axis (left half empty), a mirror-symmetric cloud, a symmetric
+# cloud with points on its axis (they count right), points behind the camera (dropped), and a
+# line across the view (leading eigenvector along x: the orientation rule's tie branch)
+_POSE = (2.0, 0.0, np.pi / 2)  # camera at (2, 0) looking along +y
+_REGIMES = {
+    "all on the axis": [(2.0, 1.0 + k, 0.3 * k) for k in range(5)],
+    "mirror symmetric": [(2.0 + s, 2.0 + k, 0.5) for s in (-1.0, 1.0) for k in range(4)],
+    "symmetric + on the axis": ([(2.0 + s, 2.0 + k, 0.5) for s in (-1.0, 1.0) for k in range(3)]
+                                + [(2.0, 3.0 + k, 1.0) for k in range(3)]),
+    "some behind": [(1.0, -2.0, 0.5), (3.0, -1.0, 0.5), (1.5, 2.0, 0.5), (3.0, 4.0, 1.5),
+                    (2.5, 1.0, 0.2)],
+    "line across the view": [(2.0 + k, 3.0, 0.5) for k in (-3.0, -1.0, 1.0, 3.0)],
+}
+
+
+@pytest.mark.parametrize("name", list(_REGIMES))
+def test_vectorised_equals_literal_in_every_regime(name):
+    pts = np.array(_REGIMES[name])
+    X, _ = walking_plane(pts, _POSE, 0.5)
+    fast = promising_directions(X).thetas
+    slow = np.array(directions_literal(pts, _POSE, 0.5))
+    np.testing.assert_allclose(fast, slow, atol=1e-8, equal_nan=True)
+    if name == "all on the axis":
+        assert np.isnan(fast[0]) and np.isfinite(fast[2])
+    if name == "some behind":
+        assert len(X) == 3
