@@ -63,7 +63,7 @@ from repro.experiments.krose import KroseConfig, analysis, scene, study
 from repro.plotting import krose as kplot
 from repro.plotting.common import savefig
 from repro.progress import progress
-from repro.reference import check, record
+from repro.reference import check, check_spread, record
 from repro.runner import scaled, trial_seeds
 
 plt.rcParams["figure.dpi"] = 80
@@ -263,7 +263,9 @@ print({f"var_q{q}": round(v, 3) for q, v in var.items()},
 
 # %% tags=["hide-input"]
 check("K-F1/n_train", n_train)
-check("K-F1/var_q5", var[5])
+check("K-F1/d", d_pix)
+for q in (1, 5, 10):
+    check(f"K-F1/var_q{q}", var[q])
 record("K-F1", {"n_train": n_train, "d": d_pix, "spacing": 0.5, "var_q1": var[1],
                 "var_q5": var[5], "var_q10": var[10]})
 
@@ -363,6 +365,9 @@ print({k: f"{v:.2e}" for k, v in m1.items()})
 # %% tags=["hide-input"]
 check("K-M1/max_rel_err_numerical", m1["max_rel_err_numerical"])
 check("K-M1/grad_rel_err", m1["grad_rel_err"])
+check("K-M1/literal_abs_diff", m1["literal_abs_diff"])
+check("K-M1/loo_risk_check", m1["loo_risk_check"])
+check("K-M1/risk_with_self", m1["risk_with_self"])
 record("K-M1", m1, digits=16)
 
 # %% [markdown]
@@ -397,6 +402,9 @@ f3 = {"h_best_q1": best[1], "h_best_q10": best[10], "h_used": [hs[q] for q in so
       "test_h_ratio_q5": float(tmed[5].idxmin() / best[5]), "h_min": min(cfg.h_grid),
       "h_max": max(cfg.h_grid), "loo_min_q5": float(piv[5].min())}
 check("K-F3/loo_min_q5", f3["loo_min_q5"])
+check("K-F3/h_used_q5", hs[5])
+check("K-F3/n_interior", f3["n_interior"])
+check("K-F3/min_end_ratio", f3["min_end_ratio"])
 record("K-F3", f3)
 
 # %% [markdown]
@@ -470,8 +478,10 @@ tol = {k: analysis.seed_tolerance(per_seed[(m, q)])
 print("3 standard errors over the runs:", {k: round(v, 4) for k, v in tol.items()})
 check("K-F2/loo_pca_q10", f2["loo_pca_q10"])
 check("K-F2/loo_sup_q5", f2["loo_sup_q5"])
-check("K-F2/test_pca_q10", f2["test_pca_q10"])
-check("K-F2/test_sup_q10", f2["test_sup_q10"])
+check("K-F2/loo_pca_q1", f2["loo_pca_q1"])
+check("K-F2/min_rel_gain_loo", f2["min_rel_gain_loo"])
+check_spread("K-F2/test_pca_q10", per_seed[("pca", 10)])
+check_spread("K-F2/test_sup_q10", per_seed[("supervised", 10)])
 record("K-F2", f2)
 
 # %% [markdown]
@@ -504,8 +514,8 @@ print("3 standard errors over the runs:",
       {m: round(analysis.seed_tolerance(per_run[m]), 3) for m in per_run})
 
 # %% tags=["hide-input"]
-check("K-M2/markov_err_pca", m2["markov_err_pca"])
-check("K-M2/markov_err_sup", m2["markov_err_sup"])
+check_spread("K-M2/markov_err_pca", per_run["pca"])
+check_spread("K-M2/markov_err_sup", per_run["supervised"])
 record("K-M2", m2)
 
 # %% [markdown]
@@ -533,6 +543,8 @@ print("3 standard errors of the median relative change over the runs:",
 # %% tags=["hide-input"]
 check("K-C1/median_rel_change_test", c1["median_rel_change_test"])
 check("K-C1/n_q_better", c1["n_q_better"])
+check("K-C1/n_q_better_train", c1["n_q_better_train"])
+check_spread("K-C1/frac_pairs_better", (per_seed["supervised"] < per_seed["pca"]).mean(axis=1))
 
 # %% [markdown]
 # ### Where does the training gain go? (diagnostic, beyond the paper)
