@@ -61,7 +61,7 @@ from repro.humanoid.evaluate import SIDES
 from repro.humanoid.localization import LOST_MIN_POINTS, PIXEL_SIGMA, observe
 from repro.plotting import humanoid as HP
 from repro.plotting.common import savefig
-from repro.reference import check, record
+from repro.reference import check, check_spread, record
 from repro.runner import scaled
 from repro.sensors import Camera
 
@@ -166,7 +166,9 @@ m1 = {"pos_err_noisefree_m": float(pnp.loc[pnp.sigma_px == 0, "pos_err_m"].max()
       "n_visible_start": int(pnp["n_visible"].iloc[0]), "n_trials": n_pnp,
       "sigma_px": PIXEL_SIGMA, "min_points": LOST_MIN_POINTS}
 check("H-M1/pos_err_noisefree_m", m1["pos_err_noisefree_m"])
-check("H-M1/median_pos_err_1px_m", m1["median_pos_err_1px_m"])
+check_spread("H-M1/median_pos_err_1px_m", pnp.loc[pnp.sigma_px == 1, "pos_err_m"])
+check_spread("H-M1/median_pos_err_4px_m", pnp.loc[pnp.sigma_px == 4, "pos_err_m"])
+check("H-M1/n_visible_start", m1["n_visible_start"])
 record("H-M1", m1)
 
 # %% [markdown]
@@ -315,6 +317,8 @@ f2["right_shift"] = int(sum(f2[f"s2_{s}_m"] < f2[f"s1_{s}_m"] and f2[f"s2_{s}_r"
 print(f2)
 for key in ("s1_start_l", "s1_start_m", "s1_start_r", "s2_start_m", "s2_start_r"):
     check(f"H-F2/{key}", f2[key])
+check("H-F2/clusters_hit", f2["clusters_hit"])
+check("H-F2/right_shift", f2["right_shift"])
 record("H-F2", f2)
 
 # %% [markdown]
@@ -410,6 +414,8 @@ print({k: round(v, 3) for k, v in f3.items()})
 check("H-F3/dist_e_peak", f3["dist_e_peak"])
 check("H-F3/dist_d_peak", f3["dist_d_peak"])
 check("H-F3/dist_crossing", f3["dist_crossing"])
+check("H-F3/p_at_d_peak_frac", f3["p_at_d_peak_frac"])
+check("H-F3/p_last_over_d_peak", f3["p_last_over_d_peak"])
 record("H-F3", f3)
 
 # %% [markdown]
@@ -489,6 +495,7 @@ tr.update({
 for key in ("t1_s1_l", "t1_s1_m", "t1_s1_r", "t1_s2_l", "t1_s2_m", "t1_s2_r"):
     check(f"H-T1/{key}", tr[key])
 check("H-T1/n_follow", tr["n_follow"])
+check("H-T1/n_recomputed", tr["n_recomputed"])
 record("H-T1", tr)
 
 # %% [markdown]
@@ -556,6 +563,7 @@ print(f4)
 
 # %% tags=["hide-input"]
 check("H-F4/n_views_d_gt1", f4["n_views_d_gt1"])
+check("H-F4/n_views", f4["n_views"])
 record("H-F4", f4)
 
 # %% [markdown]
@@ -664,6 +672,8 @@ print({k: (round(v, 5) if isinstance(v, float) else v) for k, v in wpg_res.items
 # %% tags=["hide-input"]
 check("H-WPG/min_zmp_margin_m", wpg_res["min_zmp_margin_m"])
 check("H-WPG/preview_settled_err_m", wpg_res["preview_settled_err_m"])
+check("H-WPG/a33", wpg_res["a33"])
+check("H-WPG/walk_m", wpg_res["walk_m"])
 record("H-WPG", wpg_res)
 
 # %% [markdown]
@@ -725,6 +735,14 @@ plt.show()
 
 # %% tags=["hide-input"]
 check("H-F1/n_walks", f1["n_walks"])
+check("H-F1/n_visible_start", f1["n_visible_start"])
+first8, lost_f1 = df_f1.iloc[:8], df_f1[~df_f1["localized"]]
+check_spread("H-F1/localized_first_share", first8["localized"])
+check_spread("H-F1/frac_localized", df_f1["localized"])
+check_spread("H-F1/lost_mean_first_m", first8[~first8["localized"]]["lost_distance_m"])
+check_spread("H-F1/lost_mean_m", lost_f1["lost_distance_m"])
+check_spread("H-F1/lateral_end_mean_m", df_f1["lateral_end_m"])
+check_spread("H-F1/yaw_end_mean_deg", df_f1["yaw_end_deg"])
 record("H-F1", f1)
 
 # %% [markdown]
@@ -775,6 +793,8 @@ f7 = {"pers_success": sum(v for k, v in ok.items() if k[1] == "persistent"),
 f7
 
 # %% tags=["hide-input"]
+check("H-F7/pers_success", f7["pers_success"])
+check("H-F7/cent_lost", f7["cent_lost"])
 record("H-F7", f7)
 
 # %% [markdown]
@@ -814,6 +834,12 @@ c1 = {"n_seeds": n_c1,
       "pers_switch_frac": float(df_c1[(df_c1["controller"] == "persistent") & df_c1["lost"]]
                                 ["switch_before_loss"].mean())}
 check("H-C1/n_seeds", c1["n_seeds"])
+for (task, ctl), d in df_c1.groupby(["task", "controller"]):
+    pre = "pers" if ctl == "persistent" else "cent"
+    check_spread(f"H-C1/{pre}_success_{task}", d["success"])
+    check_spread(f"H-C1/{pre}_lost_{task}", d["lost"])
+check_spread("H-C1/cent_lost_dist_m",
+             df_c1[(df_c1["controller"] == "centroid") & df_c1["lost"]]["net_m"])
 record("H-C1", c1)
 c1
 
