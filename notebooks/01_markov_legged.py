@@ -81,7 +81,7 @@ from repro.experiments.martin_truth import (
 )
 from repro.plotting import martin as MP
 from repro.plotting.common import savefig
-from repro.reference import check, record
+from repro.reference import check, check_spread, record
 from repro.runner import run_trials, scaled
 from repro.sensors.detectors_martin import (
     detect_ceiling_lights,
@@ -203,6 +203,8 @@ record("M-F2", {"n_nodes": tm.n_nodes, "n_states": tm.n_states,
 # %% tags=["hide-input"]
 check("M-F2/n_nodes", tm.n_nodes)
 check("M-F2/n_states", tm.n_states)  # configuration sanity check: 4 states per node
+check("M-F2/n_probes", probe["n_probes"])
+check("M-F2/n_probes_disagree", probe["n_probes"] - probe["n_agree"])
 
 # %% [markdown]
 # ## M-T1 · Table 1: action uncertainty as the transition matrix $p(s'|s,a)$
@@ -377,8 +379,10 @@ g = {k: labelled[k][corr] for k in ("lights_in_view", "lights_resolved", "doors_
 f56 = {"n_renders": int(corr.sum()), "fig5_lights": n_l, "fig5_doors": n_d,
        "fig5_lights_in_view": gl5.in_view, "fig5_lights_resolved": gl5.resolved,
        "fig5_doors_in_view": gd5.in_view, "fig5_doors_resolved": gd5.resolved}
+in_band = {}  # per render: in the band, in the band widened by one (for the checks)
 for kind, det in (("light", det_l), ("door", det_d)):
     lo, hi = g[f"{kind}s_resolved"], g[f"{kind}s_in_view"]
+    in_band[kind] = ((lo <= det) & (det <= hi), (lo - 1 <= det) & (det <= hi + 1))
     f56[f"{kind}_in_band"] = float(np.mean((lo <= det) & (det <= hi)))
     f56[f"{kind}_in_band1"] = float(np.mean((lo - 1 <= det) & (det <= hi + 1)))
     f56[f"{kind}_over"] = float(np.mean(det > hi))
@@ -397,9 +401,12 @@ record("M-F5_F6", f56)
 # %% tags=["hide-input"]
 check("M-F5/lights_west_end", n_l)
 check("M-F5/doors_west_end", n_d)
-check("M-F5/light_in_band", f56["light_in_band"])
-check("M-F5/door_in_band", f56["door_in_band"])
+for kind in ("light", "door"):
+    check_spread(f"M-F5/{kind}_in_band", in_band[kind][0])
+    check_spread(f"M-F5/{kind}_in_band1", in_band[kind][1])
 check("M-SM/landmark_agreement", land_acc)
+check("M-SM/max_column_sum_error", col_err)
+check("M-SM/min_probability", p_min)
 cfg_loc = replace(cfg, sensor_tables=tuple(model.tables))
 
 # %% [markdown]
@@ -438,8 +445,8 @@ record("M-C1", {"accuracy_mean": c1["accuracy"].mean(), "accuracy_std": c1["accu
                 "n_skipped": int(c1["n_skipped"].sum())})
 
 # %% tags=["hide-input"]
-check("M-C1/accuracy_mean", c1["accuracy"].mean())
-check("M-C1/recall_mean", c1["recall"].mean())
+for col in ("accuracy", "recall", "n_same_node", "n_skipped"):
+    check_spread(f"M-C1/{col}_mean", c1[col])
 
 # %% [markdown]
 # ## M-F7 · Correct (blue circles) and wrong (red boxes) state changes
@@ -463,6 +470,8 @@ record("M-F7", {"typ_trial": int(c1.loc[i_typ, "trial"]), "typ_correct": n_ok,
 
 # %% tags=["hide-input"]
 check("M-F7/typical_accuracy", stops["correct"].mean())
+check("M-F7/typ_correct", n_ok)
+check("M-F7/typ_wrong", n_bad)
 
 # %% [markdown]
 # ## M-F9/F10 · Unknown initial position: error and entropy per step
@@ -515,12 +524,23 @@ summary["M-F9 lost episode length (mean)"] = round(su["lost_mean"], 3)
 summary["M-F9 error-0 rate steps 20-40"] = round(su["late_error0"], 3)
 
 # %% tags=["hide-input"]
-check("M-F9/entropy_step0", su["entropy_step0"])
-check("M-F9/entropy_step2", su["entropy_step2"])
-check("M-F9/states90_step2", n90_2)
-check("M-F9/convergence_step_median", su["convergence_median"])
-check("M-F9/lost_episode_mean", su["lost_mean"])
-check("M-F9/late_error0_rate", su["late_error0"])
+def run_units(df, stats):
+    """Per-seed values behind the summary statistics of an unknown-start run ``df``."""
+    at = {k: df[df["step"] == k].set_index("trial") for k in (0, 2)}
+    lost = MM.lost_after_convergence(df, stats["conv"])
+    return {"entropy_step0": at[0]["entropy"], "entropy_step2": at[2]["entropy"],
+            "states90_step2": at[2]["n_states_90"],
+            "convergence_step_median": stats["conv"].dropna(),
+            "converged_fraction": np.isfinite(stats["conv"]),
+            "lost_steps_per_seed": [sum(v) for v in lost.values()],
+            "lost_episodes_per_seed": [len(v) for v in lost.values()],
+            "late_error0_rate": df[df["step"] >= 20].groupby("trial")["error"]
+            .apply(lambda e: float((e == 0).mean()))}
+
+
+units_u = run_units(unk, su)
+for name, v in units_u.items():
+    check_spread(f"M-F9/{name}", v)
 
 # %% [markdown]
 # ### Which sensation breaks the symmetry? (ablation, beyond the paper)
@@ -554,7 +574,9 @@ summary["M-F9 landmarks only: convergence (median)"] = sa["convergence_median"]
 summary["M-F9 landmarks only: exp(H) at step 2"] = round(sa["exp_entropy_step2"], 2)
 
 # %% tags=["hide-input"]
-check("M-F9/ablation_convergence_median", sa["convergence_median"])
+units_a = run_units(abl, sa)
+for name in ("convergence_step_median", "converged_fraction", "entropy_step2"):
+    check_spread(f"M-F9/ablation_{name}", units_a[name])
 
 # %% [markdown]
 # ### The filter's action model is wrong (ablation, beyond the paper)
@@ -620,8 +642,10 @@ record("M-F9_F10", {
     **{f"mm_{k}": smm[k] for k in smm if k != "conv"}})
 
 # %% tags=["hide-input"]
-check("M-F9/slip_late_error0_rate", smm["late_error0"])
-check("M-F9/slip_entropy_step2", smm["entropy_step2"])
+units_mm = run_units(unk_mm, smm)
+for name in ("late_error0_rate", "entropy_step2", "convergence_step_median",
+             "converged_fraction"):
+    check_spread(f"M-F9/slip_{name}", units_mm[name])
 
 # %% [markdown]
 # ## M-F12/F13 · Known initial position
@@ -679,9 +703,25 @@ record("M-F12_F13", {
                                    "late_error0_known", "same_mode_late", "max_episode")}})
 
 # %% tags=["hide-input"]
-check("M-F12/error0_step0", sk["error0_step0_known"])
-check("M-F12/late_error0_rate", sk["late_error0_known"])
-check("M-F12/same_mode_late", sk["same_mode_late"])
+def known_units(kno_df, unk_df):
+    """Per-seed values behind the known-start statistics (paired walks, as known_start_stats)."""
+    late_k, late_u = kno_df[kno_df["step"] >= 20], unk_df[unk_df["step"] >= 20]
+    rec = {t: MM.recovery(MM.loss_episodes(e.to_numpy()), K_RECOVER, MIN_LOST)
+           for t, e in kno_df.groupby("trial")["error"]}
+    return {"error0_step0": kno_df[kno_df["step"] == 0]["error"].to_numpy() == 0,
+            "late_error0_rate": late_k.groupby("trial")["error"]
+            .apply(lambda e: float((e == 0).mean())),
+            "same_mode_late": pd.Series(late_k["mode_state"].to_numpy()
+                                        == late_u["mode_state"].to_numpy())
+            .groupby(late_k["trial"].to_numpy()).mean(),
+            "recovered_per_seed": [r["n_recovered"] for r in rec.values()],
+            "decided_per_seed": [r["n_decided"] for r in rec.values()]}
+
+
+for name, v in known_units(kno, unk).items():
+    check_spread(f"M-F12/{name}", v)
+for name in ("recovered_per_seed", "decided_per_seed"):
+    check_spread(f"M-F12/slip_{name}", known_units(kno_mm, unk_mm)[name])
 
 # %% [markdown]
 # ## Reproduction table

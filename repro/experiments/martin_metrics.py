@@ -101,6 +101,13 @@ def closest_to_median(values) -> int:
     return int(np.nanargmin(d))
 
 
+def lost_after_convergence(df, conv) -> dict:
+    """Per trial of ``df`` that converges (``conv``: its convergence step, NaN if never), the
+    lengths of its lost episodes from the convergence step on."""
+    return {t: lost_episodes(e.to_numpy(), int(conv[t]))
+            for t, e in df.groupby("trial")["error"] if np.isfinite(conv[t])}
+
+
 def unknown_start_stats(df, n_states: int) -> dict:
     """M-F9/F10 numbers of the unknown-start runs in ``df`` (columns trial, step, error,
     entropy): per-seed convergence step (``conv``, a Series), its median and the fraction of
@@ -109,8 +116,7 @@ def unknown_start_stats(df, n_states: int) -> dict:
     convergence, and the share of steps >= 20 with error 0.
     """
     conv = df.groupby("trial")["error"].apply(lambda e: convergence_step(e.to_numpy()))
-    lost = [n for t, e in df.groupby("trial")["error"] if np.isfinite(conv[t])
-            for n in lost_episodes(e.to_numpy(), int(conv[t]))]
+    lost = [n for ep in lost_after_convergence(df, conv).values() for n in ep]
     h = df.groupby("step")["entropy"].median()
     return {"conv": conv, "entropy_step0": float(h[0]), "entropy_step2": float(h[2]),
             "exp_entropy_step2": float(np.exp(h[2] * np.log(n_states))),
