@@ -743,6 +743,14 @@ check_spread("H-F1/lost_mean_first_m", first8[~first8["localized"]]["lost_distan
 check_spread("H-F1/lost_mean_m", lost_f1["lost_distance_m"])
 check_spread("H-F1/lateral_end_mean_m", df_f1["lateral_end_m"])
 check_spread("H-F1/yaw_end_mean_deg", df_f1["yaw_end_deg"])
+# the same walk with the slip at its mean (no spread): a deterministic drift, so a changed
+# slippage or walking constant shows even where the spread over 24 walks would hide it
+mean_slip = HW.walk_config(slippage=type(f1_cfg.slippage)(
+    mu_theta=f1_cfg.slippage.mu_theta, sigma_theta=0.0, mu_side=f1_cfg.slippage.mu_side,
+    sigma_side=0.0))
+walk_mean_slip = HW.open_loop_trial(mean_slip, 0)
+check("H-F1/mean_slip_yaw_end_deg", walk_mean_slip["yaw_end_deg"])
+check("H-F1/mean_slip_lateral_end_m", walk_mean_slip["lateral_end_m"])
 record("H-F1", f1)
 
 # %% [markdown]
