@@ -472,6 +472,9 @@ record("M-F7", {"typ_trial": int(c1.loc[i_typ, "trial"]), "typ_correct": n_ok,
 check("M-F7/typical_accuracy", stops["correct"].mean())
 check("M-F7/typ_correct", n_ok)
 check("M-F7/typ_wrong", n_bad)
+# the walk is one seeded simulation: its ground-truth path is deterministic, so a changed
+# motion, slip or centring constant moves it even when the stop counts stay the same
+check("M-F7/path_mean_abs_dy_m", float(np.abs(np.diff(np.asarray(walk["path"])[:, 1])).mean()))
 
 # %% [markdown]
 # ## M-F9/F10 · Unknown initial position: error and entropy per step
