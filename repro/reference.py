@@ -202,6 +202,14 @@ def _statistic(values: Any, statistic: str) -> tuple[np.ndarray, float]:
     return v, float(_STATISTICS[statistic](v))
 
 
+def _ceil2(x: float) -> float:
+    """``x`` rounded *up* to two significant digits, so a tolerance never drops below its floor."""
+    if x <= 0:
+        return 0.0
+    step = 10.0 ** (math.floor(math.log10(x)) - 1)
+    return float(f"{math.ceil(round(x / step, 9)) * step:.2g}")
+
+
 def spread_tolerance(values: Any, statistic: str = "mean", *, resolution: float = 0.0,
                      n_boot: int = 2000, seed: int = 0) -> dict:
     """A reference entry whose tolerance comes from the spread of ``values`` over seeds.
@@ -222,7 +230,7 @@ def spread_tolerance(values: Any, statistic: str = "mean", *, resolution: float 
     boots = _STATISTICS[statistic](v[rng.integers(0, v.size, (n_boot, v.size))], axis=1)
     se = float(np.std(boots, ddof=1))
     tol = max(SPREAD_K * se, float(resolution))
-    return {"expected": round(stat, 6), "abs_tol": float(f"{tol:.2g}") if tol else 0.0,
+    return {"expected": round(stat, 6), "abs_tol": _ceil2(tol),
             "spread": {"statistic": statistic, "n": int(v.size), "se": round(se, 6),
                        "k": SPREAD_K, "resolution": float(resolution)}}
 

@@ -102,7 +102,7 @@ def test_spread_tolerance_is_three_bootstrap_standard_errors():
     e = spread_tolerance(v)
     # the bootstrap SE of a mean is close to sd / sqrt(n)
     assert abs(e["spread"]["se"] - v.std(ddof=1) / np.sqrt(40)) < 0.05
-    assert e["abs_tol"] == float(f"{SPREAD_K * e['spread']['se']:.2g}")
+    assert SPREAD_K * e["spread"]["se"] <= e["abs_tol"] <= 1.1 * SPREAD_K * e["spread"]["se"]
     assert e["expected"] == round(float(v.mean()), 6)
 
 
@@ -164,3 +164,9 @@ def test_check_spread_under_repro_scale_compares_two_estimates(monkeypatch):
         check_spread("X-1/stat", more * 10, references=refs)
     with pytest.raises(ReferenceCheckError, match="expected 20 values"):
         check_spread("X-1/stat", more[:40], references=refs)
+
+
+def test_spread_tolerance_rounds_up_so_one_unit_of_resolution_passes():
+    from repro.reference import spread_tolerance
+    e = spread_tolerance([1.0] * 8, resolution=1 / 8)
+    assert e["abs_tol"] == 0.13  # not 0.12, which would fail a change of one run in eight
