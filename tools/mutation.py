@@ -9,6 +9,11 @@ mutate only ``repro/<module>/`` and to run only the module's mirrored tests
 * the counts per verdict (killed, survived, timeout, no tests, ...),
 * the score ``(killed + timeout) / (every mutant that was run)``,
 * every surviving mutant with its diff (``mutmut show``),
+* the survivors judged equivalent by hand (``equivalent``: name -> one-line reason, read from
+  ``tools/mutation_equivalent.json``, where each entry also keeps the mutant's diff: an entry
+  whose diff no longer matches the survivor of that name (the source changed and mutmut
+  renumbered) is not applied and is listed under ``equivalent_stale``), and the score with
+  them left out (``score_without_equivalent``),
 
 in ``results/mutation.json`` (through :func:`repro.paths.results_dir`). The file is rewritten
 atomically (temporary file + rename) and merged with the modules already in it, so modules can
@@ -17,7 +22,12 @@ be run one at a time::
     python tools/mutation.py tracking
     python tools/mutation.py estimation active --max-children 2
 
-The work tree is never modified: mutmut writes only inside the scratch directory. Not part of
+After every module the table of scores between the ``<!-- mutation:start -->`` and
+``<!-- mutation:end -->`` markers of README.md is rewritten from the JSON
+(:func:`readme_table`; ``--readme`` rewrites it without running anything).
+
+Apart from README.md and the JSON, the work tree is never modified: mutmut writes only inside
+the scratch directory. Not part of
 CI (a full run takes tens of minutes); not imported by the package.
 """
 
@@ -55,6 +65,10 @@ STATUS = {1: "killed", 3: "killed", 0: "survived", 5: "no tests", 33: "no tests"
           24: "timeout", -24: "timeout", 152: "timeout", 255: "timeout", -11: "segfault",
           -9: "segfault", None: "not checked", 2: "interrupted"}
 COPIED = ("repro", "tests", "data")
+#: hand-judged equivalent survivors, per module: {name: {"reason": ..., "diff": ...}}
+EQUIVALENT_FILE = ROOT / "tools" / "mutation_equivalent.json"
+README = ROOT / "README.md"
+README_MARKERS = ("<!-- mutation:start -->", "<!-- mutation:end -->")
 
 
 def _toml_list(items) -> str:
@@ -181,6 +195,71 @@ def run_module(module: str, tests: list[str], max_children: int,
     }
 
 
+def load_equivalent(path: Path = EQUIVALENT_FILE) -> dict[str, dict]:
+    """The hand-written list of equivalent mutants per module (empty if there is none)."""
+    if not path.exists():
+        return {}
+    data = json.loads(path.read_text())
+    for module, entries in data.items():
+        for name, e in entries.items():
+            if not (isinstance(e, dict) and e.get("reason") and "diff" in e):
+                raise SystemExit(f"{path.name}: {module} {name}: needs a reason and a diff")
+    return data
+
+
+def apply_equivalent(entry: dict, judged: dict[str, dict]) -> dict:
+    """Add ``equivalent``, ``equivalent_stale`` and ``score_without_equivalent`` to ``entry``.
+
+    A judgement applies only to a current survivor with the same diff; the score without the
+    equivalent mutants leaves them out of the mutants that were run.
+    """
+    survived = entry["survived"]
+    eq = {n: e["reason"] for n, e in sorted(judged.items())
+          if n in survived and survived[n] == e["diff"]}
+    entry = dict(entry, equivalent=eq,
+                 equivalent_stale=sorted(set(judged) - set(eq)))
+    counts = Counter(entry["counts"])
+    run = sum(c for v, c in counts.items() if v not in ("not checked", "skipped", "no tests"))
+    killed = counts["killed"] + counts["timeout"]
+    entry["score_without_equivalent"] = (round(killed / (run - len(eq)), 4)
+                                         if run > len(eq) else None)
+    return entry
+
+
+def _pct(x) -> str:
+    return "n/a" if x is None else f"{100 * x:.1f}%"
+
+
+def readme_table(data: dict) -> str:
+    """Markdown table of the scores per module in ``data`` (results/mutation.json)."""
+    rows = ["| module | mutants | killed | survived | no tests | timeout | equivalent | score "
+            "| score without equivalent | seconds (last run) |", "|---" * 10 + "|"]
+    for m in MODULES:
+        e = data.get("modules", {}).get(m)
+        if e is None:
+            rows.append(f"| repro/{m} | not yet run |  |  |  |  |  |  |  |  |")
+            continue
+        c = e["counts"]
+        rows.append(f"| {e['module']} | {e['mutants']} | {c.get('killed', 0)} | "
+                    f"{c.get('survived', 0)} | {c.get('no tests', 0)} | {c.get('timeout', 0)} | "
+                    f"{len(e.get('equivalent', {}))} | {_pct(e['score'])} | "
+                    f"{_pct(e.get('score_without_equivalent', e['score']))} | {e['seconds']} |")
+    return "\n".join(rows) + "\n"
+
+
+def write_readme(data: dict, readme: Path = README) -> None:
+    """Rewrite the table between :data:`README_MARKERS` in README.md."""
+    text = readme.read_text()
+    start, end = README_MARKERS
+    if start not in text or end not in text:
+        raise SystemExit(f"{readme}: no {start} ... {end} markers to write the table between")
+    head, rest = text.split(start, 1)
+    _, tail = rest.split(end, 1)
+    tmp = readme.with_suffix(".md.tmp")
+    tmp.write_text(head + start + "\n" + readme_table(data) + end + tail)
+    tmp.replace(readme)
+
+
 def write_atomic(path: Path, data: dict) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
@@ -203,11 +282,23 @@ def main(argv=None) -> int:
                     help="run only the survivors of the last run (same source code required)")
     ap.add_argument("--out", type=Path, default=None,
                     help="output file (default: results/mutation.json)")
+    ap.add_argument("--readme", action="store_true",
+                    help="only re-apply tools/mutation_equivalent.json to the JSON and rewrite "
+                         "the README table from it (runs no mutants)")
     args = ap.parse_args(argv)
     bad = [m for m in args.modules if m not in MODULES]
     if bad:
         ap.error(f"modules: unknown {bad}; choose from {sorted(MODULES)}")
     out = args.out or results_dir() / "mutation.json"
+    judged = load_equivalent()
+    if args.readme:
+        data = json.loads(out.read_text())
+        for m, entry in data.get("modules", {}).items():
+            data["modules"][m] = apply_equivalent(entry, judged.get(m, {}))
+        write_atomic(out, data)
+        if args.out is None:
+            write_readme(data)
+        return 0
     for m in args.modules:
         print(f"== mutation testing repro/{m} against {' '.join(MODULES[m])}", flush=True)
         previous = None
@@ -216,14 +307,19 @@ def main(argv=None) -> int:
             previous = old.get(m)
             if previous is None or previous.get("source_sha256") not in (None, source_digest(m)):
                 raise SystemExit(f"--recheck: no earlier run of repro/{m} on this source")
-        entry = run_module(m, MODULES[m], args.max_children, previous)
+        entry = apply_equivalent(run_module(m, MODULES[m], args.max_children, previous),
+                                 judged.get(m, {}))
         # re-read just before writing: other modules may have been written meanwhile
         data = json.loads(out.read_text()) if out.exists() else {}
         data.setdefault("modules", {})[m] = entry
         data["tool"] = "mutmut " + _mutmut_version()
         write_atomic(out, data)  # after every module, so an interrupted run keeps its results
-        print(f"   {entry['mutants']} mutants, score {entry['score']}, "
-              f"{len(entry['survived'])} survived ({entry['seconds']} s)", flush=True)
+        if args.out is None:
+            write_readme(data)
+        print(f"   {entry['mutants']} mutants, score {entry['score']} "
+              f"({entry['score_without_equivalent']} without {len(entry['equivalent'])} "
+              f"equivalent), {len(entry['survived'])} survived ({entry['seconds']} s)",
+              flush=True)
     return 0
 
 

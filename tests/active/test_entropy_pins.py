@@ -143,3 +143,130 @@ def test_dense_path_with_underflow_uses_0_log_0(monkeypatch):
     spy = _Spy(monkeypatch)
     h = _check(model, x, w, shifts)
     assert "_glogg_dense" in spy.calls and np.all(np.isfinite(h))
+
+
+# ------------------------------------------------------------- thresholds and argument checks
+def test_trigger_is_strictly_above_the_threshold():
+    """End of sec. IV-B: action selection runs when the variance *exceeds* the threshold."""
+    x = np.array([[0.0, 0.0, 0.0], [2.0, 0.0, 1.0]])
+    w = np.array([0.5, 0.5])
+    assert ent.particle_spread(x, w) == 1.0  # exactly: mean (1, 0), both 1 m away
+    assert not ent.should_trigger(x, w, 1.0)
+    assert ent.should_trigger(x, w, np.nextafter(1.0, 0.0))
+
+
+def test_split_particle_with_one_copy_is_the_identity_and_bad_input_raises():
+    x = np.array([[0.0, 1.0, 0.5], [1.0, 2.0, -0.5]])
+    w = np.array([0.25, 0.75])
+    xd, wd = ent.split_particle(x, w, 1, 1)
+    np.testing.assert_array_equal(xd, x)
+    np.testing.assert_array_equal(wd, w)
+    xd, wd = ent.split_particle(x, w, 1, 3)
+    np.testing.assert_array_equal(xd, np.vstack([x, x[1], x[1]]))
+    np.testing.assert_allclose(wd, [0.25, 0.25, 0.25, 0.25])
+    with pytest.raises(ValueError, match=r"^particles \(I, D\) and weights \(I,\) expected"):
+        ent.split_particle(x, w[:1], 0, 2)
+    with pytest.raises(ValueError, match=r"^particles \(I, D\) and weights \(I,\) expected"):
+        ent.split_particle(x[0], w[:1], 0, 2)
+    with pytest.raises(ValueError, match=r"^k must be >= 1 copies, got 0"):
+        ent.split_particle(x, w, 0, 0)
+    with pytest.raises(ValueError, match=r"^particle index i must be in \[0, 2\), got 2"):
+        ent.split_particle(x, w, 2, 2)
+    with pytest.raises(ValueError, match=r"^particle index i must be in \[0, 2\), got -1"):
+        ent.split_particle(x, w, -1, 2)
+
+
+def test_duplication_change_with_unnormalised_weights_is_log_k_times_g():
+    """H_dup - H = log(k) pi_i sum_{y in Y_u} p(y | x_i(u)) with pi_i = w_i / sum w."""
+    model, ori = _grid_model()
+    x = np.array([[0.8, 0.1, 0.2], [0.1, 0.7, -1.0], [1.4, 0.2, 2.9]])
+    w = np.array([2.0, 1.0, 5.0])  # sum 8: pi = w / 8
+    shifts = np.zeros((3, 3))
+    shifts[:, 2] = [0.0, ori[1] - ori[0], np.pi - 0.1]  # the last one wraps
+    got = ent.duplication_change(model, x, w, shifts, 0, 3)
+    for u in range(3):
+        xs = x + shifts[u]
+        xs[:, 2] = (xs[:, 2] + np.pi) % (2 * np.pi) - np.pi
+        ys = set()
+        for p in xs:
+            diff = p - model.sensor.poses
+            diff[:, 2] = (diff[:, 2] + np.pi) % (2 * np.pi) - np.pi
+            ys.add(int(np.argmin(((diff / model.snap_scale) ** 2).sum(1))))
+        g = sum(float(model.sensor.likelihood(model.sensor.features[y], xs[:1])[0]) for y in ys)
+        assert got[u] == pytest.approx(math.log(3) * (2.0 / 8.0) * g, rel=1e-12)
+    xd, wd = ent.split_particle(x, w, 0, 3)
+    np.testing.assert_allclose(entropy_fig1_literal(model, xd, wd, shifts)
+                               - entropy_fig1_literal(model, x, w, shifts), got, rtol=1e-9)
+    assert np.all(ent.duplication_change(model, x, w, shifts, 0, 1) == 0.0)
+
+
+def test_entropy_merged_uses_the_evaluation_it_is_given_and_entropy_fast_by_default():
+    model, ori = _grid_model()
+    x = np.array([[0.8, 0.1, 0.2], [0.8, 0.1, 0.2], [0.1, 0.7, -1.0]])
+    w = np.array([1.0, 1.0, 2.0])
+    shifts = np.zeros((2, 3))
+    shifts[1, 2] = ori[1] - ori[0]
+    seen = []
+
+    def spy(m, xm, wm, s):
+        seen.append((xm.copy(), wm.copy()))
+        return np.full(len(s), 7.0)
+
+    np.testing.assert_array_equal(ent.entropy_merged(model, x, w, shifts, evaluate=spy), 7.0)
+    (xm, wm), = seen
+    np.testing.assert_array_equal(xm, x[[0, 2]])
+    np.testing.assert_allclose(wm, [0.5, 0.5])
+    np.testing.assert_allclose(ent.entropy_merged(model, x, w, shifts),
+                               entropy_fast(model, x[[0, 2]], [0.5, 0.5], shifts), rtol=1e-12)
+
+
+@pytest.mark.parametrize("spread,n_part,path", [(False, 7, "_glogg_sparse"),
+                                                (True, 121, "_glogg_dense")])
+def test_small_blocks_give_the_same_entropy(monkeypatch, spread, n_part, path):
+    """The block sizes only change how the work is cut: with blocks of a few particles or
+    rows (sizes that do not divide the counts) both paths still equal Fig. 1."""
+    model, x, w, shifts = _case(5, n_part, spread, now=1)
+    n, no = model.sensor.n_train, len(model.grid_orientations)
+    monkeypatch.setattr(ent, "_BLOCK", 3 * n_part)  # sparse: 16 rows per block at least
+    monkeypatch.setattr(ent, "_DENSE_BLOCK", 5 * len(shifts) * n)  # dense: 5 particles
+    monkeypatch.setattr(ent, "_V_BLOCK", 11 * no * n + 7)  # dense: V for 11 particles
+    spy = _Spy(monkeypatch)
+    _check(model, x, w, shifts)
+    assert set(spy.calls) == {path}
+
+
+@pytest.mark.parametrize("translate", [False, True])
+def test_anisotropic_pose_sigma_on_a_grid(translate):
+    """phi is a product of per-dimension normals: sigma_x != sigma_y must not be mixed up on
+    the grid factorisation (position factor of every position shift)."""
+    rng = np.random.default_rng(11)
+    pos = np.array([(0.5 * i, 0.9 * k) for k in range(2) for i in range(4)])
+    ori = np.linspace(-np.pi, np.pi, 5, endpoint=False)
+    poses = np.column_stack([np.repeat(pos, 5, 0), np.tile(ori, len(pos))])
+    sen = NearestNeighbourSensorModel.fit(rng.normal(size=(len(poses), 3)), poses, 3,
+                                          pose_sigma=[0.2, 0.6, 0.35],
+                                          periodic=[False, False, True])
+    model = EntropyModel.build(sen, [0.5, 0.9, ori[1] - ori[0]])
+    assert model.is_grid
+    x = np.column_stack([rng.uniform(-0.2, 1.7, 9), rng.uniform(-0.2, 1.1, 9),
+                         rng.uniform(-np.pi, np.pi, 9)])
+    w = rng.random(9) + 0.1
+    shifts = np.zeros((5, 3))
+    shifts[:, 2] = ori - ori[2]
+    if translate:
+        shifts[:, :2] = [[0.0, 0.0], [0.3, 0.0], [0.0, 0.4], [0.3, 0.0], [-0.2, 0.1]]
+    _check(model, x, w, shifts)
+
+
+def test_grid_plans_are_cached_per_shift_set_and_the_cache_is_bounded():
+    model, ori = _grid_model()
+    shifts = np.zeros((3, 3))
+    shifts[:, 2] = ori[:3]
+    plan = ent._grid_plan(model, shifts)
+    assert ent._grid_plan(model, shifts.copy()) is plan  # same shifts: the cached plan
+    for k in range(70):
+        s = shifts.copy()
+        s[0, 2] += 1e-3 * (k + 1)
+        ent._grid_plan(model, s)
+        assert 1 <= len(model._plans) <= 64
+    assert ent._grid_plan(model, shifts) is not plan  # evicted when the cache was cleared

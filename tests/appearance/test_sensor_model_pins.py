@@ -98,3 +98,23 @@ def test_kth_rule_is_the_median_distance_for_an_even_number_of_images():
     y, x = _data(n=6)
     m = NearestNeighbourSensorModel.fit(y, x, 6, 0.5, bandwidth_rule="kth")
     assert m.feature_bandwidth == pytest.approx(_kth_distance_median(y, 5), rel=1e-9)
+
+
+def test_sample_draws_a_component_by_lambda_then_gaussian_noise_and_wraps():
+    """Re-initialisation draws (sec. III-C): component j with probability lambda_j(y), then
+    x = x_j(y) + N(0, diag(sigma^2)), angles wrapped; one choice, then one normal block."""
+    y, x = _data(2)
+    sig = np.array([0.3, 0.2, 1.5])
+    m = NearestNeighbourSensorModel.fit(y, x, 4, sig, periodic=[False, False, True],
+                                        feature_bandwidth=1.0)
+    obs = y[3] + 0.1
+    got = m.sample(obs, 200, np.random.default_rng(7))
+    idx, lam = m.neighbours(obs)
+    rng = np.random.default_rng(7)
+    comp = rng.choice(4, size=200, p=lam)
+    expect = x[idx[comp]] + rng.normal(size=(200, 3)) * sig
+    expect[:, 2] = (expect[:, 2] + np.pi) % (2 * np.pi) - np.pi
+    np.testing.assert_allclose(got, expect, rtol=0, atol=1e-12)
+    assert got.shape == (200, 3) and np.all(np.abs(got[:, 2]) <= np.pi)
+    flat = NearestNeighbourSensorModel.fit(y, x[:, :2], 2, 0.1)
+    assert flat.sample(obs, 3, np.random.default_rng(0)).shape == (3, 2)
