@@ -22,6 +22,15 @@ be run one at a time::
     python tools/mutation.py tracking
     python tools/mutation.py estimation active --max-children 2
 
+A full run of a module can take an hour on a loaded machine.  ``--budget SECONDS`` stops it
+and records the verdicts so far (the rest "not checked", the entry ``partial``); ``--harvest
+DIR`` records those of an interrupted run from its scratch directory.  After tests are added,
+``--recheck`` runs only the survivors again, and ``--recheck --only-tests FILES`` runs them
+against the added test files only (a survivor passed every other test already); survivors
+judged equivalent are not run again (they stay survived, which can only understate the score)::
+
+    python tools/mutation.py active --recheck --only-tests tests/active/test_entropy_pins.py
+
 After every module the table of scores between the ``<!-- mutation:start -->`` and
 ``<!-- mutation:end -->`` markers of README.md is rewritten from the JSON
 (:func:`readme_table`; ``--readme`` rewrites it without running anything).
@@ -38,6 +47,7 @@ import hashlib
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -146,41 +156,79 @@ def source_digest(module: str) -> str:
     return h.hexdigest()
 
 
+def _run_mutmut(args: list[str], cwd: Path, env: dict, budget: float | None):
+    """Run mutmut; after ``budget`` seconds stop it (and its forked children)."""
+    proc = subprocess.Popen(args, cwd=cwd, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        out, err = proc.communicate(timeout=budget)
+        return subprocess.CompletedProcess(args, proc.returncode, out, err), False
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGTERM)
+        try:
+            out, err = proc.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            out, err = proc.communicate()
+        return subprocess.CompletedProcess(args, proc.returncode, out, err), True
+
+
 def run_module(module: str, tests: list[str], max_children: int,
-               previous: dict | None = None) -> dict:
+               previous: dict | None = None, budget: float | None = None,
+               only_tests: list[str] | None = None, skip: frozenset = frozenset()) -> dict:
     """Run mutmut on one module; returns its entry of results/mutation.json.
 
     With ``previous`` (the module's entry of an earlier run on the same source), only its
     surviving mutants are run again: tests are only ever added, so a mutant killed then is
-    still killed, and its earlier verdict is kept.
+    still killed, and its earlier verdict is kept.  With ``only_tests`` as well, the survivors
+    are run against those test files only (the tests added since): a survivor already passed
+    every other test, so one failing new test kills it, and one that no new test reaches
+    ("no tests") stays survived.  Survivors in ``skip`` (judged equivalent) are not run
+    again and stay survived, which can only understate the score.
     """
     env = dict(os.environ, PYTHONHASHSEED="0", MPLBACKEND="Agg", REPRO_PROGRESS="off")
     env.pop("REPRO_OUTPUT_DIR", None)
     t0 = time.monotonic()
     with tempfile.TemporaryDirectory(prefix=f"repro-mutation-{module}-") as tmp:
-        work = _scratch(module, tests, Path(tmp))
+        work = _scratch(module, only_tests if (previous and only_tests) else tests, Path(tmp))
         mutmut = str(Path(sys.executable).parent / "mutmut")
-        names = sorted(previous["survived"]) if previous else []
-        log = subprocess.run([mutmut, "run", "--max-children", str(max_children), *names],
-                             cwd=work, env=env, capture_output=True, text=True)
-        verdicts = _verdicts(work)
-        if previous:
-            verdicts = {n: v for n, v in verdicts.items() if n in previous["survived"]}
-            if set(verdicts) != set(names):
-                raise SystemExit(f"re-check of repro/{module}: the earlier survivors are not "
-                                 "all mutants of the current code; run it in full")
-        if not verdicts:
+        names = sorted(set(previous["survived"]) - skip) if previous else []
+        if previous and not names:
+            return dict(previous, seconds=0.0)
+        log, stopped = _run_mutmut([mutmut, "run", "--max-children", str(max_children), *names],
+                                   work, env, budget)
+        return entry_from_work(module, tests, work, env, log, stopped, previous,
+                               bool(only_tests), time.monotonic() - t0, skip)
+
+
+def entry_from_work(module: str, tests: list[str], work: Path, env: dict, log, stopped: bool,
+                    previous: dict | None, only_new: bool, seconds: float,
+                    skip: frozenset = frozenset()) -> dict:
+    """The module's entry from the verdicts mutmut left in the scratch directory ``work``
+    (also of a run that was interrupted: ``--harvest``)."""
+    names = sorted(set(previous["survived"]) - skip) if previous else []
+    verdicts = _verdicts(work)
+    if previous:
+        verdicts = {n: v for n, v in verdicts.items() if n in names}
+        if set(verdicts) != set(names):
+            raise SystemExit(f"re-check of repro/{module}: the earlier survivors are not "
+                             "all mutants of the current code; run it in full")
+        if only_new:  # passed every earlier test; not reached by the new ones: still alive
+            verdicts = {n: "survived" if v == "no tests" else v for n, v in verdicts.items()}
+    if not verdicts:
+        if log is not None:
             sys.stderr.write(log.stdout[-4000:] + log.stderr[-4000:])
-            raise SystemExit(f"mutmut produced no mutants for repro/{module} "
-                             f"(exit code {log.returncode})")
-        counts = Counter(verdicts.values())
-        survivors = _diffs(work, sorted(n for n, v in verdicts.items() if v == "survived"),
-                           env)
+        raise SystemExit(f"mutmut produced no mutants for repro/{module}")
+    counts = Counter(verdicts.values())
+    survivors = _diffs(work, sorted(n for n, v in verdicts.items() if v == "survived"), env)
     if previous:  # earlier verdicts of every mutant that was not run again
         counts = Counter(previous["counts"]) - Counter({"survived": len(names)}) + counts
+        survivors.update({n: d for n, d in previous["survived"].items() if n in skip})
+    stopped = stopped or counts["not checked"] > 0
     run = sum(c for v, c in counts.items() if v not in ("not checked", "skipped", "no tests"))
     killed = counts["killed"] + counts["timeout"]
     return {
+        "partial": stopped,  # stopped early: "not checked" mutants were never run
         "module": f"repro/{module}",
         "tests": tests,
         "mutants": sum(counts.values()),
@@ -191,7 +239,7 @@ def run_module(module: str, tests: list[str], max_children: int,
         "survived": survivors,
         "no_tests": sorted(set(previous.get("no_tests", []) if previous else [])
                            | {n for n, v in verdicts.items() if v == "no tests"}),
-        "seconds": round(time.monotonic() - t0, 1),
+        "seconds": round(seconds, 1),
     }
 
 
@@ -240,7 +288,9 @@ def readme_table(data: dict) -> str:
             rows.append(f"| repro/{m} | not yet run |  |  |  |  |  |  |  |  |")
             continue
         c = e["counts"]
-        rows.append(f"| {e['module']} | {e['mutants']} | {c.get('killed', 0)} | "
+        name = e["module"] + (f" (partial: {c.get('not checked', 0)} not run)"
+                              if e.get("partial") else "")
+        rows.append(f"| {name} | {e['mutants']} | {c.get('killed', 0)} | "
                     f"{c.get('survived', 0)} | {c.get('no tests', 0)} | {c.get('timeout', 0)} | "
                     f"{len(e.get('equivalent', {}))} | {_pct(e['score'])} | "
                     f"{_pct(e.get('score_without_equivalent', e['score']))} | {e['seconds']} |")
@@ -278,6 +328,15 @@ def main(argv=None) -> int:
     ap.add_argument("modules", nargs="*", default=list(MODULES),
                     help=f"modules under repro/ (default: {' '.join(MODULES)})")
     ap.add_argument("--max-children", type=int, default=os.cpu_count() or 2)
+    ap.add_argument("--budget", type=float, default=None,
+                    help="stop mutmut after this many seconds per module and record the "
+                         "verdicts so far (the rest 'not checked', the entry marked partial)")
+    ap.add_argument("--harvest", type=Path, default=None,
+                    help="record the verdicts left in the scratch directory of an interrupted "
+                         "run of one module (partial), instead of running mutmut")
+    ap.add_argument("--only-tests", nargs="+", default=None,
+                    help="with --recheck: run the survivors against these test files only "
+                         "(the tests added since the last run)")
     ap.add_argument("--recheck", action="store_true",
                     help="run only the survivors of the last run (same source code required)")
     ap.add_argument("--out", type=Path, default=None,
@@ -307,8 +366,17 @@ def main(argv=None) -> int:
             previous = old.get(m)
             if previous is None or previous.get("source_sha256") not in (None, source_digest(m)):
                 raise SystemExit(f"--recheck: no earlier run of repro/{m} on this source")
-        entry = apply_equivalent(run_module(m, MODULES[m], args.max_children, previous),
-                                 judged.get(m, {}))
+        if args.harvest is not None:
+            env = dict(os.environ, PYTHONHASHSEED="0", MPLBACKEND="Agg")
+            started = (args.harvest / "pyproject.toml").stat().st_mtime  # written at the start
+            entry = entry_from_work(m, MODULES[m], args.harvest, env, None, True, None, False,
+                                    time.time() - started)
+        else:
+            skip = frozenset(n for n, e in judged.get(m, {}).items()
+                             if previous and previous["survived"].get(n) == e["diff"])
+            entry = run_module(m, MODULES[m], args.max_children, previous, args.budget,
+                               args.only_tests, skip)
+        entry = apply_equivalent(entry, judged.get(m, {}))
         # re-read just before writing: other modules may have been written meanwhile
         data = json.loads(out.read_text()) if out.exists() else {}
         data.setdefault("modules", {})[m] = entry

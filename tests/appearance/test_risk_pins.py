@@ -106,3 +106,12 @@ def test_numerical_expected_loss_with_exclude_equals_the_model_without_that_samp
     assert a == pytest.approx(b, rel=1e-10)
     closed = expected_losses(part.log_posterior_weights(y[2]), x[2:3], part.positions, 0.4)[0]
     assert a == pytest.approx(closed, rel=1e-3)
+
+
+def test_numerical_grid_limit_is_4_million_cells_by_default():
+    # 41 x 97561 = 4,000,001 cells: one more than the default limit
+    model = ParzenModel([[0.0, 0.0], [0.0, 39007.8]], [[0.0], [0.0]], 1.0)
+    msg = ("numerical integration grid of 41 x 97561 cells exceeds max_cells = 4000000; "
+           "use a larger cell")
+    with pytest.raises(ValueError, match="^" + re.escape(msg) + "$"):
+        expected_loss_numerical(model, [0.0], [0.0, 0.0], cell=0.4)

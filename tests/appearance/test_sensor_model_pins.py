@@ -118,3 +118,58 @@ def test_sample_draws_a_component_by_lambda_then_gaussian_noise_and_wraps():
     assert got.shape == (200, 3) and np.all(np.abs(got[:, 2]) <= np.pi)
     flat = NearestNeighbourSensorModel.fit(y, x[:, :2], 2, 0.1)
     assert flat.sample(obs, 3, np.random.default_rng(0)).shape == (3, 2)
+
+
+def test_defaults_and_small_training_sets():
+    y, x = _data(n=12)
+    m = NearestNeighbourSensorModel.fit(y, x)
+    assert m.n_neighbours == 10
+    np.testing.assert_array_equal(m.pose_sigma, [1.0, 1.0, 1.0])
+    assert m.periodic.dtype == bool and not m.periodic.any()
+    assert x[:, m.periodic].shape == (12, 0)  # a boolean mask, usable as an index
+    # N = 2: the rule's median distance is the one distance between the two images
+    two = NearestNeighbourSensorModel.fit(np.array([[0.0, 0.0], [3.0, 4.0]]), x[:2], 1, 0.5)
+    assert two.feature_bandwidth == pytest.approx(5.0, rel=1e-12)
+    # periodic given as 0 / 1 is a mask, not a list of column indices
+    a = NearestNeighbourSensorModel.fit(y, x, 3, 0.5, periodic=[0, 0, 1])
+    b = NearestNeighbourSensorModel.fit(y, x, 3, 0.5, periodic=[False, False, True])
+    np.testing.assert_array_equal(a.periodic, b.periodic)
+    poses = np.array([[1.0, 1.0, 3.1], [0.0, 0.5, -3.0]])
+    np.testing.assert_allclose(a.likelihood(y[0], poses), b.likelihood(y[0], poses), rtol=1e-14)
+    np.testing.assert_array_equal(a.sample(y[0], 5, np.random.default_rng(1)),
+                                  b.sample(y[0], 5, np.random.default_rng(1)))
+
+
+def test_neighbour_ties_are_broken_by_training_index():
+    rng = np.random.default_rng(5)
+    feats = rng.integers(0, 3, size=(60, 1)).astype(float)  # many equal distances
+    x = rng.uniform(size=(60, 2))
+    m = NearestNeighbourSensorModel.fit(feats, x, 25, 0.5, feature_bandwidth=1.0)
+    for obs in ([0.0], [1.0], [0.4]):
+        d2 = (feats[:, 0] - obs[0]) ** 2
+        expect = np.lexsort((np.arange(60), d2))[:25]  # by distance, then by index
+        np.testing.assert_array_equal(m.neighbours(obs)[0], expect)
+
+
+def test_lambdas_of_a_far_observation_stay_finite():
+    """lambda_j ~ exp(-(d_j^2 - d_1^2) / 2h^2): shifted by the nearest distance, so an
+    observation far from every training image still has weights that sum to one."""
+    y = np.array([[0.0], [0.5], [1.0]])
+    x = np.zeros((3, 2))
+    m = NearestNeighbourSensorModel.fit(y, x, 3, 0.5, feature_bandwidth=0.1)
+    idx, lam = m.neighbours([100.0])
+    np.testing.assert_array_equal(idx, [2, 1, 0])
+    d2 = (100.0 - y[idx, 0]) ** 2
+    expect = np.exp(-(d2 - d2[0]) / (2 * 0.01))
+    np.testing.assert_allclose(lam, expect / expect.sum(), rtol=1e-12)
+    assert lam.sum() == pytest.approx(1.0)
+
+
+def test_integer_features_are_converted():
+    y, x = _data(3)
+    yi = np.rint(y * 10).astype(int)
+    a = NearestNeighbourSensorModel.fit(yi, x, 3, 0.5)
+    b = NearestNeighbourSensorModel.fit(yi.astype(float), x, 3, 0.5)
+    assert a.feature_bandwidth == b.feature_bandwidth
+    np.testing.assert_array_equal(a.train_neighbours, b.train_neighbours)
+    np.testing.assert_array_equal(a.train_lambdas, b.train_lambdas)
