@@ -240,6 +240,10 @@ def entry_from_work(module: str, tests: list[str], work: Path, env: dict, log, s
         "no_tests": sorted(set(previous.get("no_tests", []) if previous else [])
                            | {n for n, v in verdicts.items() if v == "no tests"}),
         "seconds": round(seconds, 1),
+        # the last run over every mutant (a re-check of survivors keeps the earlier figure)
+        "seconds_full": (round(seconds, 1) if not previous
+                         else previous.get("seconds_full", None if previous.get(
+                             "rechecked_survivors") else previous["seconds"])),
     }
 
 
@@ -278,10 +282,18 @@ def _pct(x) -> str:
     return "n/a" if x is None else f"{100 * x:.1f}%"
 
 
+def _secs(e: dict) -> str:
+    full = e.get("seconds_full")
+    if not e.get("rechecked_survivors"):
+        return f"{e['seconds']}"
+    return f"{'?' if full is None else full} / {e['seconds']}"
+
+
 def readme_table(data: dict) -> str:
     """Markdown table of the scores per module in ``data`` (results/mutation.json)."""
     rows = ["| module | mutants | killed | survived | no tests | timeout | equivalent | score "
-            "| score without equivalent | seconds (last run) |", "|---" * 10 + "|"]
+            "| score without equivalent | seconds (full run / last re-check) |",
+            "|---" * 10 + "|"]
     for m in MODULES:
         e = data.get("modules", {}).get(m)
         if e is None:
@@ -293,7 +305,8 @@ def readme_table(data: dict) -> str:
         rows.append(f"| {name} | {e['mutants']} | {c.get('killed', 0)} | "
                     f"{c.get('survived', 0)} | {c.get('no tests', 0)} | {c.get('timeout', 0)} | "
                     f"{len(e.get('equivalent', {}))} | {_pct(e['score'])} | "
-                    f"{_pct(e.get('score_without_equivalent', e['score']))} | {e['seconds']} |")
+                    f"{_pct(e.get('score_without_equivalent', e['score']))} | "
+                    f"{_secs(e)} |")
     return "\n".join(rows) + "\n"
 
 

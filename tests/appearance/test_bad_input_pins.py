@@ -87,8 +87,8 @@ def test_parzen_query_checks():
         m.log_gx(np.zeros((2, 2, 1)))
     with exactly("positions contain NaN or inf"):
         m.log_gx([np.nan, 0.0])
-    with exactly("x and y must have the same number of rows, got 2 and 1"):
-        m.log_joint(np.zeros((2, 2)), np.zeros((1, 3)))
+    with exactly("x and y must have the same number of rows, got 3 and 1"):
+        m.log_joint(np.zeros((3, 2)), np.zeros((1, 3)))
     for bad in (4, -1):
         with exactly(f"exclude must index a training sample in [0, 4), got {bad!r}"):
             m.log_marginal_x(np.zeros((1, 2)), exclude=bad)
@@ -224,7 +224,9 @@ def test_supervised_checks():
     with exactly("images have 4 pixels, the projection 3"):
         sp.transform(np.zeros(4))
     assert sp.transform(np.ones((2, 3))).shape == (2, 2)
-    np.testing.assert_array_equal(sp.transform(np.array([1.0, 2.0, 3.0])), [1.0, 2.0])
+    one = sp.transform(np.array([1.0, 2.0, 3.0]))
+    assert one.shape == (2,)
+    np.testing.assert_array_equal(one, [1.0, 2.0])
     rng = np.random.default_rng(0)
     imgs = rng.normal(size=(6, 5))
     pca = fit_pca(imgs, 3)

@@ -69,3 +69,39 @@ def test_log_kernels_have_the_normalising_constants_of_eq8():
     assert m.log_gx([0.0, 0.0])[0, 0] == pytest.approx(-np.log(2 * np.pi * h * h), rel=1e-14)
     assert m.log_gx([0.3, 0.4])[0, 0] == pytest.approx(-np.log(2 * np.pi * h * h)
                                                       - 0.25 / (2 * h * h), rel=1e-14)
+
+
+def test_inputs_are_stored_as_float_arrays():
+    m = ParzenModel([[0, 0], [1, 0]], [1, 2], 1)
+    assert isinstance(m.positions, np.ndarray) and m.positions.dtype == float
+    assert m.features.shape == (2, 1) and m.features.dtype == float
+    assert isinstance(m.h, float) and m.h == 1.0
+    assert ParzenModel(np.zeros((2, 2)), np.zeros((2, 3)), "0.5").h == 0.5
+
+
+def test_leaving_one_of_two_samples_out_is_allowed():
+    m = ParzenModel([[0.0, 0.0], [1.0, 0.0]], [[0.0], [1.0]], 0.5)
+    w = m.posterior_weights([[0.2]], exclude=0)
+    np.testing.assert_array_equal(w, [[0.0, 1.0]])
+    assert np.isfinite(m.log_marginal_x([[0.0, 0.0]], exclude=1)[0])
+
+
+@pytest.mark.parametrize("span", [0.0, 0.5, 3.0])
+def test_grid_likelihood_with_a_narrow_band_is_still_exact(span):
+    """With a band of a few nats most of the mass of a wide kernel lies outside it: the rows
+    whose left-out bound is not negligible must be recomputed over all samples."""
+    from repro.appearance.parzen import GridLikelihood
+
+    rng = np.random.default_rng(2)
+    x = rng.uniform(0, 3, (40, 2))
+    y = rng.normal(size=(40, 2))
+    m = ParzenModel(x, y, 0.8)
+    cells = rng.uniform(0, 3, (25, 2))
+    g = GridLikelihood(m, cells, span=span)
+    for obs in (y[3], y[3] + 2.0, np.zeros(2)):
+        np.testing.assert_allclose(g(obs), m.log_likelihood(obs, cells), rtol=1e-12)
+    rows = np.zeros(25, bool)
+    rows[[1, 7]] = True
+    got = g(y[3], rows=rows)
+    np.testing.assert_allclose(got[rows], m.log_likelihood(y[3], cells)[rows], rtol=1e-12)
+    assert np.all(np.isnan(got[~rows]))

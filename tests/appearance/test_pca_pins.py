@@ -69,3 +69,15 @@ def test_constant_images_keep_no_variance():
     pca = fit_pca(np.full((4, 3, 3), 7.0), 1)
     assert pca.variance_kept() == 0.0
     np.testing.assert_array_equal(pca.variance_curve(), 0.0)
+
+
+def test_variance_fractions_of_images_with_little_variance():
+    """The fractions are ratios: images varying by 1e-3 keep the same fractions."""
+    imgs = _images(4)
+    small = 1e-3 * (imgs - imgs.mean(0))
+    a, b = fit_pca(imgs, 2), fit_pca(small, 2)
+    assert float(b.explained_variance.sum()) < 1.0
+    assert b.variance_kept() == pytest.approx(a.variance_kept(), rel=1e-9)
+    np.testing.assert_allclose(b.variance_curve(), a.variance_curve(), rtol=1e-9)
+    flat = fit_pca(np.full((4, 3, 3), 7.0), 1).variance_curve()
+    assert flat.shape == (4,) and flat.dtype == float

@@ -115,3 +115,34 @@ def test_numerical_grid_limit_is_4_million_cells_by_default():
            "use a larger cell")
     with pytest.raises(ValueError, match="^" + re.escape(msg) + "$"):
         expected_loss_numerical(model, [0.0], [0.0, 0.0], cell=0.4)
+
+
+def test_numerical_grid_at_exactly_max_cells_is_allowed():
+    model = ParzenModel([[0.0, 0.0], [1.0, 0.0]], [[0.0, 0.0], [0.0, 0.0]], 1.0)
+    assert _grid_error(model, [0.0, 0.0]) == (69, 65)
+    r = expected_loss_numerical(model, [0.0, 0.0], [0.0, 0.0], max_cells=69 * 65)
+    assert r == pytest.approx(0.5 + 2.0, rel=1e-3)  # half at 0, half at 1 m^2, + 2 h^2
+
+
+def test_numerical_expected_loss_for_an_observation_far_from_every_image():
+    """log p(x, y) is about -5000 everywhere: the integrand is shifted by its largest value."""
+    model = ParzenModel([[0.0, 0.0], [2.0, 0.0]], [[0.0], [1.0]], 1.0)
+    got = expected_loss_numerical(model, [100.0], [1.0, 0.0])
+    closed = expected_losses(model.log_posterior_weights([[100.0]]), [[1.0, 0.0]],
+                             model.positions, 1.0)[0]
+    assert np.isfinite(got) and got == pytest.approx(closed, rel=1e-3)
+
+
+def test_training_and_test_messages_name_their_set():
+    import re as _re
+
+    bad = np.zeros((3, 3))
+    ok = np.zeros((3, 2))
+    for call in (lambda: heldout_risk(ok, bad, ok, ok, 1.0),
+                 lambda: loo_risk_literal(ok, bad, 1.0)):
+        with pytest.raises(ValueError, match="^" + _re.escape(
+                "training positions must have shape (N, 2), got (3, 3)") + "$"):
+            call()
+    with pytest.raises(ValueError, match="^" + _re.escape(
+            "test features and positions must be finite") + "$"):
+        heldout_risk(ok, ok, np.full((3, 2), np.nan), ok, 1.0)

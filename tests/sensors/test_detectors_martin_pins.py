@@ -97,6 +97,9 @@ def _door_scene(h, w, boxes):
 def test_door_minimum_height_is_inclusive():
     img = _door_scene(20, 30, [(2, 10, 1, 3), (10, 10, 1, 2)])
     np.testing.assert_array_equal(detect_doors(img).boxes, [[2, 10, 1, 3]])
+    # a rejected region before an accepted one (components in scan order) does not end it
+    first = _door_scene(20, 30, [(0, 10, 10, 3), (12, 10, 1, 2), (20, 10, 1, 3)])
+    np.testing.assert_array_equal(detect_doors(first, min_area=2).boxes, [[20, 10, 1, 3]])
     assert detect_doors(img, min_height=4).count == 0
     assert detect_doors(img, min_height=2).count == 1  # the 1 x 2 region: area 2 < 3
     assert detect_doors(img, min_height=2, min_area=2).count == 2
@@ -118,7 +121,8 @@ def test_door_shape_rule_keeps_height_at_least_0_4_width():
     assert detect_doors(img, min_area=31).count == 1  # area 40 kept, 30 dropped
     np.testing.assert_array_equal(detect_doors(img, min_area=40).boxes, [[1, 10, 10, 4]])
     assert detect_doors(img, min_area=41).count == 0
-    assert detect_doors(_img(20, 40, GREY)).boxes.shape == (0, 4)
+    none = detect_doors(_img(20, 40, GREY)).boxes
+    assert none.shape == (0, 4) and none.dtype == int
 
 
 # ------------------------------------------------------------------------- side landmarks
@@ -140,6 +144,9 @@ def test_side_features_floor_depth_and_door_fraction():
     frac, _ = side_features(_side(door_cols=(6, 13)))
     assert frac == pytest.approx(2 * 15 / (8 * 20))
     assert side_features(_side(door_cols=(5,)), band=0.5)[0] == pytest.approx(15 / (10 * 20))
+    # band 0: the one centre column, round(w / 2)
+    assert side_features(_side(door_cols=(10,)), band=0.0)[0] == pytest.approx(15 / 20)
+    assert side_features(_side(door_cols=(9, 11)), band=0.0)[0] == 0.0
     # floor everywhere below the horizon: depth 0.5 rows
     assert side_features(_side(floor_from=10))[1] == pytest.approx(0.5 / 20)
     # no floor at all: the boundary is the bottom row + 1
@@ -183,8 +190,14 @@ def test_classify_side_on_images():
 
 def test_draw_detections_boxes_and_scale():
     img = _img(10, 10, GREY)
+    img[0, 0] = (0, 0, 0)  # nearest-neighbour upscaling: a 2 x 2 black block, no blending
     out = draw_detections(img, lights=dm.Detection(np.array([[2, 2, 3, 3]])),
                           doors=dm.Detection(np.array([[6, 5, 2, 4]])), scale=2)
+    assert tuple(out[0, 0]) == tuple(out[1, 1]) == (0, 0, 0) and tuple(out[0, 2]) == GREY
+    assert tuple(out[3, 2]) == GREY and tuple(out[2, 3]) == GREY  # just outside the corner
+    doors_only = draw_detections(_img(10, 10, GREY), doors=dm.Detection(np.array([[6, 5, 2, 4]])),
+                                 scale=2)
+    assert tuple(doors_only[9, 11]) == (0, 80, 255)
     assert out.shape == (20, 20, 3)
     assert tuple(out[3, 3]) == (0, 255, 0)  # (2 * 2 - 1, 2 * 2 - 1): top-left of the box
     assert tuple(out[10, 10]) == (0, 255, 0)  # (2 + 3) * 2: bottom-right

@@ -108,3 +108,39 @@ def test_infrared_angle_count_checks():
                                          r"got 0$"):
         Infrared(angles_deg=())
     assert len(Infrared(angles_deg=(10.0,)).angles_deg) == 1
+
+
+def _exactly(exc, msg):
+    import re
+
+    return pytest.raises(exc, match="^" + re.escape(msg) + "$")
+
+
+def test_infrared_and_laser_argument_messages(box):
+    with _exactly(ValueError, "Infrared.max_range must be a finite number > 0, got 0"):
+        Infrared(max_range=0)
+    with _exactly(ValueError, "Infrared.sigma must be a finite number >= 0, got -1"):
+        Infrared(sigma=-1)
+    with _exactly(ValueError, "Infrared.height must be a finite number >= 0, got -0.1"):
+        Infrared(height=-0.1)
+    assert Infrared(height=0.0, sigma=0.0).height == 0.0
+    with _exactly(ValueError, "Infrared.angles_deg must have shape (n,), got (1, 2)"):
+        Infrared(angles_deg=[[0.0, 1.0]])
+    assert len(Infrared(angles_deg=np.zeros(100_000)).angles_deg) == 100_000
+    with _exactly(TypeError, "rng must be a numpy.random.Generator or None, got 'x'"):
+        Infrared().read(box, (1, 1, 0), rng="x")
+    with _exactly(ValueError, "ranges must have shape (n,), got (1, 1)"):
+        Laser().points([[1.0]], [0.0], (0, 0, 0))
+    with _exactly(ValueError, "angles must have shape (n,), got (1, 1)"):
+        Laser().points([1.0], [[0.0]], (0, 0, 0))
+    with _exactly(ValueError, "ranges contains negative values"):
+        Laser().points([-1.0], [0.0], (0, 0, 0))
+
+
+def test_infrared_noise_is_clipped_to_its_range(box):
+    ir = Infrared(angles_deg=(0.0, 90.0), max_range=0.8, sigma=2.0)
+    r = np.array([ir.read(box, (9.9, 1.0, 0.0), np.random.default_rng(s)) for s in range(30)])
+    assert r.min() == 0.0 and r.max() == 0.8
+    e = np.random.default_rng(4).normal(0.0, 2.0, 2)
+    np.testing.assert_array_equal(ir.read(box, (9.9, 1.0, 0.0), np.random.default_rng(4)),
+                                  np.clip(np.array([0.1, 0.8]) + e, 0.0, 0.8))

@@ -81,3 +81,26 @@ def test_texture_of_several_surfaces_and_none():
     np.testing.assert_array_equal(_texture(names, idx, s, z), [[1.0, 0.45, 0.5],
                                                                [0.5, 0.45, 1.0]])
     np.testing.assert_array_equal(_texture([], np.zeros((2, 2), int), s[:, :2], z[:, :2]), 1.0)
+
+
+def test_ceiling_lights_render_in_their_colour_and_shading_constants():
+    """LIGHT_COLOR is shared with the literal reference renderer, so it is pinned here: a lit
+    ceiling pixel is (255, 255, 235), and a plain wall pixel facing the camera is the wall
+    colour times 1 / (1 + 0.06 d)."""
+    from repro.sensors import Camera
+    from repro.sensors.camera import LIGHT_COLOR
+    from repro.world import build_world
+
+    np.testing.assert_array_equal(LIGHT_COLOR, [255, 255, 235])
+    wld = build_world({"walls": [{"a": [4.0, -5.0], "b": [4.0, 5.0], "color": [200, 100, 50],
+                                  "height": 2.5}],
+                       "lights": [[2.0, 0.0]], "ceiling_height": 2.5, "light_radius": 0.5})
+    cam = Camera(33, 33, fov_deg=90)
+    img, depth = cam.render(wld, (0.0, 0.0, 0.0), eye_height=1.0, depth=True)
+    f, cy = cam._focal_v(), 16.0
+    # the row looking at the ceiling 2 m ahead: (2.5 - 1) f / (cy - v) = 2
+    v = int(round(cy - 1.5 * f / 2.0))
+    assert tuple(img[v, 16]) == (255, 255, 235)
+    # wall straight ahead at the horizon, 4 m away, facing the camera: shade 1 / (1 + 0.24)
+    np.testing.assert_array_equal(img[16, 16], np.rint(np.array([200, 100, 50]) / 1.24))
+    assert depth[16, 16] == pytest.approx(4.0)
