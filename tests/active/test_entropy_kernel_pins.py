@@ -24,6 +24,16 @@ def test_fast_log_of_integers_and_extremes():
                                rtol=2e-16)
 
 
+def _grid_case(rng, nx, no, n_part):
+    """Training poses on (nx x 2 positions, 0.6 m x 0.7 m apart) x (no pans), and particles."""
+    pos = np.array([(0.6 * a, 0.7 * b) for b in range(2) for a in range(nx)])
+    ori = np.deg2rad(np.linspace(-150, 150, no))
+    poses = np.column_stack([np.repeat(pos, no, 0), np.tile(ori, len(pos))])
+    x = np.column_stack([rng.uniform(0, 0.6 * (nx - 1), n_part), rng.uniform(0, 0.7, n_part),
+                         rng.uniform(-np.pi, np.pi, n_part)])
+    return ori, poses, x, rng.random(n_part) + 0.1
+
+
 def test_kernel_tables_follow_a_replaced_sensor_model():
     """The neighbour tables are cached on the model for its sensor; a model given another
     sensor (other neighbours, same training poses) must not reuse them."""
@@ -32,17 +42,12 @@ def test_kernel_tables_follow_a_replaced_sensor_model():
     from repro.appearance.sensor_model import NearestNeighbourSensorModel
 
     rng = np.random.default_rng(4)
-    pos = np.array([(0.6 * a, 0.7 * b) for b in range(2) for a in range(3)])
-    ori = np.deg2rad(np.linspace(-150, 150, 5))
-    poses = np.column_stack([np.repeat(pos, 5, 0), np.tile(ori, len(pos))])
+    ori, poses, x, w = _grid_case(rng, 3, 5, 8)
     feats = rng.normal(size=(len(poses), 3))
     kw = dict(pose_sigma=[0.35, 0.4, 0.3], periodic=[False, False, True])
     sen2 = NearestNeighbourSensorModel.fit(feats, poses, 2, **kw)
     sen5 = NearestNeighbourSensorModel.fit(feats[::-1].copy(), poses, 5, **kw)
     model = EntropyModel.build(sen2, [0.6, 0.7, ori[1] - ori[0]])
-    x = np.column_stack([rng.uniform(0, 1.2, 8), rng.uniform(0, 0.7, 8),
-                         rng.uniform(-np.pi, np.pi, 8)])
-    w = rng.random(8) + 0.1
     shifts = np.zeros((5, 3))
     shifts[:, 2] = ori - ori[1]
     h2 = evaluate(model, x, w, shifts)
@@ -59,16 +64,11 @@ def test_kernel_shift_tables_are_cached_per_shift_set_and_bounded():
     from repro.appearance.sensor_model import NearestNeighbourSensorModel
 
     rng = np.random.default_rng(9)
-    pos = np.array([(0.6 * a, 0.7 * b) for b in range(2) for a in range(2)])
-    ori = np.deg2rad(np.linspace(-150, 150, 4))
-    poses = np.column_stack([np.repeat(pos, 4, 0), np.tile(ori, len(pos))])
+    ori, poses, x, w = _grid_case(rng, 2, 4, 6)
     sen = NearestNeighbourSensorModel.fit(rng.normal(size=(len(poses), 3)), poses, 3,
                                           pose_sigma=[0.35, 0.4, 0.3],
                                           periodic=[False, False, True])
     model = EntropyModel.build(sen, [0.6, 0.7, ori[1] - ori[0]])
-    x = np.column_stack([rng.uniform(0, 0.6, 6), rng.uniform(0, 0.7, 6),
-                         rng.uniform(-np.pi, np.pi, 6)])
-    w = rng.random(6) + 0.1
     a = np.zeros((4, 3))
     a[:, 2] = ori - ori[0]
     b = a.copy()
