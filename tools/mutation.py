@@ -9,6 +9,11 @@ mutate only ``repro/<module>/`` and to run only the module's mirrored tests
 * the counts per verdict (killed, survived, timeout, no tests, ...),
 * the score ``(killed + timeout) / (every mutant that was run)``,
 * every surviving mutant with its diff (``mutmut show``),
+* the survivors judged equivalent by hand (``equivalent``: name -> one-line reason, read from
+  ``tools/mutation_equivalent.json``, where each entry also keeps the mutant's diff: an entry
+  whose diff no longer matches the survivor of that name (the source changed and mutmut
+  renumbered) is not applied and is listed under ``equivalent_stale``), and the score with
+  them left out (``score_without_equivalent``),
 
 in ``results/mutation.json`` (through :func:`repro.paths.results_dir`). The file is rewritten
 atomically (temporary file + rename) and merged with the modules already in it, so modules can
@@ -17,7 +22,21 @@ be run one at a time::
     python tools/mutation.py tracking
     python tools/mutation.py estimation active --max-children 2
 
-The work tree is never modified: mutmut writes only inside the scratch directory. Not part of
+A full run of a module can take an hour on a loaded machine.  ``--budget SECONDS`` stops it
+and records the verdicts so far (the rest "not checked", the entry ``partial``); ``--harvest
+DIR`` records those of an interrupted run from its scratch directory.  After tests are added,
+``--recheck`` runs only the survivors again, and ``--recheck --only-tests FILES`` runs them
+against the added test files only (a survivor passed every other test already); survivors
+judged equivalent are not run again (they stay survived, which can only understate the score)::
+
+    python tools/mutation.py active --recheck --only-tests tests/active/test_entropy_pins.py
+
+After every module the table of scores between the ``<!-- mutation:start -->`` and
+``<!-- mutation:end -->`` markers of README.md is rewritten from the JSON
+(:func:`readme_table`; ``--readme`` rewrites it without running anything).
+
+Apart from README.md and the JSON, the work tree is never modified: mutmut writes only inside
+the scratch directory. Not part of
 CI (a full run takes tens of minutes); not imported by the package.
 """
 
@@ -28,6 +47,7 @@ import hashlib
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -55,6 +75,10 @@ STATUS = {1: "killed", 3: "killed", 0: "survived", 5: "no tests", 33: "no tests"
           24: "timeout", -24: "timeout", 152: "timeout", 255: "timeout", -11: "segfault",
           -9: "segfault", None: "not checked", 2: "interrupted"}
 COPIED = ("repro", "tests", "data")
+#: hand-judged equivalent survivors, per module: {name: {"reason": ..., "diff": ...}}
+EQUIVALENT_FILE = ROOT / "tools" / "mutation_equivalent.json"
+README = ROOT / "README.md"
+README_MARKERS = ("<!-- mutation:start -->", "<!-- mutation:end -->")
 
 
 def _toml_list(items) -> str:
@@ -132,41 +156,79 @@ def source_digest(module: str) -> str:
     return h.hexdigest()
 
 
+def _run_mutmut(args: list[str], cwd: Path, env: dict, budget: float | None):
+    """Run mutmut; after ``budget`` seconds stop it (and its forked children)."""
+    proc = subprocess.Popen(args, cwd=cwd, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        out, err = proc.communicate(timeout=budget)
+        return subprocess.CompletedProcess(args, proc.returncode, out, err), False
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGTERM)
+        try:
+            out, err = proc.communicate(timeout=60)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            out, err = proc.communicate()
+        return subprocess.CompletedProcess(args, proc.returncode, out, err), True
+
+
 def run_module(module: str, tests: list[str], max_children: int,
-               previous: dict | None = None) -> dict:
+               previous: dict | None = None, budget: float | None = None,
+               only_tests: list[str] | None = None, skip: frozenset = frozenset()) -> dict:
     """Run mutmut on one module; returns its entry of results/mutation.json.
 
     With ``previous`` (the module's entry of an earlier run on the same source), only its
     surviving mutants are run again: tests are only ever added, so a mutant killed then is
-    still killed, and its earlier verdict is kept.
+    still killed, and its earlier verdict is kept.  With ``only_tests`` as well, the survivors
+    are run against those test files only (the tests added since): a survivor already passed
+    every other test, so one failing new test kills it, and one that no new test reaches
+    ("no tests") stays survived.  Survivors in ``skip`` (judged equivalent) are not run
+    again and stay survived, which can only understate the score.
     """
     env = dict(os.environ, PYTHONHASHSEED="0", MPLBACKEND="Agg", REPRO_PROGRESS="off")
     env.pop("REPRO_OUTPUT_DIR", None)
     t0 = time.monotonic()
     with tempfile.TemporaryDirectory(prefix=f"repro-mutation-{module}-") as tmp:
-        work = _scratch(module, tests, Path(tmp))
+        work = _scratch(module, only_tests if (previous and only_tests) else tests, Path(tmp))
         mutmut = str(Path(sys.executable).parent / "mutmut")
-        names = sorted(previous["survived"]) if previous else []
-        log = subprocess.run([mutmut, "run", "--max-children", str(max_children), *names],
-                             cwd=work, env=env, capture_output=True, text=True)
-        verdicts = _verdicts(work)
-        if previous:
-            verdicts = {n: v for n, v in verdicts.items() if n in previous["survived"]}
-            if set(verdicts) != set(names):
-                raise SystemExit(f"re-check of repro/{module}: the earlier survivors are not "
-                                 "all mutants of the current code; run it in full")
-        if not verdicts:
+        names = sorted(set(previous["survived"]) - skip) if previous else []
+        if previous and not names:
+            return dict(previous, seconds=0.0)
+        log, stopped = _run_mutmut([mutmut, "run", "--max-children", str(max_children), *names],
+                                   work, env, budget)
+        return entry_from_work(module, tests, work, env, log, stopped, previous,
+                               bool(only_tests), time.monotonic() - t0, skip)
+
+
+def entry_from_work(module: str, tests: list[str], work: Path, env: dict, log, stopped: bool,
+                    previous: dict | None, only_new: bool, seconds: float,
+                    skip: frozenset = frozenset()) -> dict:
+    """The module's entry from the verdicts mutmut left in the scratch directory ``work``
+    (also of a run that was interrupted: ``--harvest``)."""
+    names = sorted(set(previous["survived"]) - skip) if previous else []
+    verdicts = _verdicts(work)
+    if previous:
+        verdicts = {n: v for n, v in verdicts.items() if n in names}
+        if set(verdicts) != set(names):
+            raise SystemExit(f"re-check of repro/{module}: the earlier survivors are not "
+                             "all mutants of the current code; run it in full")
+        if only_new:  # passed every earlier test; not reached by the new ones: still alive
+            verdicts = {n: "survived" if v == "no tests" else v for n, v in verdicts.items()}
+    if not verdicts:
+        if log is not None:
             sys.stderr.write(log.stdout[-4000:] + log.stderr[-4000:])
-            raise SystemExit(f"mutmut produced no mutants for repro/{module} "
-                             f"(exit code {log.returncode})")
-        counts = Counter(verdicts.values())
-        survivors = _diffs(work, sorted(n for n, v in verdicts.items() if v == "survived"),
-                           env)
+        raise SystemExit(f"mutmut produced no mutants for repro/{module}")
+    counts = Counter(verdicts.values())
+    survivors = _diffs(work, sorted(n for n, v in verdicts.items() if v == "survived"), env)
     if previous:  # earlier verdicts of every mutant that was not run again
         counts = Counter(previous["counts"]) - Counter({"survived": len(names)}) + counts
+        survivors.update({n: d for n, d in previous["survived"].items() if n in skip})
+    stopped = stopped or counts["not checked"] > 0
     run = sum(c for v, c in counts.items() if v not in ("not checked", "skipped", "no tests"))
     killed = counts["killed"] + counts["timeout"]
     return {
+        "partial": stopped,  # stopped early: "not checked" mutants were never run
         "module": f"repro/{module}",
         "tests": tests,
         "mutants": sum(counts.values()),
@@ -177,8 +239,88 @@ def run_module(module: str, tests: list[str], max_children: int,
         "survived": survivors,
         "no_tests": sorted(set(previous.get("no_tests", []) if previous else [])
                            | {n for n, v in verdicts.items() if v == "no tests"}),
-        "seconds": round(time.monotonic() - t0, 1),
+        "seconds": round(seconds, 1),
+        # the last run over every mutant (a re-check of survivors keeps the earlier figure)
+        "seconds_full": (round(seconds, 1) if not previous
+                         else previous.get("seconds_full", None if previous.get(
+                             "rechecked_survivors") else previous["seconds"])),
     }
+
+
+def load_equivalent(path: Path = EQUIVALENT_FILE) -> dict[str, dict]:
+    """The hand-written list of equivalent mutants per module (empty if there is none)."""
+    if not path.exists():
+        return {}
+    data = json.loads(path.read_text())
+    for module, entries in data.items():
+        for name, e in entries.items():
+            if not (isinstance(e, dict) and e.get("reason") and "diff" in e):
+                raise SystemExit(f"{path.name}: {module} {name}: needs a reason and a diff")
+    return data
+
+
+def apply_equivalent(entry: dict, judged: dict[str, dict]) -> dict:
+    """Add ``equivalent``, ``equivalent_stale`` and ``score_without_equivalent`` to ``entry``.
+
+    A judgement applies only to a current survivor with the same diff; the score without the
+    equivalent mutants leaves them out of the mutants that were run.
+    """
+    survived = entry["survived"]
+    eq = {n: e["reason"] for n, e in sorted(judged.items())
+          if n in survived and survived[n] == e["diff"]}
+    entry = dict(entry, equivalent=eq,
+                 equivalent_stale=sorted(set(judged) - set(eq)))
+    counts = Counter(entry["counts"])
+    run = sum(c for v, c in counts.items() if v not in ("not checked", "skipped", "no tests"))
+    killed = counts["killed"] + counts["timeout"]
+    entry["score_without_equivalent"] = (round(killed / (run - len(eq)), 4)
+                                         if run > len(eq) else None)
+    return entry
+
+
+def _pct(x) -> str:
+    return "n/a" if x is None else f"{100 * x:.1f}%"
+
+
+def _secs(e: dict) -> str:
+    full = e.get("seconds_full")
+    if not e.get("rechecked_survivors"):
+        return f"{e['seconds']}"
+    return f"{'?' if full is None else full} / {e['seconds']}"
+
+
+def readme_table(data: dict) -> str:
+    """Markdown table of the scores per module in ``data`` (results/mutation.json)."""
+    rows = ["| module | mutants | killed | survived | no tests | timeout | equivalent | score "
+            "| score without equivalent | seconds (full run / last re-check) |",
+            "|---" * 10 + "|"]
+    for m in MODULES:
+        e = data.get("modules", {}).get(m)
+        if e is None:
+            rows.append(f"| repro/{m} | not yet run |  |  |  |  |  |  |  |  |")
+            continue
+        c = e["counts"]
+        name = e["module"] + (f" (partial: {c.get('not checked', 0)} not run)"
+                              if e.get("partial") else "")
+        rows.append(f"| {name} | {e['mutants']} | {c.get('killed', 0)} | "
+                    f"{c.get('survived', 0)} | {c.get('no tests', 0)} | {c.get('timeout', 0)} | "
+                    f"{len(e.get('equivalent', {}))} | {_pct(e['score'])} | "
+                    f"{_pct(e.get('score_without_equivalent', e['score']))} | "
+                    f"{_secs(e)} |")
+    return "\n".join(rows) + "\n"
+
+
+def write_readme(data: dict, readme: Path = README) -> None:
+    """Rewrite the table between :data:`README_MARKERS` in README.md."""
+    text = readme.read_text()
+    start, end = README_MARKERS
+    if start not in text or end not in text:
+        raise SystemExit(f"{readme}: no {start} ... {end} markers to write the table between")
+    head, rest = text.split(start, 1)
+    _, tail = rest.split(end, 1)
+    tmp = readme.with_suffix(".md.tmp")
+    tmp.write_text(head + start + "\n" + readme_table(data) + end + tail)
+    tmp.replace(readme)
 
 
 def write_atomic(path: Path, data: dict) -> None:
@@ -199,15 +341,36 @@ def main(argv=None) -> int:
     ap.add_argument("modules", nargs="*", default=list(MODULES),
                     help=f"modules under repro/ (default: {' '.join(MODULES)})")
     ap.add_argument("--max-children", type=int, default=os.cpu_count() or 2)
+    ap.add_argument("--budget", type=float, default=None,
+                    help="stop mutmut after this many seconds per module and record the "
+                         "verdicts so far (the rest 'not checked', the entry marked partial)")
+    ap.add_argument("--harvest", type=Path, default=None,
+                    help="record the verdicts left in the scratch directory of an interrupted "
+                         "run of one module (partial), instead of running mutmut")
+    ap.add_argument("--only-tests", nargs="+", default=None,
+                    help="with --recheck: run the survivors against these test files only "
+                         "(the tests added since the last run)")
     ap.add_argument("--recheck", action="store_true",
                     help="run only the survivors of the last run (same source code required)")
     ap.add_argument("--out", type=Path, default=None,
                     help="output file (default: results/mutation.json)")
+    ap.add_argument("--readme", action="store_true",
+                    help="only re-apply tools/mutation_equivalent.json to the JSON and rewrite "
+                         "the README table from it (runs no mutants)")
     args = ap.parse_args(argv)
     bad = [m for m in args.modules if m not in MODULES]
     if bad:
         ap.error(f"modules: unknown {bad}; choose from {sorted(MODULES)}")
     out = args.out or results_dir() / "mutation.json"
+    judged = load_equivalent()
+    if args.readme:
+        data = json.loads(out.read_text())
+        for m, entry in data.get("modules", {}).items():
+            data["modules"][m] = apply_equivalent(entry, judged.get(m, {}))
+        write_atomic(out, data)
+        if args.out is None:
+            write_readme(data)
+        return 0
     for m in args.modules:
         print(f"== mutation testing repro/{m} against {' '.join(MODULES[m])}", flush=True)
         previous = None
@@ -216,14 +379,28 @@ def main(argv=None) -> int:
             previous = old.get(m)
             if previous is None or previous.get("source_sha256") not in (None, source_digest(m)):
                 raise SystemExit(f"--recheck: no earlier run of repro/{m} on this source")
-        entry = run_module(m, MODULES[m], args.max_children, previous)
+        if args.harvest is not None:
+            env = dict(os.environ, PYTHONHASHSEED="0", MPLBACKEND="Agg")
+            started = (args.harvest / "pyproject.toml").stat().st_mtime  # written at the start
+            entry = entry_from_work(m, MODULES[m], args.harvest, env, None, True, None, False,
+                                    time.time() - started)
+        else:
+            skip = frozenset(n for n, e in judged.get(m, {}).items()
+                             if previous and previous["survived"].get(n) == e["diff"])
+            entry = run_module(m, MODULES[m], args.max_children, previous, args.budget,
+                               args.only_tests, skip)
+        entry = apply_equivalent(entry, judged.get(m, {}))
         # re-read just before writing: other modules may have been written meanwhile
         data = json.loads(out.read_text()) if out.exists() else {}
         data.setdefault("modules", {})[m] = entry
         data["tool"] = "mutmut " + _mutmut_version()
         write_atomic(out, data)  # after every module, so an interrupted run keeps its results
-        print(f"   {entry['mutants']} mutants, score {entry['score']}, "
-              f"{len(entry['survived'])} survived ({entry['seconds']} s)", flush=True)
+        if args.out is None:
+            write_readme(data)
+        print(f"   {entry['mutants']} mutants, score {entry['score']} "
+              f"({entry['score_without_equivalent']} without {len(entry['equivalent'])} "
+              f"equivalent), {len(entry['survived'])} survived ({entry['seconds']} s)",
+              flush=True)
     return 0
 
 
