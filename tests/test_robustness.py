@@ -1,11 +1,14 @@
-"""The robustness machinery on a tiny study: one choice, two values, two seeds."""
+"""The robustness machinery on a tiny study (one choice, two values, two seeds), and the
+robustness column: an entry for every claim, "n/a: ..." for the verdicts that are n/a."""
 
 import json
 from dataclasses import replace
 
+import pandas as pd
 import pytest
 
 from repro import robustness as R
+from repro.claims import NA_LABEL, load_rules
 from repro.experiments.humanoid import walking as HW
 
 
@@ -16,19 +19,22 @@ def out(tmp_path, monkeypatch):
 
 
 def _tiny():
+    """H's study with its open-loop walks (H-F1) only, one choice with two values."""
     s = R.STUDIES["H"]()
-    return replace(s, choices=(R.Choice("slippage.mu_side", (-0.003, -0.03)),), n_seeds=2,
-                   n_joint=0)
+    return replace(s, items=("H-F1",), parts=(replace(s.parts[0], n_seeds=2),),
+                   summarise=lambda data, cfg: {"H-F1": HW.summarise_f1(data["open_loop"])},
+                   choices=(R.Choice("slippage.mu_side", (-0.003, -0.03)),), n_joint=0)
 
 
 def test_tiny_study_recomputes_the_verdict_with_the_table_rule(out):
     rec = R.run_study(_tiny(), workers=1, progress=False)
     path = out / "results" / "robustness" / "H.json"
     assert json.loads(path.read_text()) == rec
+    assert rec["parts"][0]["n_seeds"] == 2
     assert [r["kind"] for r in rec["settings"]] == ["ours", "one"]
     assert rec["settings"][1]["changes"] == {"slippage.mu_side": -0.03}
     # the same verdict as the rule applied by hand to the analysis of the same trials
-    from repro.claims import evaluate, load_rules
+    from repro.claims import evaluate
     from repro.runner import run_trials
 
     rule = load_rules("H")["H-F1"]
@@ -42,11 +48,28 @@ def test_tiny_study_recomputes_the_verdict_with_the_table_rule(out):
     n_same = sum(r["verdicts"]["H-F1"]["verdict"] == v0 for r in rec["settings"])
     assert text.startswith(f"holds in {n_same} of 2 settings")
     assert ("flips to" in text) == (n_same == 1)
-    assert R.robustness_text("H-C1") is None and R.robustness_text("K-C1") is None
+    assert R.robustness_text("H-F2") == f"not studied: {R.NOT_STUDIED['H-F2']}"
+
+
+def test_a_part_is_not_rerun_for_a_choice_it_ignores(out, monkeypatch):
+    calls = []
+
+    def run(cfg, n):
+        calls.append(cfg.slippage.mu_side)
+        return pd.DataFrame({"x": [cfg.slippage.mu_side]})
+
+    s = replace(_tiny(), parts=(R.Part("p", 2, 1, run=run, ignores=("slippage.mu_side",)),),
+                summarise=lambda data, cfg: {})
+    monkeypatch.setattr(R.core, "verdicts", lambda results, letter: {})
+    rec = R.run_study(s, progress=False, write=False)
+    assert len(rec["settings"]) == 2 and calls == [-0.003]
+    s2 = replace(s, parts=(R.Part("p", 2, 1, run=run),))
+    R.run_study(s2, progress=False, write=False)
+    assert calls == [-0.003, -0.003, -0.03]
 
 
 def test_settings_one_at_a_time_and_joint_draws_are_distinct():
-    s = R.STUDIES["T"]()
+    s = replace(R.STUDIES["T"](), n_joint=2)
     got = R.settings(s)
     assert got[0] == {"kind": "ours", "changes": {}}
     ones = [g["changes"] for g in got if g["kind"] == "one"]
@@ -66,11 +89,42 @@ def test_with_field_nested_and_errors():
     bad = replace(_tiny(), choices=(R.Choice("slippage.mu_side", (0.1, 0.2)),))
     with pytest.raises(ValueError, match="do not include ours"):
         R.settings(bad)
+    with pytest.raises(ValueError, match="exactly one of trial and run"):
+        R.Part("p", 2)
 
 
 def test_rule_not_a_result_has_no_verdict():
     with pytest.raises(ValueError, match="only 'result' rules"):
         R.verdict({"kind": "sanity"}, {})
+
+
+@pytest.mark.parametrize("letter", ["M", "K", "P", "T", "H"])
+def test_every_claim_has_a_robustness_entry(letter, tmp_path):
+    """Each result is recomputed by its paper's study or says why not; each n/a row says so.
+    (Read against an empty results directory: the entries do not depend on a run.)"""
+    rules = load_rules(letter)
+    studied = set(R.STUDIES[letter]().items)
+    assert studied <= set(rules) and not studied & set(R.NOT_STUDIED)
+    for item, rule in rules.items():
+        text = R.robustness_text(item, directory=tmp_path)
+        if rule["kind"] == "result":
+            assert item in studied or item in R.NOT_STUDIED, item
+            if item not in studied:
+                assert text == f"not studied: {R.NOT_STUDIED[item]}"
+        else:
+            assert item not in studied and item not in R.NOT_STUDIED
+            assert text == f"n/a: {NA_LABEL[rule['kind']]}, no verdict to vary"
+
+
+def test_analyses_of_inline_notebook_cells():
+    c1 = pd.DataFrame({"trial": [0, 1, 2], "accuracy": [0.5, 0.8, 1.0],
+                       "n_correct": [2, 4, 5], "n_stops": [4, 5, 5]})
+    f7 = R.studies.m_f7(c1)
+    assert (f7["typ_trial"], f7["typ_correct"], f7["typ_wrong"]) == (1, 4, 1)
+    df = pd.DataFrame({"guide_on_true_frac": [0.95, 0.95, 0.5], "end_guide_dist_m": [1, 4, 1],
+                       "contact_events": [0, 2, 1], "median_guide_dist_m": [1, 2, 3]})
+    assert R.studies.t_a2(df) == {"n_seeds": 3, "runs_followed": 1, "contact_events_total": 3,
+                                  "median_guide_dist_m": 2.0}
 
 
 def test_plot(out):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 
 VERDICT_Y = {"not reproduced": 0, "partly": 1, "reproduced": 2}
-MARKERS = ("o", "s", "^", "D")
+MARKERS = ("o", "s", "^", "D", "v", "P")
 COLOURS = {"not reproduced": "tab:red", "partly": "tab:orange", "reproduced": "tab:green"}
 
 
@@ -53,10 +53,12 @@ def plot_robustness(rec: dict):
     if len(items) > 1:
         for it in items:
             axes[0].scatter([], [], marker=marker[it], color="grey", label=it)
-        axes[0].legend(fontsize=8, loc="upper left")
+        fig.legend(fontsize=8, loc="lower center", ncol=len(items), bbox_to_anchor=(0.5, -0.08),
+                   frameon=False)
     axes[0].set_yticks(list(VERDICT_Y.values()), list(VERDICT_Y))
     axes[0].set_ylim(-0.5, 2.5)
+    seeds = ", ".join(f"{p['name']} {p['n_seeds']}" for p in rec["parts"])
     fig.suptitle(f"{rec['letter']}: verdicts of {', '.join(items)} over the open choices "
-                 f"({rec['n_seeds']} seeds each; ours outlined)", fontsize=10)
+                 f"(seeds: {seeds}; ours outlined)", fontsize=10)
     fig.tight_layout()
     return fig

@@ -1,0 +1,88 @@
+"""The reproduction table's robustness column, from ``results/robustness/<L>.json``.
+
+Every row gets an entry (:func:`robustness_text`): "holds in 7 of 9 settings; flips to
+partly when n_people = 60" for a claim a study recomputed ("holds": the verdict is the one at
+our setting, which the table shows); "n/a: ..." for a rule whose verdict is n/a (by
+construction, a method check, a configuration sanity check: there is no verdict to vary);
+"not studied: <why>" for a result no study recomputes (:data:`NOT_STUDIED`).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from repro.paths import results_dir
+
+#: results without a robustness study, and why (shown in the column as "not studied: ...")
+NOT_STUDIED = {
+    "P-F2": "a deterministic comparison of noise-free renders; none of the varied choices "
+            "enters it, and its own (the 64 x 48 image size) needs a new training set",
+    "P-C2": "timing exponents of the entropy computation, set by the machine and the "
+            "algorithm, not by the open choices",
+    "T-A1": "its open choices are the obstruction detector's thresholds, fixed inside "
+            "run_obstruction, not config fields",
+    "T-C2": "timing exponents of the flow solvers, set by the machine and the algorithm",
+    "T-C3": "constructed failure scenarios; the gate values varied are part of the claim",
+    "H-F2": "deterministic geometry of the map and the views (no seeded draw)",
+    "H-F3": "deterministic geometry of the map and the views (no seeded draw)",
+    "H-T1-sim": "deterministic geometry of the map and the views (no seeded draw)",
+    "H-F4": "deterministic geometry of the map and the views (no seeded draw)",
+}
+
+
+def robustness_path(letter: str, directory: Path | None = None) -> Path:
+    return (results_dir() if directory is None else Path(directory)) / "robustness" / \
+        f"{letter}.json"
+
+
+def _fmt(v: Any) -> str:
+    return f"{v:.3g}" if isinstance(v, float) else str(v)
+
+
+def summarise_item(rec: dict, item: str) -> dict | None:
+    """Our verdict of ``item``, the settings where it holds, and where it flips."""
+    rows = [r for r in rec["settings"] if item in r["verdicts"]]
+    ours = [r for r in rows if r["kind"] == "ours"]
+    if not ours:
+        return None
+    v0 = ours[0]["verdicts"][item]["verdict"]
+    flips = [r for r in rows if r["verdicts"][item]["verdict"] != v0]
+    return {"verdict": v0, "n": len(rows), "n_same": len(rows) - len(flips), "flips": flips}
+
+
+def _rule(item: str) -> dict | None:
+    from repro.claims import load_rules
+
+    letter = item.split("-", 1)[0]
+    return load_rules(letter).get(item) if letter.isalpha() else None
+
+
+def robustness_text(item: str, directory: Path | None = None) -> str | None:
+    """The robustness column of ``item`` (see the module doc); None for an item without a
+    claim rule."""
+    from repro.claims import NA_LABEL
+
+    rule = _rule(item)
+    if rule is None:
+        return None
+    if rule["kind"] != "result":
+        return f"n/a: {NA_LABEL[rule['kind']]}, no verdict to vary"
+    path = robustness_path(item.split("-", 1)[0], directory)
+    s = summarise_item(json.loads(path.read_text()), item) if path.exists() else None
+    if s is None:
+        why = NOT_STUDIED.get(item)
+        return f"not studied: {why}" if why else "not studied"
+    text = f"holds in {s['n_same']} of {s['n']} settings"
+    if not s["flips"]:
+        return text
+    by_verdict: dict[str, list[str]] = {}
+    for r in s["flips"]:
+        when = " and ".join(f"{k} = {_fmt(v)}" for k, v in r["changes"].items())
+        by_verdict.setdefault(r["verdicts"][item]["verdict"], []).append(when)
+    parts = []
+    for verdict, whens in by_verdict.items():
+        shown = whens if len(whens) <= 3 else [*whens[:2], f"{len(whens) - 2} more settings"]
+        parts.append(f"{verdict} when {' or '.join(shown)}")
+    return text + "; flips to " + "; to ".join(parts)
