@@ -111,9 +111,9 @@ def _m_study() -> Study:
 
     return Study(
         "M", ("M-C1", "M-F7", "M-F5/F6", "M-F9/F10", "M-F12/F13"), MStudyConfig,
-        parts=(Part("walks", 20, 101, trial=M.trial_state_changes, config=lambda c: c.martin,
+        parts=(Part("walks", 10, 101, trial=M.trial_state_changes, config=lambda c: c.martin,
                     ignores=("alpha",)),
-               Part("localization", 20, 202, run=m_localization,
+               Part("localization", 10, 202, run=m_localization,
                     ignores=("martin.debounce",))),
         summarise=m_summarise,
         choices=(
@@ -124,9 +124,10 @@ def _m_study() -> Study:
             Choice("alpha", (0.1, 0.5, 2.0),
                    "nb 01, Reconstruction: the sensor model's Laplace smoothing"),
         ), n_joint=1,
-        notes={"deviation": "the notebook's 20 seeds; the localization walks run the "
-                            "unknown- and known-start filters only (not the notebook's "
-                            "ablations, which no rule reads)"})
+        notes={"deviation": "10 seeds per part instead of the notebook's 20 (walks and "
+                            "localization), to fit the time budget; the localization walks "
+                            "run the unknown- and known-start filters only (not the "
+                            "notebook's ablations, which no rule reads)"})
 
 
 # ------------------------------------------------------------------------------ K (nb 02)
@@ -184,11 +185,10 @@ def _k_study() -> Study:
     return Study(
         "K", ("K-F2", "K-F3", "K-M2", "K-C1"), KroseConfig,
         parts=(Part("h_scan", 1, 11, run=_k_h_scan, ignores=K_TEST_SIDE),
-               Part("risk", 8, 11, run=_k_over_seeds(study.risk_trial), ignores=K_TEST_SIDE),
-               Part("markov", 8, 11, run=_k_over_seeds(study.markov_trial))),
+               Part("risk", 4, 11, run=_k_over_seeds(study.risk_trial), ignores=K_TEST_SIDE),
+               Part("markov", 4, 11, run=_k_over_seeds(study.markov_trial))),
         summarise=summarise,
         choices=(
-            Choice("n_people", (2, 4, 8), "nb 02, Reconstruction: test runs (our choices)"),
             Choice("heading_sigma_deg", (3.0, 6.0),
                    "nb 02, Reconstruction: compass error (our choice)"),
             Choice("motion_sigma0", (0.025, 0.05, 0.1),
@@ -196,11 +196,12 @@ def _k_study() -> Study:
             Choice("motion_sigma_per_m", (0.075, 0.15, 0.3),
                    "nb 02, Reconstruction: the motion model's noise is ours"),
         ), n_joint=1, serial=True,
-        notes={"deviation": "none in seeds (the notebook's 8 test runs, root seed 11); a "
-                            "change of the people or the compass error re-renders the data "
-                            "and retrains the models, so those have one or two other values; "
-                            "the motion model's choices reuse the trained models and enter "
-                            "K-M2 only"})
+        notes={"deviation": "4 test runs (the first 4 of the notebook's 8 seeds, root seed "
+                            "11), to fit the time budget; a change of the compass error "
+                            "re-renders the data and retrains the models, so it has one other "
+                            "value and the number of walkers (also a data choice) is not "
+                            "varied; the motion model's choices reuse the trained models and "
+                            "enter K-M2 only"})
 
 
 # ------------------------------------------------------------------------------ P (nb 03)
@@ -232,7 +233,7 @@ def _p_study() -> Study:
 
     return Study(
         "P", ("P-F3", "P-F4", "P-C1"), porta.default_config,
-        parts=(Part("policies", 100, 1, run=_p_runs),), summarise=summarise,
+        parts=(Part("policies", 50, 1, run=_p_runs),), summarise=summarise,
         choices=(
             Choice("n_particles", (75, 100, 150), "paper: 'up to 150 particles'"),
             Choice("trigger_var", (0.01, 0.02, 0.04), "nb 03, Reconstruction: trigger"),
@@ -243,8 +244,8 @@ def _p_study() -> Study:
             Choice("fixed_stride", (5, 7, 9),
                    "nb 03, Reconstruction: the fixed baseline's pan step (coprime with 22)"),
         ), n_joint=3, serial=True,
-        notes={"deviation": "none: the notebook's 100 runs per test position and policy "
-                            "(root seed 1)"})
+        notes={"deviation": "50 runs per test position and policy (root seed 1) instead of "
+                            "the notebook's 100, to fit the time budget"})
 
 
 # ------------------------------------------------------------------------------ T (nb 04)
@@ -295,14 +296,14 @@ def _t_study() -> Study:
 
     return Study(
         "T", ("T-F3", "T-F4", "T-A2", "T-C1"), lambda: K.SceneConfig(n_people=40),
-        parts=(Part("tc1", 20, 1, trial=K.trial_tc1,
+        parts=(Part("tc1", 10, 1, trial=K.trial_tc1,
                     config=lambda c: replace(c, n_cycles=90, scan_hz=3.0,
                                              methods=("flow", "greedy"))),
-               Part("following", 10, 5, trial=K.trial_following,
+               Part("following", 5, 5, trial=K.trial_following,
                     config=lambda c: replace(c, n_cycles=247, methods=("flow",))),
                Part("station", 1, 0, run=_t_station,
                     config=lambda c: replace(c, n_cycles=247, methods=("flow",))),
-               Part("guide", 5, 0, run=_t_guide, ignores=("n_people",),
+               Part("guide", 3, 0, run=_t_guide, ignores=("n_people",),
                     config=lambda c: replace(c, n_people=6, methods=("flow",)))),
         summarise=summarise,
         choices=(
@@ -313,10 +314,11 @@ def _t_study() -> Study:
             Choice("gate_margin", (0.15, 0.3, 0.5),
                    "nb 04: the local-search radius's margin (our choice)"),
         ), n_joint=1,
-        notes={"deviation": "T-C1: the 3 Hz runs only (20 seeds, as the notebook), flow vs "
-                            "greedy (greedy_global is not in the rule); T-F4: its one run "
-                            "(seed 0) tracked with the flow only (the robot follows the flow's "
-                            "tracks in both)"})
+        notes={"deviation": "to fit the time budget, T-C1: the 3 Hz runs with 10 seeds "
+                            "instead of 20, flow vs greedy (greedy_global is not in the rule); "
+                            "T-A2: 5 runs instead of 10; T-F3: 3 guide runs instead of 5; "
+                            "T-F4: its one run (seed 0) tracked with the flow only (the robot "
+                            "follows the flow's tracks in both)"})
 
 
 # ------------------------------------------------------------------------------ H (nb 05)
@@ -375,7 +377,7 @@ def _h_study() -> Study:
         "H", ("H-F1", "H-F7", "H-C1"), HW.walk_config,
         parts=(Part("open_loop", 24, 1, trial=HW.open_loop_trial),
                Part("fig7", 1, 2, run=h_f7_runs),
-               Part("counts", 10, 3, run=h_c1_runs)),
+               Part("counts", 6, 3, run=h_c1_runs)),
         summarise=lambda data, cfg: {"H-F1": HW.summarise_f1(data["open_loop"]),
                                      "H-F7": h_f7(data["fig7"]), "H-C1": h_c1(data["counts"])},
         choices=(
@@ -385,8 +387,8 @@ def _h_study() -> Study:
                    "nb 05, Reconstruction: slip yaw spread"),
             Choice("slippage.mu_side", (-0.0015, -0.003, -0.006),
                    "nb 05, Reconstruction: sideways slip N(-0.3, 0.5) cm"),
-        ), n_joint=2,
-        notes={"deviation": "H-C1: 10 seeds per task and controller instead of the "
+        ), n_joint=1,
+        notes={"deviation": "H-C1: 6 seeds per task and controller instead of the "
                             "notebook's 20, to fit the time budget; H-F1 and H-F7 as the "
                             "notebook (24 open-loop walks, one run per H-F7 case)"})
 
