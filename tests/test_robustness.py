@@ -139,3 +139,20 @@ def test_unknown_study_is_one_line(capsys):
     assert R.main(["Z"]) == 2
     assert capsys.readouterr().err.strip() == ("error: no robustness study 'Z'; available: "
                                                "H, T, M, K, P")
+
+
+def test_entry_says_when_the_study_seeds_change_the_table_verdict(tmp_path):
+    from repro.claims import render_row
+
+    table = render_row("M-C1", load_rules("M")["M-C1"])["verdict"]
+    other = next(v for v in R.VERDICT_ORDER if v != table)
+    rec = {"settings": [
+        {"kind": "ours", "changes": {}, "verdicts": {"M-C1": {"verdict": other}}},
+        {"kind": "one", "changes": {"martin.debounce": 1},
+         "verdicts": {"M-C1": {"verdict": table}}},
+    ]}
+    (tmp_path / "robustness").mkdir()
+    (tmp_path / "robustness" / "M.json").write_text(json.dumps(rec))
+    assert R.robustness_text("M-C1", directory=tmp_path) == (
+        f"our setting gives {other} with the study's seeds (table: {table}); holds in 1 of 2 "
+        f"settings; flips to {table} when martin.debounce = 1")

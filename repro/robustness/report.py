@@ -2,7 +2,8 @@
 
 Every row gets an entry (:func:`robustness_text`): "holds in 7 of 9 settings; flips to
 partly when n_people = 60" for a claim a study recomputed ("holds": the verdict is the one at
-our setting, which the table shows); "n/a: ..." for a rule whose verdict is n/a (by
+our setting; when the study's smaller seed count changes that verdict from the table's, the
+entry starts by saying so); "n/a: ..." for a rule whose verdict is n/a (by
 construction, a method check, a configuration sanity check: there is no verdict to vary);
 "not studied: <why>" for a result no study recomputes (:data:`NOT_STUDIED`).
 """
@@ -59,6 +60,17 @@ def _rule(item: str) -> dict | None:
     return load_rules(letter).get(item) if letter.isalpha() else None
 
 
+def _table_verdict(item: str, rule: dict) -> str | None:
+    """The table's verdict of ``item``, rendered from the recorded results (None if they
+    are missing)."""
+    from repro.claims import ClaimRuleError, render_row
+
+    try:
+        return render_row(item, rule)["verdict"]
+    except ClaimRuleError:
+        return None
+
+
 def robustness_text(item: str, directory: Path | None = None) -> str | None:
     """The robustness column of ``item`` (see the module doc); None for an item without a
     claim rule."""
@@ -75,6 +87,9 @@ def robustness_text(item: str, directory: Path | None = None) -> str | None:
         why = NOT_STUDIED.get(item)
         return f"not studied: {why}" if why else "not studied"
     text = f"holds in {s['n_same']} of {s['n']} settings"
+    table = _table_verdict(item, rule)
+    if table is not None and table != s["verdict"]:
+        text = f"our setting gives {s['verdict']} with the study's seeds (table: {table}); " + text
     if not s["flips"]:
         return text
     by_verdict: dict[str, list[str]] = {}
