@@ -296,14 +296,14 @@ def _t_study() -> Study:
 
     return Study(
         "T", ("T-F3", "T-F4", "T-A2", "T-C1"), lambda: K.SceneConfig(n_people=40),
-        parts=(Part("tc1", 10, 1, trial=K.trial_tc1,
+        parts=(Part("tc1", 6, 1, trial=K.trial_tc1,
                     config=lambda c: replace(c, n_cycles=90, scan_hz=3.0,
                                              methods=("flow", "greedy"))),
-               Part("following", 5, 5, trial=K.trial_following,
+               Part("following", 3, 5, trial=K.trial_following,
                     config=lambda c: replace(c, n_cycles=247, methods=("flow",))),
                Part("station", 1, 0, run=_t_station,
                     config=lambda c: replace(c, n_cycles=247, methods=("flow",))),
-               Part("guide", 3, 0, run=_t_guide, ignores=("n_people",),
+               Part("guide", 2, 0, run=_t_guide, ignores=("n_people",),
                     config=lambda c: replace(c, n_people=6, methods=("flow",)))),
         summarise=summarise,
         choices=(
@@ -314,9 +314,9 @@ def _t_study() -> Study:
             Choice("gate_margin", (0.15, 0.3, 0.5),
                    "nb 04: the local-search radius's margin (our choice)"),
         ), n_joint=1,
-        notes={"deviation": "to fit the time budget, T-C1: the 3 Hz runs with 10 seeds "
+        notes={"deviation": "to fit the time budget, T-C1: the 3 Hz runs with 6 seeds "
                             "instead of 20, flow vs greedy (greedy_global is not in the rule); "
-                            "T-A2: 5 runs instead of 10; T-F3: 3 guide runs instead of 5; "
+                            "T-A2: 3 runs instead of 10; T-F3: 2 guide runs instead of 5; "
                             "T-F4: its one run (seed 0) tracked with the flow only (the robot "
                             "follows the flow's tracks in both)"})
 
