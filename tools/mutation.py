@@ -286,7 +286,7 @@ def _secs(e: dict) -> str:
     full = e.get("seconds_full")
     if not e.get("rechecked_survivors"):
         return f"{e['seconds']}"
-    return f"{'?' if full is None else full} / {e['seconds']}"
+    return f"{'not recorded' if full is None else full} / {e['seconds']}"
 
 
 def readme_table(data: dict) -> str:
