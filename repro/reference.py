@@ -261,7 +261,7 @@ def check_spread(key: str, values: Any, *, references: dict | None = None) -> fl
     if v.size != sp["n"]:
         from repro.runner.sweep import scaled
 
-        if v.size != scaled(sp["n"]) or v.size == sp["n"]:
+        if v.size != scaled(sp["n"]):
             raise ReferenceCheckError(f"{key}: expected {sp['n']} values, got {v.size}")
         # REPRO_SCALE runs more seeds: compare two estimates of the same quantity, each with
         # its own standard error (se0 at the stored count, se now), at the same SPREAD_K
