@@ -52,13 +52,11 @@
 
 # %% tags=["hide-input"]
 # %matplotlib inline
-import os
-from dataclasses import replace
-
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from repro import registry
 from repro.claims import render_rows, write_claims  # rows from rules + results, via update_claims
 from repro.estimation.markov import (
     TABLE1_FORWARD,
@@ -70,32 +68,20 @@ from repro.estimation.markov import (
     known_belief,
 )
 from repro.estimation.topomap import LANDMARK_NAMES
-from repro.experiments import martin as M
+from repro.experiments.martin import analysis as MA
 from repro.experiments.martin import metrics as MM
-from repro.experiments.martin.map import WORLD_PATH, topomap_from_spec
-from repro.experiments.martin.sensor import estimate_sensor_model
-from repro.experiments.martin.truth import (
-    doors_in_view,
-    lights_in_view,
-    side_landmarks_by_raycast,
-)
 from repro.plotting import martin as MP
 from repro.plotting.common import savefig
 from repro.reference import check, check_spread, record
-from repro.runner import run_trials, scaled
-from repro.sensors.detectors_martin import (
-    detect_ceiling_lights,
-    detect_doors,
-    draw_detections,
-)
-from repro.world import load_world
+from repro.runner import scaled
+from repro.sensors.detectors_martin import draw_detections
 
 plt.rcParams["figure.dpi"] = 60  # on screen; files are saved at MP.DPI
 N_SEEDS = scaled(20)  # the paper shows one run per experiment; we add 20 seeds
-WORKERS = min(2, os.cpu_count() or 1)
-cfg = M.MartinConfig()
-world = load_world(WORLD_PATH, seed=0)
-tm = topomap_from_spec(world.spec)
+N_RENDERS = 10  # labelled renders per state (the sensor model, M-SM and M-F5/F6)
+conf = MA.NotebookConfig()  # the notebook's settings; conf.martin: the simulation's
+cfg = conf.martin
+world, tm = MA.office(conf)
 summary = {}
 
 # %% [markdown]
@@ -188,23 +174,21 @@ print("forward_model, predict_by_hand, update_by_hand == the package (rtol 1e-13
 # %%
 fig = MP.plot_topomap(world, tm)
 savefig(fig, "M-F2_map_nodes_states", dpi=MP.DPI)
-kinds = pd.Series([n.kind for n in tm.nodes]).value_counts()
-probe = side_landmarks_by_raycast(world, tm, n_probe=5)
-print(kinds.to_string(), f"\nnodes {tm.n_nodes}, states {tm.n_states}")
-print(f"side landmarks by ray casting equal to the map's: {probe['n_agree']}/{probe['n_probes']}"
+f2 = registry.compute("M-F2", conf)
+record("M-F2", f2)
+probe = MA.side_probes(conf)
+print(pd.Series({k: f2[f"n_{k}"] for k in ("corridor", "room", "junction")}).to_string(),
+      f"\nnodes {f2['n_nodes']}, states {f2['n_states']}")
+print(f"side landmarks by ray casting equal to the map's: {f2['n_agree']}/{f2['n_probes']}"
       f" probes; disagreements: {probe['disagree'] or 'none'}")
-summary["M-F2 nodes / states"] = f"{tm.n_nodes} / {tm.n_states}"
-summary["M-F2 ray-cast side probes agreeing"] = f"{probe['n_agree']}/{probe['n_probes']}"
-record("M-F2", {"n_nodes": tm.n_nodes, "n_states": tm.n_states,
-                "n_corridor": int(kinds.get("corridor", 0)),
-                "n_junction": int(kinds.get("junction", 0)), "n_room": int(kinds.get("room", 0)),
-                "n_probes": probe["n_probes"], "n_agree": probe["n_agree"]})
+summary["M-F2 nodes / states"] = f"{f2['n_nodes']} / {f2['n_states']}"
+summary["M-F2 ray-cast side probes agreeing"] = f"{f2['n_agree']}/{f2['n_probes']}"
 
 # %% tags=["hide-input"]
-check("M-F2/n_nodes", tm.n_nodes)
-check("M-F2/n_states", tm.n_states)  # configuration sanity check: 4 states per node
-check("M-F2/n_probes", probe["n_probes"])
-check("M-F2/n_probes_disagree", probe["n_probes"] - probe["n_agree"])
+check("M-F2/n_nodes", f2["n_nodes"])
+check("M-F2/n_states", f2["n_states"])  # configuration sanity check: 4 states per node
+check("M-F2/n_probes", f2["n_probes"])
+check("M-F2/n_probes_disagree", f2["n_probes"] - f2["n_agree"])
 
 # %% [markdown]
 # ## M-T1 · Table 1: action uncertainty as the transition matrix $p(s'|s,a)$
@@ -224,37 +208,30 @@ check("M-F2/n_probes_disagree", probe["n_probes"] - probe["n_agree"])
 # six nodes of the long corridor.
 
 # %%
-T = build_action_model(tm.neighbors)
+T = MA.action_model(conf)
 sel = np.array([4 * k + d for k in range(6) for d in (0, 1)])
 labels = [MP.direction_label(s) for s in sel]
 fig = MP.plot_action_model(T, sel, labels, {"turn (TL, TR)": TABLE1_TURN,
                                             "forward (F)": TABLE1_FORWARD})
 savefig(fig, "M-T1_action_model", dpi=MP.DPI)
-s_mid = 4 * 2 + 1  # node 2 (corridor A) facing east
-col = T["F"][:, s_mid].toarray().ravel()
-f_out = [col[4 * (2 + m) + 1] for m in range(4)]
-col_tl = T["TL"][:, s_mid].toarray().ravel()
-tl_out = [col_tl[4 * 2 + (1 - m) % 4] for m in range(4)]
-col_end = T["F"][:, 4 * 1 + 3].toarray().ravel()  # node 1 facing west: the wall is 1 node away
-sums = np.concatenate([np.asarray(t.sum(axis=0)).ravel() for t in T.values()])
-print("forward from node 2 facing E -> nodes 2..5:", np.round(f_out, 3))
-print("turn left from node 2 facing E -> E, N, W, S:", np.round(tl_out, 3))
-print("forward from node 1 facing W: stay", col_end[4 * 1 + 3], " node 0", col_end[3])
-print("column sums in [", sums.min(), ",", sums.max(), "]; nonzeros:",
+t1 = registry.compute("M-T1", conf)
+record("M-T1", t1)
+print("forward from node 2 facing E -> nodes 2..5:", np.round(t1["forward"], 3))
+print("turn left from node 2 facing E -> E, N, W, S:", np.round(t1["turn"], 3))
+print("forward from node 1 facing W: stay", t1["wall_pileup"][0], " node 0",
+      t1["wall_pileup"][1])
+print("largest column-sum error", t1["max_column_sum_error"], "; nonzeros:",
       {a: t.nnz for a, t in T.items()})
-summary["M-T1 F outcomes"] = " ".join(f"{v:.2f}" for v in f_out)
-summary["M-T1 TL outcomes"] = " ".join(f"{v:.2f}" for v in tl_out)
-record("M-T1", {"forward": f_out, "turn": tl_out, "wall_pileup": [col_end[7], col_end[3]],
-                "max_column_sum_error": float(np.abs(sums - 1).max()),
-                "nnz_F": T["F"].nnz, "n_states": tm.n_states})
+summary["M-T1 F outcomes"] = " ".join(f"{v:.2f}" for v in t1["forward"])
+summary["M-T1 TL outcomes"] = " ".join(f"{v:.2f}" for v in t1["turn"])
 
 # %% tags=["hide-input"]
-for m, v in enumerate(f_out):
+for m, v in enumerate(t1["forward"]):
     check(f"M-T1/forward_{m}", v)
-for m, v in enumerate(tl_out):
+for m, v in enumerate(t1["turn"]):
     check(f"M-T1/turn_{m}", v)
-check("M-T1/wall_pileup", col_end[3])
-check("M-T1/max_column_sum_error", float(np.abs(sums - 1).max()))
+check("M-T1/wall_pileup", t1["wall_pileup"][1])
+check("M-T1/max_column_sum_error", t1["max_column_sum_error"])
 
 # %% [markdown]
 # ## The simulated legged robot
@@ -309,27 +286,19 @@ check("M-T1/max_column_sum_error", float(np.abs(sums - 1).max()))
 # reproduced; within the band widened by one on each side in ≥ 80%: partly.
 
 # %%
-sim = M.OfficeSim(replace(cfg, n_people=0, p_door_open=0.0), np.random.default_rng(0),
-                  (1.0, 1.0, 0.0))
-sim.world.set_door("dN1", True)
-views = {"A west end, facing E": (1.0, 1.0, 0.0), "A middle, facing E": (12.5, 1.0, 0.0),
-         "crossing, facing N": (29.0, 1.0, np.pi / 2)}
-imgs, ann, titles, fig5 = [], [], [], {}
-for name, pose in views.items():
-    img = M.render(sim.ahead_cam, sim.world, pose, 0.0, cfg.eye_height)
-    L, D = detect_ceiling_lights(img), detect_doors(img)
-    gl = lights_in_view(sim.world, pose, sim.ahead_cam, cfg.eye_height)
-    gd = doors_in_view(sim.world, pose, sim.ahead_cam, cfg.eye_height)
-    imgs.append(img)
-    ann.append(draw_detections(img, L, D, scale=3))
+views = MA.fig5_views(conf)  # the three fixed views, one door open, nobody about
+imgs, ann, titles = [], [], []
+for name, v in views.items():
+    L, D, gl, gd = v["lights"], v["doors"], v["lights_geo"], v["doors_geo"]
+    imgs.append(v["image"])
+    ann.append(draw_detections(v["image"], L, D, scale=3))
     titles.append(f"{name}: {L.count} lights ({gl.resolved} resolved, {gl.in_view} in view),"
                   f"\n{D.count} doors ({gd.resolved} resolved, {gd.in_view} in view)")
-    fig5[name] = (L.count, gl, D.count, gd)
     print(titles[-1].replace("\n", " "))
 fig = MP.plot_detections(imgs, ann, titles)
 savefig(fig, "M-F5_F6_detections", dpi=MP.DPI)
-n_l, gl5, n_d, gd5 = fig5["A west end, facing E"]
-summary["M-F5 lights / doors (A west end)"] = f"{n_l} / {n_d}"
+west = views["A west end, facing E"]
+summary["M-F5 lights / doors (A west end)"] = f"{west['lights'].count} / {west['doors'].count}"
 
 # %% [markdown]
 # ## The sensor model $p(o|s)$ (not in the paper)
@@ -346,23 +315,17 @@ summary["M-F5 lights / doors (A west end)"] = f"{n_l} / {n_d}"
 # instead of producing NaN; `on_zero="uniform"` restarts from eq 1. Both are tested.)
 
 # %%
-ALPHA = 0.5
-model, labelled = estimate_sensor_model(cfg, n_per_state=10, seed=20240, alpha=ALPHA)
+sm = registry.compute("M-SM", conf, N_RENDERS)
+record("M-SM", sm)
+renders = MA.labelled(cfg, N_RENDERS, conf.sensor_seed)  # shared with M-F5/F6 below
+model = MA.fit(conf, renders)
 values = [[str(v) for v in range(cfg.max_lights + 1)], [str(v) for v in range(cfg.max_doors + 1)],
           [f"{LANDMARK_NAMES[v // 3][0]}/{LANDMARK_NAMES[v % 3][0]}" for v in range(9)]]
 fig = MP.plot_sensor_model(model, tm, values)
 savefig(fig, "M-SM_sensor_model", dpi=MP.DPI)
-obs_l, st_l = labelled["obs"], labelled["state"]
-corr = np.array([tm.nodes[s // 4].kind != "room" for s in st_l])
-exp_marks = np.array([3 * tm.landmarks(s)[0] + tm.landmarks(s)[1] for s in st_l])
-land_acc = float(np.mean(obs_l[corr, 2] == exp_marks[corr]))
-col_err = max(float(np.abs(t.sum(axis=0) - 1).max()) for t in model.tables)
-p_min = min(float(t.min()) for t in model.tables)
-print(f"labelled renders: {len(st_l)}; side-landmark code equal to the map's (corridor "
-      f"states): {land_acc:.2f}; smallest p(o|s) {p_min:.2e}")
-summary["M-SM landmark agreement"] = round(land_acc, 3)
-record("M-SM", {"n_renders": len(st_l), "alpha": ALPHA, "landmark_agreement": land_acc,
-                "max_column_sum_error": col_err, "min_probability": p_min})
+print(f"labelled renders: {sm['n_renders']}; side-landmark code equal to the map's (corridor "
+      f"states): {sm['landmark_agreement']:.2f}; smallest p(o|s) {sm['min_probability']:.2e}")
+summary["M-SM landmark agreement"] = round(sm["landmark_agreement"], 3)
 
 # %% [markdown]
 # ### M-F5/F6 · Detected counts against the geometry
@@ -373,21 +336,8 @@ record("M-SM", {"n_renders": len(st_l), "alpha": ALPHA, "landmark_agreement": la
 # misses), and how often it equals the in-view count exactly.
 
 # %%
-det_l, det_d = labelled["det"][corr, 0], labelled["det"][corr, 1]
-g = {k: labelled[k][corr] for k in ("lights_in_view", "lights_resolved", "doors_in_view",
-                                    "doors_resolved")}
-f56 = {"n_renders": int(corr.sum()), "fig5_lights": n_l, "fig5_doors": n_d,
-       "fig5_lights_in_view": gl5.in_view, "fig5_lights_resolved": gl5.resolved,
-       "fig5_doors_in_view": gd5.in_view, "fig5_doors_resolved": gd5.resolved}
-in_band = {}  # per render: in the band, in the band widened by one (for the checks)
-for kind, det in (("light", det_l), ("door", det_d)):
-    lo, hi = g[f"{kind}s_resolved"], g[f"{kind}s_in_view"]
-    in_band[kind] = ((lo <= det) & (det <= hi), (lo - 1 <= det) & (det <= hi + 1))
-    f56[f"{kind}_in_band"] = float(np.mean((lo <= det) & (det <= hi)))
-    f56[f"{kind}_in_band1"] = float(np.mean((lo - 1 <= det) & (det <= hi + 1)))
-    f56[f"{kind}_over"] = float(np.mean(det > hi))
-    f56[f"{kind}_under"] = float(np.mean(det < lo))
-    f56[f"{kind}_exact_in_view"] = float(np.mean(det == hi))
+f56 = registry.compute("M-F5/F6", conf, N_RENDERS)
+record("M-F5/F6", f56)
 print(pd.DataFrame({k: [f56[f"{k}_{m}"] for m in ("in_band", "in_band1", "over", "under",
                                                   "exact_in_view")]
                     for k in ("light", "door")},
@@ -396,18 +346,17 @@ print(pd.DataFrame({k: [f56[f"{k}_{m}"] for m in ("in_band", "in_band1", "over",
 print(f"({f56['n_renders']} corridor and crossing renders)")
 summary["M-F5 in band: lights / doors"] = (f"{f56['light_in_band']:.3f} / "
                                            f"{f56['door_in_band']:.3f}")
-record("M-F5_F6", f56)
 
 # %% tags=["hide-input"]
-check("M-F5/lights_west_end", n_l)
-check("M-F5/doors_west_end", n_d)
+check("M-F5/lights_west_end", f56["fig5_lights"])
+check("M-F5/doors_west_end", f56["fig5_doors"])
+in_band = MA.band_units(conf, renders)  # per render: in the band, in the band widened by one
 for kind in ("light", "door"):
-    check_spread(f"M-F5/{kind}_in_band", in_band[kind][0])
-    check_spread(f"M-F5/{kind}_in_band1", in_band[kind][1])
-check("M-SM/landmark_agreement", land_acc)
-check("M-SM/max_column_sum_error", col_err)
-check("M-SM/min_probability", p_min)
-cfg_loc = replace(cfg, sensor_tables=tuple(model.tables))
+    check_spread(f"M-F5/{kind}_in_band", in_band[kind]["in_band"])
+    check_spread(f"M-F5/{kind}_in_band1", in_band[kind]["in_band1"])
+check("M-SM/landmark_agreement", sm["landmark_agreement"])
+check("M-SM/max_column_sum_error", sm["max_column_sum_error"])
+check("M-SM/min_probability", sm["min_probability"])
 
 # %% [markdown]
 # ## M-C1 · State-change detection accuracy (paper: 82%)
@@ -428,21 +377,16 @@ cfg_loc = replace(cfg, sensor_tables=tuple(model.tables))
 # within 20 points.
 
 # %%
-c1 = run_trials(M.trial_state_changes, cfg, N_SEEDS, root_seed=101, workers=WORKERS,
-                desc="M-C1 corridor walks")
-pooled = c1["n_correct"].sum() / c1["n_stops"].sum()
+mc1 = registry.compute("M-C1", conf, N_SEEDS)
+record("M-C1", mc1)
+c1 = MA.state_change_walks(conf, N_SEEDS)  # the walks behind it, one row per seed
 print(c1[["n_stops", "n_correct", "n_same_node", "n_skipped", "accuracy", "recall"]].describe()
       .loc[["mean", "std", "min", "max"]].round(3).to_string())
-print(f"pooled accuracy {pooled:.3f} over {c1['n_stops'].sum()} stops")
-summary["M-C1 accuracy mean / std"] = (f"{c1['accuracy'].mean():.3f} / "
-                                       f"{c1['accuracy'].std():.3f}")
-summary["M-C1 recall mean"] = round(float(c1["recall"].mean()), 3)
-summary["M-C1 wrong stops: same node / skipped"] = (f"{int(c1['n_same_node'].sum())} / "
-                                                    f"{int(c1['n_skipped'].sum())}")
-record("M-C1", {"accuracy_mean": c1["accuracy"].mean(), "accuracy_std": c1["accuracy"].std(),
-                "pooled": pooled, "recall_mean": c1["recall"].mean(), "n_seeds": N_SEEDS,
-                "n_stops": int(c1["n_stops"].sum()), "n_same_node": int(c1["n_same_node"].sum()),
-                "n_skipped": int(c1["n_skipped"].sum())})
+print(f"pooled accuracy {mc1['pooled']:.3f} over {mc1['n_stops']} stops")
+summary["M-C1 accuracy mean / std"] = (f"{mc1['accuracy_mean']:.3f} / "
+                                       f"{mc1['accuracy_std']:.3f}")
+summary["M-C1 recall mean"] = round(mc1["recall_mean"], 3)
+summary["M-C1 wrong stops: same node / skipped"] = f"{mc1['n_same_node']} / {mc1['n_skipped']}"
 
 # %% tags=["hide-input"]
 for col in ("accuracy", "recall", "n_same_node", "n_skipped"):
@@ -456,22 +400,20 @@ for col in ("accuracy", "recall", "n_same_node", "n_skipped"):
 # (as Fig. 7 does); partly if it shows more correct than wrong ones only.
 
 # %%
-i_typ = MM.closest_to_median(c1["accuracy"])
-walk = M.state_change_walk(cfg, int(c1.loc[i_typ, "seed"]))
+f7 = registry.compute("M-F7", conf, N_SEEDS)
+record("M-F7", f7)
+i_typ, walk = MA.typical_walk(conf, N_SEEDS)
 stops = pd.DataFrame(walk["stops"])
-n_ok, n_bad = int(stops["correct"].sum()), int((~stops["correct"]).sum())
 fig = MP.plot_state_changes(world, tm, stops, walk["path"],
-                            f"state changes on the typical walk: {n_ok} correct, {n_bad} wrong")
+                            f"state changes on the typical walk: {f7['typ_correct']} correct, "
+                            f"{f7['typ_wrong']} wrong")
 savefig(fig, "M-F7_state_changes", dpi=MP.DPI)
-summary["M-F7 typical run correct/stops"] = f"{n_ok}/{len(stops)}"
-record("M-F7", {"typ_trial": int(c1.loc[i_typ, "trial"]), "typ_correct": n_ok,
-                "typ_wrong": n_bad, "typ_accuracy": n_ok / len(stops),
-                "median_accuracy": c1["accuracy"].median()})
+summary["M-F7 typical run correct/stops"] = f"{f7['typ_correct']}/{len(stops)}"
 
 # %% tags=["hide-input"]
 check("M-F7/typical_accuracy", stops["correct"].mean())
-check("M-F7/typ_correct", n_ok)
-check("M-F7/typ_wrong", n_bad)
+check("M-F7/typ_correct", f7["typ_correct"])
+check("M-F7/typ_wrong", f7["typ_wrong"])
 # the walk is one seeded simulation: its ground-truth path is deterministic, so a changed
 # motion, slip or centring constant moves it even when the stop counts stay the same
 check("M-F7/path_mean_abs_dy_m", float(np.abs(np.diff(np.asarray(walk["path"])[:, 1])).mean()))
@@ -496,13 +438,10 @@ check("M-F7/path_mean_abs_dy_m", float(np.abs(np.diff(np.asarray(walk["path"])[:
 # shape alone: partly.
 
 # %%
-variants = (("unknown", "uniform", (True, True, True)),
-            ("known", "known", (True, True, True)),
-            ("landmarks only", "uniform", (False, False, True)))
-loc = run_trials(M.trial_localization, replace(cfg_loc, variants=variants), N_SEEDS,
-                 root_seed=202, workers=WORKERS, desc="M-F9/F12 localization walks")
-
-unk = loc[loc["variant"] == "unknown"].reset_index(drop=True)
+f9 = registry.compute("M-F9/F10", conf, N_SEEDS)  # walks filtered three ways; slipping robot
+record("M-F9/F10", f9)
+loc = MA.localization_walks(conf, N_SEEDS)
+unk = MA.variant(loc, "unknown")
 su = MM.unknown_start_stats(unk, tm.n_states)
 sum_u = MM.per_step_summary(unk)
 i_typ = MM.closest_to_median(su["conv"])
@@ -510,38 +449,24 @@ fig = MP.plot_error_entropy(unk[unk["trial"] == i_typ], sum_u, world, tm,
                             f"unknown start: typical run (trial {i_typ}, convergence "
                             f"closest to the median)", N_SEEDS)
 savefig(fig, "M-F9_F10_unknown_start", dpi=MP.DPI)
-n90_2 = unk.groupby("step")["n_states_90"].median()[2]
 conv_u = su["conv"]
-print(f"median entropy: step 0 {su['entropy_step0']:.2f}, step 2 {su['entropy_step2']:.2f} "
-      f"(exp(H) = {su['exp_entropy_step2']:.1f} states); states holding 90% at step 2: "
-      f"{n90_2:.0f}")
+print(f"median entropy: step 0 {f9['entropy_step0']:.2f}, step 2 {f9['entropy_step2']:.2f} "
+      f"(exp(H) = {f9['exp_entropy_step2']:.1f} states); states holding 90% at step 2: "
+      f"{f9['n_states_90_step2']:.0f}")
 print(f"convergence step: median {conv_u.median():.1f}, IQR {conv_u.quantile(0.25):.1f}-"
-      f"{conv_u.quantile(0.75):.1f}, converged in {su['converged_fraction']:.0%} of seeds")
-print(f"after convergence: lost episodes last {su['lost_mean']:.2f} steps on average; "
-      f"steps 20-40: error 0 in {su['late_error0']:.0%}")
-summary["M-F9 entropy step 0 / step 2 (median)"] = (f"{su['entropy_step0']:.3f} / "
-                                                    f"{su['entropy_step2']:.3f}")
-summary["M-F9 exp(H) / states for 90% at step 2"] = f"{su['exp_entropy_step2']:.2f} / {n90_2:.0f}"
-summary["M-F9 convergence step (median)"] = su["convergence_median"]
-summary["M-F9 lost episode length (mean)"] = round(su["lost_mean"], 3)
-summary["M-F9 error-0 rate steps 20-40"] = round(su["late_error0"], 3)
+      f"{conv_u.quantile(0.75):.1f}, converged in {f9['converged_fraction']:.0%} of seeds")
+print(f"after convergence: lost episodes last {f9['lost_mean']:.2f} steps on average; "
+      f"steps 20-40: error 0 in {f9['late_error0']:.0%}")
+summary["M-F9 entropy step 0 / step 2 (median)"] = (f"{f9['entropy_step0']:.3f} / "
+                                                    f"{f9['entropy_step2']:.3f}")
+summary["M-F9 exp(H) / states for 90% at step 2"] = (f"{f9['exp_entropy_step2']:.2f} / "
+                                                     f"{f9['n_states_90_step2']:.0f}")
+summary["M-F9 convergence step (median)"] = f9["convergence_median"]
+summary["M-F9 lost episode length (mean)"] = round(f9["lost_mean"], 3)
+summary["M-F9 error-0 rate steps 20-40"] = round(f9["late_error0"], 3)
 
 # %% tags=["hide-input"]
-def run_units(df, stats):
-    """Per-seed values behind the summary statistics of an unknown-start run ``df``."""
-    at = {k: df[df["step"] == k].set_index("trial") for k in (0, 2)}
-    lost = MM.lost_after_convergence(df, stats["conv"])
-    return {"entropy_step0": at[0]["entropy"], "entropy_step2": at[2]["entropy"],
-            "states90_step2": at[2]["n_states_90"],
-            "convergence_step_median": stats["conv"].dropna(),
-            "converged_fraction": np.isfinite(stats["conv"]),
-            "lost_steps_per_seed": [sum(v) for v in lost.values()],
-            "lost_episodes_per_seed": [len(v) for v in lost.values()],
-            "late_error0_rate": df[df["step"] >= 20].groupby("trial")["error"]
-            .apply(lambda e: float((e == 0).mean()))}
-
-
-units_u = run_units(unk, su)
+units_u = MA.unknown_units(unk, su)
 for name, v in units_u.items():
     check_spread(f"M-F9/{name}", v)
 
@@ -553,7 +478,7 @@ for name, v in units_u.items():
 # until the robot reaches a corridor end or the crossing.
 
 # %%
-abl = loc[loc["variant"] == "landmarks only"].reset_index(drop=True)
+abl = MA.variant(loc, "landmarks only")
 sa = MM.unknown_start_stats(abl, tm.n_states)
 
 
@@ -566,18 +491,17 @@ fig = MP.plot_variants({"all three sensations": (localized_share(unk), sum_u["en
                                                 MM.per_step_summary(abl)["entropy"])},
                        "unknown start, same walks: which sensation breaks the symmetry")
 savefig(fig, "M-F9_F10_ablation_landmarks_only", dpi=MP.DPI)
-mean_err = {k: d.groupby("step")["error"].mean() for k, d in (("all", unk), ("abl", abl))}
-first_u, first_a = (MM.first_below(mean_err[k], 1.0) for k in ("all", "abl"))
-print(f"mean error over seeds first <= 1 node at step {first_u} (all sensations) / {first_a} "
-      f"(landmarks only)")
-print(f"landmarks only: convergence step median {sa['convergence_median']:.1f} (converged "
+first_u = MM.first_below(unk.groupby("step")["error"].mean(), 1.0)
+print(f"mean error over seeds first <= 1 node at step {first_u} (all sensations) / "
+      f"{f9['abl_first_below1']} (landmarks only)")
+print(f"landmarks only: convergence step median {f9['abl_convergence_median']:.1f} (converged "
       f"{sa['converged_fraction']:.0%}); entropy at step 2 {sa['entropy_step2']:.2f} "
-      f"(exp H {sa['exp_entropy_step2']:.1f})")
-summary["M-F9 landmarks only: convergence (median)"] = sa["convergence_median"]
-summary["M-F9 landmarks only: exp(H) at step 2"] = round(sa["exp_entropy_step2"], 2)
+      f"(exp H {f9['abl_exp_entropy_step2']:.1f})")
+summary["M-F9 landmarks only: convergence (median)"] = f9["abl_convergence_median"]
+summary["M-F9 landmarks only: exp(H) at step 2"] = round(f9["abl_exp_entropy_step2"], 2)
 
 # %% tags=["hide-input"]
-units_a = run_units(abl, sa)
+units_a = MA.unknown_units(abl, sa)
 for name in ("convergence_step_median", "converged_fraction", "entropy_step2"):
     check_spread(f"M-F9/ablation_{name}", units_a[name])
 
@@ -602,28 +526,23 @@ for name in ("convergence_step_median", "converged_fraction", "entropy_step2"):
 # describes.
 
 # %%
-SIM_TURN = (0.25, 0.60, 0.15, 0.0)
-SIM_FORWARD = (0.30, 0.50, 0.15, 0.05)
-cfg_mm = replace(cfg_loc, variants=variants[:2], sim_turn_probs=SIM_TURN,
-                 sim_forward_probs=SIM_FORWARD)
-loc_mm = run_trials(M.trial_localization, cfg_mm, N_SEEDS, root_seed=202, workers=WORKERS,
-                    desc="slipping robot, Table 1 filter")
-unk_mm = loc_mm[loc_mm["variant"] == "unknown"].reset_index(drop=True)
+loc_mm = MA.slip_walks(conf, N_SEEDS)  # conf.sim_*_probs: 10 points more "nothing happened"
+unk_mm = MA.variant(loc_mm, "unknown")
 smm = MM.unknown_start_stats(unk_mm, tm.n_states)
-fwd = loc_mm[(loc_mm["action"] == "F") & (loc_mm["variant"] == "unknown")]["outcome"]
+fwd = unk_mm[unk_mm["action"] == "F"]["outcome"]
 print("simulated forward outcomes N/F/FF/FFF:", np.round(np.bincount(fwd, minlength=4)
                                                         / len(fwd), 2))
 print(pd.DataFrame({"matched (Table 1)": su, "slipping robot": smm}).drop("conv")
       .astype(float).round(3).to_string())
 
 # %%
-kno_mm = loc_mm[loc_mm["variant"] == "known"].reset_index(drop=True)
+kno = MA.variant(loc, "known")
+kno_mm = MA.variant(loc_mm, "known")
 fig = MP.plot_variants({"matched, unknown start": (localized_share(unk), sum_u["entropy"]),
                         "slipping, unknown start": (localized_share(unk_mm),
                                                     MM.per_step_summary(unk_mm)["entropy"]),
-                        "matched, known start": (localized_share(loc[loc["variant"] == "known"]),
-                                                 MM.per_step_summary(
-                                                     loc[loc["variant"] == "known"])["entropy"]),
+                        "matched, known start": (localized_share(kno),
+                                                 MM.per_step_summary(kno)["entropy"]),
                         "slipping, known start": (localized_share(kno_mm),
                                                   MM.per_step_summary(kno_mm)["entropy"])},
                        "filter on Table 1; simulated robot as Table 1 or slipping 10 points more",
@@ -634,18 +553,12 @@ fig = MP.plot_variants({"matched, unknown start": (localized_share(unk), sum_u["
 savefig(fig, "M-F9_F10_ablation_slip", dpi=MP.DPI)
 
 # %% tags=["hide-input"]
-summary["M-F9 slip: convergence (median) / converged"] = (f"{smm['convergence_median']} / "
-                                                          f"{smm['converged_fraction']:.3f}")
-summary["M-F9 slip: error-0 rate steps 20-40"] = round(smm["late_error0"], 3)
-record("M-F9_F10", {
-    **{k: su[k] for k in su if k != "conv"}, "n_states_90_step2": n90_2, "n_seeds": N_SEEDS,
-    "abl_convergence_median": sa["convergence_median"],
-    "abl_exp_entropy_step2": sa["exp_entropy_step2"], "abl_first_below1": first_a,
-    "mm_forward": list(SIM_FORWARD), "mm_turn": list(SIM_TURN),
-    **{f"mm_{k}": smm[k] for k in smm if k != "conv"}})
+summary["M-F9 slip: convergence (median) / converged"] = (f"{f9['mm_convergence_median']} / "
+                                                          f"{f9['mm_converged_fraction']:.3f}")
+summary["M-F9 slip: error-0 rate steps 20-40"] = round(f9["mm_late_error0"], 3)
 
 # %% tags=["hide-input"]
-units_mm = run_units(unk_mm, smm)
+units_mm = MA.unknown_units(unk_mm, smm)
 for name in ("late_error0_rate", "entropy_step2", "convergence_step_median",
              "converged_fraction"):
     check_spread(f"M-F9/slip_{name}", units_mm[name])
@@ -673,12 +586,9 @@ for name in ("late_error0_rate", "entropy_step2", "convergence_step_median",
 # not 1; we normalise (`known_belief`), so the true state keeps $\approx 0.988$ of the mass.
 
 # %%
-K_RECOVER, MIN_LOST = 5, 2
-
-
-kno = loc[loc["variant"] == "known"].reset_index(drop=True)
-sk = MM.known_start_stats(kno, unk, K_RECOVER, MIN_LOST)
-skm = MM.known_start_stats(kno_mm, unk_mm, K_RECOVER, MIN_LOST)
+f12 = registry.compute("M-F12/F13", conf, N_SEEDS)  # the same walks; k, min_lost of conf
+record("M-F12/F13", f12)
+sk = MA.known_stats(conf, loc)
 lost_runs = [t for t, n in sk["longest"].items() if n > 0]
 i_typ = (lost_runs[MM.closest_to_median([sk["longest"][t] for t in lost_runs])]
          if lost_runs else int(MM.closest_to_median(kno.groupby("trial")["error"].mean())))
@@ -690,41 +600,20 @@ fig = MP.plot_error_entropy(kno[kno["trial"] == i_typ], MM.per_step_summary(kno)
 savefig(fig, "M-F12_F13_known_start", dpi=MP.DPI)
 
 # %% tags=["hide-input"]
-show = ["error0_step0_known", "n_lost_runs", "n_episodes", "n_recovered", "n_censored",
-        "n_decided", "max_episode", "late_error0_known", "same_mode_late"]
-print(pd.DataFrame({"matched (Table 1)": [sk[k] for k in show],
-                    "slipping robot": [skm[k] for k in show]}, index=show)
-      .astype(float).round(3).to_string())
-summary["M-F12 error 0 at step 0"] = round(sk["error0_step0_known"], 3)
-summary["M-F12 episodes recovered within k / decided"] = f"{sk['n_recovered']}/{sk['n_decided']}"
-summary["M-F12 same mode as unknown, steps 20-40"] = round(sk["same_mode_late"], 3)
-summary["M-F12 slip: recovered / decided"] = f"{skm['n_recovered']}/{skm['n_decided']}"
-record("M-F12_F13", {
-    **{k: sk[k] for k in show}, "k_recover": K_RECOVER, "min_lost_len": MIN_LOST,
-    "n_seeds_known": N_SEEDS,
-    **{f"mm_{k}": skm[k] for k in ("n_episodes", "n_recovered", "n_censored", "n_decided",
-                                   "late_error0_known", "same_mode_late", "max_episode")}})
+print(pd.DataFrame({"matched (Table 1)": [f12[k] for k in MA.KNOWN_SHOWN],
+                    "slipping robot": [MA.known_stats(conf, loc_mm)[k] for k in MA.KNOWN_SHOWN]},
+                   index=MA.KNOWN_SHOWN).astype(float).round(3).to_string())
+summary["M-F12 error 0 at step 0"] = round(f12["error0_step0_known"], 3)
+summary["M-F12 episodes recovered within k / decided"] = (f"{f12['n_recovered']}/"
+                                                          f"{f12['n_decided']}")
+summary["M-F12 same mode as unknown, steps 20-40"] = round(f12["same_mode_late"], 3)
+summary["M-F12 slip: recovered / decided"] = f"{f12['mm_n_recovered']}/{f12['mm_n_decided']}"
 
 # %% tags=["hide-input"]
-def known_units(kno_df, unk_df):
-    """Per-seed values behind the known-start statistics (paired walks, as known_start_stats)."""
-    late_k, late_u = kno_df[kno_df["step"] >= 20], unk_df[unk_df["step"] >= 20]
-    rec = {t: MM.recovery(MM.loss_episodes(e.to_numpy()), K_RECOVER, MIN_LOST)
-           for t, e in kno_df.groupby("trial")["error"]}
-    return {"error0_step0": kno_df[kno_df["step"] == 0]["error"].to_numpy() == 0,
-            "late_error0_rate": late_k.groupby("trial")["error"]
-            .apply(lambda e: float((e == 0).mean())),
-            "same_mode_late": pd.Series(late_k["mode_state"].to_numpy()
-                                        == late_u["mode_state"].to_numpy())
-            .groupby(late_k["trial"].to_numpy()).mean(),
-            "recovered_per_seed": [r["n_recovered"] for r in rec.values()],
-            "decided_per_seed": [r["n_decided"] for r in rec.values()]}
-
-
-for name, v in known_units(kno, unk).items():
+for name, v in MA.known_units(conf, kno, unk).items():
     check_spread(f"M-F12/{name}", v)
 for name in ("recovered_per_seed", "decided_per_seed"):
-    check_spread(f"M-F12/slip_{name}", known_units(kno_mm, unk_mm)[name])
+    check_spread(f"M-F12/slip_{name}", MA.known_units(conf, kno_mm, unk_mm)[name])
 
 # %% [markdown]
 # ## Reproduction table

@@ -47,7 +47,7 @@ MUTATIONS = [
      "TABLE1_FORWARD = (0.20, 0.60, 0.15, 0.05)",
      "TABLE1_FORWARD = (0.60, 0.20, 0.15, 0.05)",
      "notebooks/01_markov_legged.py"),
-    ("M-legged-slip", "repro/experiments/martin.py",
+    ("M-legged-slip", "repro/experiments/martin/trials.py",
      "slip: float = 0.08", "slip: float = 0.12",
      "notebooks/01_markov_legged.py"),
     ("K-parzen-width", "repro/appearance/parzen.py",

@@ -55,9 +55,11 @@ CHANGES = {
     "use_sensations": (False, True, True),
     "variants": (("alt", "known", (True, False, True)),),
     "sensor_tables": _other_tables,
+    "filter_motion": False,
 }
 #: read only by the state-change trial (trial_state_changes)
-STATE_CHANGE = {"sweep_hz": 0.5, "debounce": 1, "c1_x_end": 11.0, "speed": 0.5}
+STATE_CHANGE = {"sweep_hz": 0.5, "debounce": 1, "c1_x_end": 11.0, "speed": 0.5,
+                "stop_rule": "chance"}
 #: on_zero acts only when an observation is impossible in every state with belief mass
 #: (the smoothed model of the notebook never is); it is checked with unsmoothed tables below
 NOT_HERE = {"on_zero", "world"}

@@ -1,8 +1,37 @@
-"""Paper M: its reference, its notebook and the registry entry of every item."""
+"""Paper M: its reference, its notebook and the registry entry of every item.
+
+The item functions are in :mod:`repro.experiments.martin.analysis`; each item's config is the
+notebook's :class:`~repro.experiments.martin.analysis.NotebookConfig`. The seed count of M-SM
+and M-F5/F6 is the number of labelled renders per state.
+"""
 
 from __future__ import annotations
 
-from repro.registry import Item, Paper
+from dataclasses import replace
+
+from repro.experiments.martin import analysis as A
+from repro.registry import Control, Item, Paper
+
+
+def _chance_detector(c: A.NotebookConfig) -> A.NotebookConfig:
+    """M-C1 / M-F7 control: the detector stops at random, once per node boundary on average."""
+    return replace(c, martin=replace(c.martin, stop_rule="chance"))
+
+
+def _no_motion(c: A.NotebookConfig) -> A.NotebookConfig:
+    """M-F9/F10 control: the filters skip the movement step (eq 4)."""
+    return replace(c, filter="no motion", ablations=False)
+
+
+def _no_observations(c: A.NotebookConfig) -> A.NotebookConfig:
+    """M-F12/F13 control: the filters skip the observation step (eq 9)."""
+    return replace(c, filter="no observations", ablations=False)
+
+
+def _shuffled_counts(c: A.NotebookConfig) -> A.NotebookConfig:
+    """M-F5/F6 control: each render gets the detected counts of another render."""
+    return replace(c, counts="shuffled")
+
 
 PAPER = Paper(
     letter="M",
@@ -17,37 +46,42 @@ PAPER = Paper(
 
 ITEMS = (
     Item(
-        "M-T1",
+        "M-T1", compute=A.m_t1, config=A.NotebookConfig, n_seeds=1,
         figure="M-T1_action_model",
         caption="Martín, Table 1: uncertainty in action execution",
     ),
     Item(
-        "M-F2",
+        "M-F2", compute=A.m_f2, config=A.NotebookConfig, n_seeds=1,
         figure="M-F2_map_nodes_states",
         caption=("Martín, Fig. 2: the set of states is built from the map and its node "
                  "decomposition"),
     ),
     Item(
-        "M-F5/F6",
+        "M-F5/F6", compute=A.m_f5_f6, config=A.NotebookConfig, n_seeds=10,
+        control=Control(config=_shuffled_counts),
         figure="M-F5_F6_detections",
         caption="Martín, Fig. 5: detecting 6 ceiling lights and 8 doors",
     ),
     Item(
-        "M-F7",
+        "M-F7", compute=A.m_f7, config=A.NotebookConfig, n_seeds=20,
+        control=Control(config=_chance_detector),
         figure="M-F7_state_changes",
         caption=("Martín, Fig. 7: correct (blue circles) and incorrect (red boxes) state-change "
                  "detections"),
     ),
     Item(
-        "M-F9/F10",
+        "M-F9/F10", compute=A.m_f9_f10, config=A.NotebookConfig, n_seeds=20,
+        control=Control(config=_no_motion),
         figure="M-F9_F10_unknown_start",
         caption="Martín, Figs. 8-10: unknown initial position, error and entropy of Bel",
     ),
     Item(
-        "M-F12/F13",
+        "M-F12/F13", compute=A.m_f12_f13, config=A.NotebookConfig, n_seeds=20,
+        control=Control(config=_no_observations),
         figure="M-F12_F13_known_start",
         caption="Martín, Figs. 11-13: known initial position, error and entropy of Bel",
     ),
-    Item("M-C1"),
-    Item("M-SM"),
+    Item("M-C1", compute=A.m_c1, config=A.NotebookConfig, n_seeds=20,
+         control=Control(config=_chance_detector)),
+    Item("M-SM", compute=A.m_sm, config=A.NotebookConfig, n_seeds=10),
 )

@@ -1,4 +1,4 @@
-"""Run metrics of the Martín et al. localization experiments (M-F9/F10, M-F12/F13).
+"""Run metrics of the Martín et al. experiments (M-C1, M-F9/F10, M-F12/F13).
 
 The error of a step is the number of nodes between the mode of Bel and the true node (sec 4.2).
 From the error series of one run:
@@ -150,3 +150,15 @@ def known_start_stats(kno, unk_same, k: int, min_len: int) -> dict:
             "late_error0_known": float((late_k["error"] == 0).mean()),
             "same_mode_late": float((late_k["mode_state"].to_numpy()
                                      == late_u["mode_state"].to_numpy()).mean())}
+
+
+def state_change_summary(df) -> dict:
+    """The recorded M-C1 numbers of the corridor walks ``df`` (rows of
+    :func:`trial_state_changes`, one per seed): mean / std accuracy, the pooled accuracy over
+    all stops, mean recall and the wrong stops by kind."""
+    return {"accuracy_mean": float(df["accuracy"].mean()),
+            "accuracy_std": float(df["accuracy"].std()),
+            "pooled": float(df["n_correct"].sum() / df["n_stops"].sum()),
+            "recall_mean": float(df["recall"].mean()), "n_seeds": int(len(df)),
+            "n_stops": int(df["n_stops"].sum()), "n_same_node": int(df["n_same_node"].sum()),
+            "n_skipped": int(df["n_skipped"].sum())}

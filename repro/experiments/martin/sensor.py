@@ -13,9 +13,8 @@ import numpy as np
 
 from repro.estimation.markov import SensorModel
 from repro.estimation.topomap import TopoMap, dir_to_heading
-from repro.experiments.martin import (
+from repro.experiments.martin.scene import (
     SENSATIONS,
-    MartinConfig,
     OfficeSim,
     corridor_rects,
     detect_counts,
@@ -23,6 +22,7 @@ from repro.experiments.martin import (
     random_corridor_point,
     sensations,
 )
+from repro.experiments.martin.trials import MartinConfig
 from repro.experiments.martin.truth import doors_in_view, lights_in_view
 
 

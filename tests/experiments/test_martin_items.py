@@ -1,0 +1,109 @@
+"""Paper M's items: ``repro item ID`` writes what the registry function computes, every item of
+the table has one, controls run the item's own function, and ``repro run martin`` runs every
+listed trial from the command line."""
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from repro import registry
+from repro.cli import main
+from repro.experiments import martin as M
+from repro.experiments.martin import analysis as MA
+from repro.reference import record
+from repro.rules import load_rules
+
+#: item -> (seed count, config changes) small enough for a test
+SMALL = {"M-F5/F6": (1, {}), "M-C1": (2, {}), "M-F7": (2, {}),
+         "M-F9/F10": (2, {"n_per_state": 1}),
+         "M-F12/F13": (2, {"n_per_state": 1})}
+
+
+def _recorded(path):
+    data = json.loads(path.read_text())
+    data.pop("_rules", None)
+    return data
+
+
+def test_every_rule_has_an_item_function_and_every_result_row_a_small_run():
+    rules = load_rules("M")
+    ids = {it.id for it in registry.items("M")}
+    assert set(rules) == ids
+    assert all(registry.item(i).compute is not None for i in ids)
+    assert {i for i, r in rules.items() if r["kind"] == "result"} == set(SMALL)
+
+
+@pytest.mark.parametrize("item", sorted(SMALL))
+def test_cli_item_writes_what_the_registry_computes(item, tmp_path, capsys):
+    n, changes = SMALL[item]
+    argv = ["item", item, "--seeds", str(n), "--out", str(tmp_path / "cli")]
+    for k, v in changes.items():
+        argv += ["--set", f"{k}={v!r}"]
+    assert main(argv) == 0
+    assert f"{item}: " in capsys.readouterr().out
+    registry.shared(lambda: None).cache_clear()  # the second run computes everything again
+    values = registry.compute(item, replace(MA.NotebookConfig(), **changes), n)
+    record(item, values, directory=tmp_path / "registry")
+    name = f"{item.replace('/', '_')}.json"
+    assert _recorded(tmp_path / "cli" / name) == _recorded(tmp_path / "registry" / name)
+
+
+def test_na_items_compute_the_notebook_numbers():
+    t1 = registry.compute("M-T1")
+    assert t1["forward"] == pytest.approx([0.20, 0.60, 0.15, 0.05], abs=1e-12)
+    assert t1["turn"] == pytest.approx([0.15, 0.70, 0.15, 0.0], abs=1e-12)
+    f2 = registry.compute("M-F2")
+    assert f2["n_states"] == 4 * f2["n_nodes"] and f2["n_agree"] == f2["n_probes"]
+
+
+def test_controls_are_the_item_functions_at_another_config():
+    c = MA.NotebookConfig()
+    for item in ("M-C1", "M-F7"):
+        assert registry.item(item).control.config(c).martin.stop_rule == "chance"
+    assert registry.item("M-F9/F10").control.config(c).filter == "no motion"
+    assert registry.item("M-F12/F13").control.config(c).filter == "no observations"
+    assert registry.item("M-F5/F6").control.config(c).counts == "shuffled"
+    with pytest.raises(ValueError, match="filter must be one of"):
+        MA.NotebookConfig(filter="none")
+    with pytest.raises(ValueError, match="stop_rule must be one of"):
+        M.MartinConfig(stop_rule="random")
+
+
+def test_chance_detector_stops_about_once_per_boundary():
+    cfg = M.MartinConfig(stop_rule="chance", n_people=0)
+    rows = [M.trial_state_changes(cfg, s) for s in range(4)]
+    stops = sum(r["n_stops"] for r in rows)
+    bounds = sum(r["n_boundaries"] for r in rows)
+    assert 0.5 * bounds <= stops <= 1.5 * bounds  # Poisson around the boundary count
+
+
+def test_shuffled_counts_keep_the_marginals():
+    c = MA.NotebookConfig()
+    data = MA.labelled(c.martin, 1, 5)
+    a = MA.band_units(c, data)
+    b = MA.band_units(replace(c, counts="shuffled"), data)
+    for kind in ("light", "door"):
+        assert sorted(a[kind]["det"]) == sorted(b[kind]["det"])
+        assert np.array_equal(a[kind]["hi"], b[kind]["hi"])
+
+
+def test_filter_without_motion_keeps_the_belief_between_actions():
+    c = replace(MA.NotebookConfig(), n_per_state=1, ablations=False)
+    cfg = replace(MA.localization_config(replace(c, filter="no motion")), n_steps=3)
+    rows = pd.DataFrame(M.trial_localization(cfg, 3))
+    obs_only = replace(MA.localization_config(c), n_steps=3)
+    assert not rows.equals(pd.DataFrame(M.trial_localization(obs_only, 3)))
+    blind = replace(MA.localization_config(replace(c, filter="no observations")), n_steps=3)
+    unk = pd.DataFrame(M.trial_localization(blind, 3)).query("variant == 'unknown'")
+    assert unk["entropy"].iloc[0] == pytest.approx(1.0)  # eq 1, nothing seen
+
+
+def test_run_localization_from_the_command_line(capsys):
+    rc = main(["run", "martin", "--trial", "localization", "--seeds", "1", "--workers", "1",
+               "--set", "n_steps=2"])
+    out, err = capsys.readouterr()
+    assert rc == 0, err
+    assert "entropy" in out and "error" in out
