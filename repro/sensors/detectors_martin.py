@@ -5,8 +5,8 @@ All three work on rendered RGB pixels only (no depth, no geometry):
 * :func:`detect_ceiling_lights` -- "Depth": bright blobs above the horizon (Fig. 5, green
   boxes); their number falls as the robot nears the end of the corridor.
 * :func:`detect_doors` -- "Doors": a colour filter for the door colour, keeping regions that
-  are taller than wide and stand on the floor side of the horizon, i.e. vertical jambs
-  (Fig. 6, blue boxes).
+  are taller than wide (at least ``min_aspect`` times) and stand on the floor side of the
+  horizon, i.e. door leaves and vertical jambs (Fig. 6, blue boxes).
 * :func:`classify_side` -- "Nearby landmarks": what is on one side of the robot, from an image
   taken with the head turned to about +-90 deg: a door, a wall, or an opening (no surface
   nearby, e.g. a corridor crossing or an open door with a room behind it).
@@ -85,10 +85,15 @@ def detect_doors(img, *, min_height: int = 3, min_aspect: float = 1.2,
                  min_area: int = 3) -> Detection:
     """Count doors ahead: door-coloured regions that look like doors (tall, on the floor).
 
-    A region is kept if its bounding box is at least ``min_height`` pixels tall, taller than
-    ``min_aspect`` times its width or wider than 40% of its height (a door seen nearly
-    face-on), and it reaches below the horizon (doors stand on the floor). Two frame posts of
-    an open door are separate regions and count as two doors; that is a genuine failure mode.
+    Sec 3.2: "the doors are supposed to be perpendicular to the floor and the jambs parallel
+    to them". A region of at least ``min_area`` pixels is kept if its bounding box is at least
+    ``min_height`` pixels tall, at least ``min_aspect`` times as tall as it is wide (a door
+    leaf is about twice as tall as wide, and narrower still seen at an angle down the
+    corridor; a jamb is a thin vertical strip), and it reaches below the horizon (doors stand
+    on the floor). Wide, low regions (a fragment of a door beside a person, or a door seen
+    face-on from closer than about 1.2 m, whose top the image cuts off) are not counted; nor
+    are the two frame posts of an open door told apart from two doors: both are genuine
+    failure modes of this detector.
     """
     img = _check_image(img)
     h = img.shape[0]
@@ -101,7 +106,7 @@ def detect_doors(img, *, min_height: int = 3, min_aspect: float = 1.2,
             continue
         if y + hh - 1 < horizon:  # entirely above the horizon: not standing on the floor
             continue
-        if hh < min_aspect * w and hh < 0.4 * w:
+        if hh < min_aspect * w:  # wider than a door stood upright
             continue
         out.append((x, y, w, hh))
     return Detection(np.asarray(out, int).reshape(-1, 4))

@@ -1,8 +1,8 @@
 """Martín et al.'s detectors (repro.sensors.detectors_martin) pinned on synthetic images at the
 exact thresholds: bright pixels >= min_value in the rows above the horizon, connected with
-8-connectivity; door regions at least min_height tall that reach below the horizon; the
-central band of a side image and its floor test (value < 150 and saturation < 90, strict);
-OPEN below open_depth, then DOOR above door_frac (both strict)."""
+8-connectivity; door regions at least min_height tall and min_aspect x their width tall that
+reach below the horizon; the central band of a side image and its floor test (value < 150 and
+saturation < 90, strict); OPEN below open_depth, then DOOR above door_frac (both strict)."""
 
 import cv2
 import numpy as np
@@ -114,13 +114,18 @@ def test_door_must_reach_below_the_horizon():
     np.testing.assert_array_equal(detect_doors(img).boxes, [[2, 6, 2, 5]])
 
 
-def test_door_shape_rule_keeps_height_at_least_0_4_width():
-    # kept unless hh < min_aspect w and hh < 0.4 w; 0.4 w <= min_aspect w, so only 0.4 decides
-    img = _door_scene(20, 40, [(1, 10, 10, 4), (15, 10, 10, 3)])
-    np.testing.assert_array_equal(detect_doors(img).boxes, [[1, 10, 10, 4]])
-    assert detect_doors(img, min_area=31).count == 1  # area 40 kept, 30 dropped
-    np.testing.assert_array_equal(detect_doors(img, min_area=40).boxes, [[1, 10, 10, 4]])
-    assert detect_doors(img, min_area=41).count == 0
+def test_door_shape_rule_keeps_height_at_least_min_aspect_width():
+    # kept if hh >= min_aspect * w (inclusive): 5 wide needs 6 rows at the default 1.2
+    img = _door_scene(20, 40, [(1, 8, 5, 6), (15, 8, 5, 5), (25, 10, 10, 4)])
+    np.testing.assert_array_equal(detect_doors(img).boxes, [[1, 8, 5, 6]])
+    np.testing.assert_array_equal(detect_doors(img, min_aspect=1.0).boxes,
+                                  [[1, 8, 5, 6], [15, 8, 5, 5]])
+    # min_aspect decides alone: 0.4 keeps the 10 x 4 face too, 1.3 drops the 5 x 6 region
+    assert detect_doors(img, min_aspect=0.4).count == 3
+    assert detect_doors(img, min_aspect=1.3).count == 0
+    # the area floor is inclusive: area 30 kept at min_area 30, dropped at 31
+    assert detect_doors(img, min_area=30).count == 1
+    assert detect_doors(img, min_area=31).count == 0
     none = detect_doors(_img(20, 40, GREY)).boxes
     assert none.shape == (0, 4) and none.dtype == int
 
