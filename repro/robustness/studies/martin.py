@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from repro.robustness.core import Choice, Study, Studied
+from repro.robustness.core import Choice, Studied, Study
 
 
 def _config():
