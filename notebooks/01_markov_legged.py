@@ -72,7 +72,8 @@ from repro.experiments.martin import analysis as MA
 from repro.experiments.martin import metrics as MM
 from repro.plotting import martin as MP
 from repro.plotting.common import savefig
-from repro.reference import check, check_spread, record
+from repro.prose import say
+from repro.reference import check, check_spread, record, record_control
 from repro.runner import scaled
 from repro.sensors.detectors_martin import draw_detections
 
@@ -262,8 +263,9 @@ check("M-T1/max_column_sum_error", t1["max_column_sum_error"])
 # * **ceiling lights**: pixels with every channel ≥ 235 above the horizon, connected
 #   components (green boxes);
 # * **doors**: an HSV colour filter for the door colour; a component counts as a door if it is
-#   at least 3 px tall, taller than wide (a jamb) or a broad face, and reaches below the
-#   horizon, i.e. stands on the floor (blue boxes);
+#   at least 3 px tall, at least 1.2 times as tall as wide (a door leaf, narrower still seen
+#   at an angle down the corridor, or a jamb: "the jambs parallel to [the floor's normal]",
+#   sec 3.2), and reaches below the horizon, i.e. stands on the floor (blue boxes);
 # * **nearby landmarks**: in a side image, the median row where the floor meets the first
 #   surface in the central 40% of columns tells *near surface* from *opening*; a near surface
 #   that is more than 30% door-coloured is a door, else a wall.
@@ -284,6 +286,17 @@ check("M-T1/max_column_sum_error", t1["max_column_sum_error"])
 # corridor and crossing states (sensor model section below), the detected count lies in the
 # band *resolved ≤ detected ≤ in view* in ≥ 80% of renders, for lights and for doors:
 # reproduced; within the band widened by one on each side in ≥ 80%: partly.
+#
+# **Negative control (chosen before it was run):** the same renders with the counts of
+# another render (a seeded permutation over the corridor renders): counts with the same
+# distribution that ignore the image. A rule that such counts pass as well could not tell a
+# detector from a guess.
+#
+# **The door detector was fixed (issue 27).** Until then its shape test never used its
+# `min_aspect` parameter: a region was dropped only when it was shorter than 0.4 × its width,
+# unlike its documentation. It now does what it says; the row reports the counts of the rule
+# as it was next to the fixed one, and every sensor model and localization run below was
+# re-run with the fixed detector.
 
 # %%
 views = MA.fig5_views(conf)  # the three fixed views, one door open, nobody about
@@ -338,6 +351,8 @@ summary["M-SM landmark agreement"] = round(sm["landmark_agreement"], 3)
 # %%
 f56 = registry.compute("M-F5/F6", conf, N_RENDERS)
 record("M-F5/F6", f56)
+ctl56 = registry.compute_control("M-F5/F6", conf, N_RENDERS)  # counts of another render
+record_control("M-F5/F6", ctl56)
 print(pd.DataFrame({k: [f56[f"{k}_{m}"] for m in ("in_band", "in_band1", "over", "under",
                                                   "exact_in_view")]
                     for k in ("light", "door")},
@@ -358,6 +373,15 @@ check("M-SM/landmark_agreement", sm["landmark_agreement"])
 check("M-SM/max_column_sum_error", sm["max_column_sum_error"])
 check("M-SM/min_probability", sm["min_probability"])
 
+# %% tags=["remove-input"]
+say("Over the {n_renders} corridor and crossing renders the light count lies between what "
+    "is resolved and what is in view in {light_in_band:.0%} of renders and the door count in "
+    "{door_in_band:.0%}; with the door detector's shape rule as it was before the fix, "
+    "{door_in_band_before:.0%}, and the Fig. 5 view showed {fig5_doors_before} doors instead "
+    "of {fig5_doors}. Counts taken from another render (the control) are in the band in "
+    "{c_light_in_band:.0%} (lights) and {c_door_in_band:.0%} (doors) of renders.",
+    "M-F5/F6", {f"c_{k}": v for k, v in ctl56.items()})
+
 # %% [markdown]
 # ## M-C1 · State-change detection accuracy (paper: 82%)
 #
@@ -374,11 +398,25 @@ check("M-SM/min_probability", sm["min_probability"])
 # boundaries passed).
 #
 # **Rule:** reproduced if the mean accuracy over seeds is within 10 points of 82%, partly
-# within 20 points.
+# within 20 points. (Pre-registration: this rule was written in the same commit as the first
+# results, not before them; the row says so.)
+#
+# **Free parameters.** The accuracy is set by choices of ours that the paper does not give:
+# how many people walk the corridor, how often doors are open, and the debounce (how many
+# side images must agree before the robot accepts a change). The robustness study
+# (`make robustness`, `results/robustness/M.json`) recomputes this item at each of them;
+# the row reports the range of the accuracy over its settings.
+#
+# **Negative control:** a detector that stops at random, once per node boundary of the walk
+# on average (the rate of a perfect detector), on walks with the same people and doors. It
+# asks whether an accuracy near 82% could come from stopping at the right rate alone.
 
 # %%
 mc1 = registry.compute("M-C1", conf, N_SEEDS)
 record("M-C1", mc1)
+record("M-C1_range", MA.c1_range(MA.robustness_record()))  # over the free parameters
+ctl_c1 = registry.compute_control("M-C1", conf, N_SEEDS)  # the chance detector
+record_control("M-C1", ctl_c1)
 c1 = MA.state_change_walks(conf, N_SEEDS)  # the walks behind it, one row per seed
 print(c1[["n_stops", "n_correct", "n_same_node", "n_skipped", "accuracy", "recall"]].describe()
       .loc[["mean", "std", "min", "max"]].round(3).to_string())
@@ -392,16 +430,32 @@ summary["M-C1 wrong stops: same node / skipped"] = f"{mc1['n_same_node']} / {mc1
 for col in ("accuracy", "recall", "n_same_node", "n_skipped"):
     check_spread(f"M-C1/{col}_mean", c1[col])
 
+# %% tags=["remove-input"]
+say("Over {n_seeds} walks the state changes are {accuracy_mean:.0%} correct on average "
+    "(paper: 82%), {pooled:.0%} of all {n_stops} stops pooled; the robot finds "
+    "{recall_mean:.0%} of the boundaries it passes. The detector stopping at random at the "
+    "boundary rate stops {c_n_stops} times and is right in {c_accuracy_mean:.0%}. Over the "
+    "{n_settings} settings of the robustness study ({study_seeds} seeds each) our accuracy "
+    "ranges from {acc_min:.0%} ({acc_min_at}) to {acc_max:.0%} ({acc_max_at}): the number is "
+    "ours to set as much as the paper's to reproduce.", "M-C1", "M-C1_range",
+    {f"c_{k}": v for k, v in ctl_c1.items()})
+
 # %% [markdown]
 # ## M-F7 · Correct (blue circles) and wrong (red boxes) state changes
 #
 # One walk: the typical run is the seed whose accuracy is closest to the median.
-# **Rule:** reproduced if that walk shows both kinds of stop and more correct than wrong ones
-# (as Fig. 7 does); partly if it shows more correct than wrong ones only.
+#
+# **Rule (changed after seeing results, issue 27):** reproduced if that walk shows both kinds
+# of stop and at least 72% of its stops are correct (M-C1's band, 10 points below the paper's
+# 82%); partly if it shows more correct than wrong ones. Before, "both kinds, mostly correct"
+# was enough, which any detector between 50% and 100% accuracy passes. **Negative control:**
+# the chance detector of M-C1, its typical walk.
 
 # %%
 f7 = registry.compute("M-F7", conf, N_SEEDS)
 record("M-F7", f7)
+ctl_f7 = registry.compute_control("M-F7", conf, N_SEEDS)
+record_control("M-F7", ctl_f7)
 i_typ, walk = MA.typical_walk(conf, N_SEEDS)
 stops = pd.DataFrame(walk["stops"])
 fig = MP.plot_state_changes(world, tm, stops, walk["path"],
@@ -417,6 +471,12 @@ check("M-F7/typ_wrong", f7["typ_wrong"])
 # the walk is one seeded simulation: its ground-truth path is deterministic, so a changed
 # motion, slip or centring constant moves it even when the stop counts stay the same
 check("M-F7/path_mean_abs_dy_m", float(np.abs(np.diff(np.asarray(walk["path"])[:, 1])).mean()))
+
+# %% tags=["remove-input"]
+say("The typical walk stops {typ_correct} times correctly and {typ_wrong} times wrongly "
+    "({typ_accuracy:.0%} correct). The typical walk of the chance detector: "
+    "{c_typ_correct} correct and {c_typ_wrong} wrong stops ({c_typ_accuracy:.0%}).",
+    "M-F7", {f"c_{k}": v for k, v in ctl_f7.items()})
 
 # %% [markdown]
 # ## M-F9/F10 · Unknown initial position: error and entropy per step
@@ -435,11 +495,20 @@ check("M-F7/path_mean_abs_dy_m", float(np.abs(np.diff(np.asarray(walk["path"])[:
 # least halved by step 2, ≥ 90% of seeds converge, lost episodes after convergence ≤ 3 steps
 # on average; its *numbers* are ≤ 3 effective states (exp H) at step 2 and a median
 # convergence step between 8 and 25 (around the paper's 15). Shape and numbers: reproduced;
-# shape alone: partly.
+# shape alone: partly. (Pre-registration: this rule was written after the first results of
+# this item had been recorded; the row says so.)
+#
+# **Negative control:** a filter that skips the movement step (eq 4), run on the same walks:
+# the belief is reweighted by each observation but never moved when the robot acts, as if
+# localization were place recognition. We chose it over a filter that ignores the
+# observations, which never leaves the uniform belief and would fail any rule: skipping eq 4
+# is the plausible wrong reconstruction, and its entropy still falls quickly.
 
 # %%
 f9 = registry.compute("M-F9/F10", conf, N_SEEDS)  # walks filtered three ways; slipping robot
 record("M-F9/F10", f9)
+ctl_f9 = registry.compute_control("M-F9/F10", conf, N_SEEDS)  # the same walks, no eq 4
+record_control("M-F9/F10", ctl_f9)
 loc = MA.localization_walks(conf, N_SEEDS)
 unk = MA.variant(loc, "unknown")
 su = MM.unknown_start_stats(unk, tm.n_states)
@@ -563,6 +632,16 @@ for name in ("late_error0_rate", "entropy_step2", "convergence_step_median",
              "converged_fraction"):
     check_spread(f"M-F9/slip_{name}", units_mm[name])
 
+# %% tags=["remove-input"]
+say("Unknown start: the median entropy falls from {entropy_step0:.2f} after the first look "
+    "to {entropy_step2:.2f} at step 2 ({exp_entropy_step2:.1f} effective states, the paper "
+    "says about 2), and the error settles from step {convergence_median:.1f} (median; paper: "
+    "about 15) in {converged_fraction:.0%} of seeds; later losses last {lost_mean:.1f} steps "
+    "on average. The filter without eq 4 (the control) reaches {c_entropy_step2:.2f} at step "
+    "2, converges in {c_converged_fraction:.0%} of seeds (median step "
+    "{c_convergence_median:.1f}) and its losses last {c_lost_mean:.1f} steps.",
+    "M-F9/F10", {f"c_{k}": v for k, v in ctl_f9.items()})
+
 # %% [markdown]
 # ## M-F12/F13 · Known initial position
 #
@@ -577,9 +656,16 @@ for name in ("late_error0_rate", "entropy_step2", "convergence_step_median",
 # open at the last step fails if it already lasted more than k steps, else it is undecided
 # and left out.
 #
-# **Rule:** reproduced if ≥ 90% of seeds start with error 0, ≥ 90% of the lost episodes
+# **Rule (changed after seeing results, issue 27):** judged on what the delta prior does not
+# decide: reproduced if the robot gets lost at least once and ≥ 90% of the lost episodes
 # recover within k steps, and the known- and unknown-start filters agree on the mode in
-# ≥ 90% of steps 20-40; partly if two of the three hold.
+# ≥ 90% of steps 20-40; partly if one of the two holds. Error 0 at step 0 follows from the
+# delta prior of eq 2-3 and is a sanity check (before, it was one of three criteria).
+#
+# **Negative control:** a filter that skips the observation step (eq 9), on the same walks:
+# dead reckoning with Table 1 from the known (and from the uniform) start. Recovery after a
+# perception error can only come from observations, so this is the null method for the
+# claim; the filter that skips eq 4 is M-F9/F10's control.
 
 # %% [markdown]
 # **Reconstruction:** as printed, eq 2-3 give $1-\delta + (|S|-1)\delta = 1 + (|S|-2)\delta$,
@@ -588,6 +674,8 @@ for name in ("late_error0_rate", "entropy_step2", "convergence_step_median",
 # %%
 f12 = registry.compute("M-F12/F13", conf, N_SEEDS)  # the same walks; k, min_lost of conf
 record("M-F12/F13", f12)
+ctl_f12 = registry.compute_control("M-F12/F13", conf, N_SEEDS)  # the same walks, no eq 9
+record_control("M-F12/F13", ctl_f12)
 sk = MA.known_stats(conf, loc)
 lost_runs = [t for t, n in sk["longest"].items() if n > 0]
 i_typ = (lost_runs[MM.closest_to_median([sk["longest"][t] for t in lost_runs])]
@@ -615,6 +703,16 @@ for name, v in MA.known_units(conf, kno, unk).items():
 for name in ("recovered_per_seed", "decided_per_seed"):
     check_spread(f"M-F12/slip_{name}", MA.known_units(conf, kno_mm, unk_mm)[name])
 
+# %% tags=["remove-input"]
+say("Known start: error 0 at step 0 in {error0_step0_known:.0%} of the {n_seeds_known} "
+    "seeds (the delta prior's doing); {n_lost_runs} runs get lost at least once, and "
+    "{n_recovered} of {n_decided} lost episodes end within {k_recover} steps (longest: "
+    "{max_episode} steps). From step 20 on the known- and unknown-start filters have the same "
+    "mode in {same_mode_late:.0%} of steps: the start does not matter in the long term. "
+    "Without eq 9 (the control) {c_n_recovered} of {c_n_decided} episodes end within "
+    "{k_recover} steps and the modes agree in {c_same_mode_late:.0%} of late steps.",
+    "M-F12/F13", {f"c_{k}": v for k, v in ctl_f12.items()})
+
 # %% [markdown]
 # ## Reproduction table
 #
@@ -627,16 +725,19 @@ for name in ("recovered_per_seed", "decided_per_seed"):
 # * **M-F2** (*configuration sanity check*, n/a): states = 4 × nodes; every ray-cast side
 #   probe of a corridor node sees the map's landmark.
 # * **M-F5/F6**: resolved ≤ detected ≤ in view in ≥ 80% of corridor renders for lights and
-#   doors: reproduced; in the band widened by one: partly.
+#   doors: reproduced; in the band widened by one: partly. Control: shuffled counts.
 # * **M-SM** (*method check*, n/a): the estimated tables are distributions with no zero entry.
-# * **M-C1**: mean accuracy within 10 points of 82%: reproduced; within 20: partly.
-# * **M-F7**: the typical walk shows correct and wrong stops, mostly correct: reproduced;
-#   mostly correct: partly.
+# * **M-C1**: mean accuracy within 10 points of 82%: reproduced; within 20: partly. Control:
+#   a detector stopping at random at the boundary rate.
+# * **M-F7**: the typical walk shows correct and wrong stops, at least 72% correct:
+#   reproduced; mostly correct: partly. Control: the same chance detector.
 # * **M-F9/F10**: shape and numbers (see its section): reproduced; shape: partly. The
-#   ablations (side landmarks only; slipping robot) are reported in the text.
-# * **M-F12/F13**: start at error 0, recovery within k = 5 steps, mode agreement late, each in
-#   ≥ 90%: reproduced; two of three: partly. The slipping-robot ablation is reported in the
-#   text.
+#   ablations (side landmarks only; slipping robot) are reported in the text. Control: a
+#   filter without eq 4. A partly row names its cause and the deciding experiment.
+# * **M-F12/F13**: recovery within k = 5 steps (at least one lost episode) and mode agreement
+#   late, each in ≥ 90%: reproduced; one of the two: partly; error 0 at step 0 is a sanity
+#   check. The slipping-robot ablation is reported in the text. Control: a filter without
+#   eq 9.
 
 # %% tags=["hide-input"]
 write_claims("M")

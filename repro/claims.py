@@ -164,7 +164,10 @@ def read_control(item: str, rule: dict, search: list[Path] | None = None) -> dic
         return None
     names = _load_result_file(p, item)
     names.pop(RULE_KEY, None)
-    others = [i for i in rule.get("reads", [item]) if i != item]
+    def file(name: str) -> str:  # "M-F5/F6" and "M-F5_F6" name the same results file
+        return name.replace("/", "_")
+
+    others = [i for i in rule.get("reads", [item]) if file(i) != file(item)]
     if others:
         rest = read_results(others, search)
         clash = set(rest) & set(names)

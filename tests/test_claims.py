@@ -193,6 +193,17 @@ def test_control_column_says_whether_the_rule_rejects_the_control(tmp_path):
     assert render_row("X-C1", load_rules("X", ref2)["X-C1"], [res2])["control"] == "none stated"
 
 
+def test_control_of_an_item_whose_rule_reads_its_file_by_the_other_spelling(tmp_path):
+    """A rule of "X-F5/F6" reading "X-F5_F6" reads the control's file in place of its own."""
+    from repro.reference import record_control
+
+    rule = {**RULE, "control": "a detector at chance", "reads": ["X-F5_F6"]}
+    ref, res = _setup(tmp_path, {"acc": 0.85, "n": 20}, rule, item="X-F5/F6")
+    record_control("X-F5/F6", {"acc": 0.5, "n": 20}, directory=res)
+    row = render_row("X-F5/F6", load_rules("X", ref)["X-F5/F6"], [res])
+    assert row["control"] == "rejected: a detector at chance gives not reproduced"
+
+
 def test_cause_is_computed_for_failing_rows_only(tmp_path):
     rule = {**RULE, "cause": {"ours": "deciding > 0.9", "paper": "deciding < 0.1",
                               "why": "with the cited filter: {deciding:.0%}"}}

@@ -152,3 +152,22 @@ def test_entry_says_when_the_study_seeds_change_the_table_verdict(tmp_path):
     assert R.robustness_text("M-C1", directory=tmp_path) == (
         f"our setting gives {other} with the study's seeds (table: {table}); holds in 1 of 2 "
         f"effective settings; flips to {table} when martin.debounce = 1")
+
+
+def test_studied_form_keeps_named_values_and_seeds_its_joint_draws(monkeypatch):
+    from repro import registry
+    from repro.robustness.core import Studied
+
+    monkeypatch.setattr(registry, "compute",
+                        lambda item, cfg, n: {"x": cfg.slippage.mu_side, "y": n})
+    monkeypatch.setattr(R.core, "verdicts",
+                        lambda results, letter: {i: {"verdict": "partly"} for i in results})
+    choices = (R.Choice("slippage.mu_side", (-0.003, -0.03)), R.Choice("distance", (0.6, 1.0)))
+    s = R.Study("H", ("H-F1",), HW.walk_config, studied=(Studied("H-F1", 2, keep=("x",)),),
+                choices=choices[:1], n_joint=0)
+    rec = R.run_study(s, progress=False, write=False)
+    assert [r["verdicts"]["H-F1"]["values"] for r in rec["settings"]] == [{"x": -0.003},
+                                                                           {"x": -0.03}]
+    joint = replace(s, choices=choices, n_joint=1, joint_seed=3)  # no parts: joint_seed seeds
+    draws = [g for g in R.settings(joint) if g["kind"] == "joint"]
+    assert len(draws) == 1 and draws == [g for g in R.settings(joint) if g["kind"] == "joint"]

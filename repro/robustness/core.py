@@ -62,11 +62,13 @@ class Studied:
     """An item a study recomputes through its registry function
     (:func:`repro.registry.compute`) with ``n_seeds`` seeds; ``ignores``: the choices its
     computation does not read (a setting that changes only those is not an effective test of
-    the claim: it is counted apart and not re-run)."""
+    the claim: it is counted apart and not re-run); ``keep``: names of its results dict
+    recorded with each setting's verdict (``"values"``), for a row that reports a range)."""
 
     id: str
     n_seeds: int
     ignores: tuple[str, ...] = ()
+    keep: tuple[str, ...] = ()  # results names stored with each setting's verdict
 
 
 @dataclass(frozen=True)
@@ -219,20 +221,23 @@ def verdicts(results: dict[str, dict], letter: str) -> dict[str, dict]:
     """Verdict of each item of ``results`` by its rule in ``data/reference/<letter>.json``.
 
     The names are the item's results dict as :func:`repro.reference.record` would store it
-    (rounded, JSON), plus the recorded results of any other item the rule ``reads``.
+    (rounded, JSON), plus the recorded results of any other item the rule ``reads`` (those
+    not recorded yet are left out: a verdict expression that needs them fails by name).
     """
     from repro.claims import load_rules, read_results
-    from repro.reference import record
+    from repro.reference import record, result_path
 
     rules = load_rules(letter)
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
         for item, values in results.items():
             record(item, values, directory=Path(tmp))
+        search = [Path(tmp), *results_search_path()]
         for item in results:
-            names = read_results(rules[item].get("reads", [item]), [Path(tmp),
-                                                                    *results_search_path()])
-            out[item] = {"verdict": verdict(rules[item], names)}
+            # another item's file the rule reads (for its text) may not be recorded yet
+            reads = [r for r in rules[item].get("reads", [item])
+                     if any(result_path(r, d).exists() for d in search)]
+            out[item] = {"verdict": verdict(rules[item], read_results(reads, search))}
     return out
 
 
@@ -289,6 +294,8 @@ def run_study(study: Study, scale: float | None = None, n_joint: int | None = No
                 part_seconds[it.id] += time.perf_counter() - tp
                 v.update(verdicts({it.id: res}, study.letter))
                 v[it.id]["effective"] = True
+                if it.keep:
+                    v[it.id]["values"] = {k: plain(res[k]) for k in it.keep}
         else:
             data = {}
             for p in study.parts:
@@ -302,7 +309,8 @@ def run_study(study: Study, scale: float | None = None, n_joint: int | None = No
             for item in v:
                 v[item]["effective"] = study.effective(item, s["changes"])
         if s["kind"] == "ours":
-            ours_v = {i: {"verdict": x["verdict"]} for i, x in v.items()}
+            ours_v = {i: {k: x[k] for k in ("verdict", "values") if k in x}
+                      for i, x in v.items()}
         rows.append({"kind": s["kind"], "changes": {a: plain(b) for a, b in s["changes"].items()},
                      "shown": {a: _choice(study, a).show(b) for a, b in s["changes"].items()},
                      "verdicts": v, "seconds": round(time.perf_counter() - t, 1)})

@@ -55,7 +55,6 @@ CHANGES = {
     "use_sensations": (False, True, True),
     "variants": (("alt", "known", (True, False, True)),),
     "sensor_tables": _other_tables,
-    "filter_motion": False,
 }
 #: read only by the state-change trial (trial_state_changes)
 STATE_CHANGE = {"sweep_hz": 0.5, "debounce": 1, "c1_x_end": 11.0, "speed": 0.5,

@@ -90,15 +90,23 @@ def test_shuffled_counts_keep_the_marginals():
         assert np.array_equal(a[kind]["hi"], b[kind]["hi"])
 
 
-def test_filter_without_motion_keeps_the_belief_between_actions():
-    c = replace(MA.NotebookConfig(), n_per_state=1, ablations=False)
-    cfg = replace(MA.localization_config(replace(c, filter="no motion")), n_steps=3)
-    rows = pd.DataFrame(M.trial_localization(cfg, 3))
-    obs_only = replace(MA.localization_config(c), n_steps=3)
-    assert not rows.equals(pd.DataFrame(M.trial_localization(obs_only, 3)))
-    blind = replace(MA.localization_config(replace(c, filter="no observations")), n_steps=3)
-    unk = pd.DataFrame(M.trial_localization(blind, 3)).query("variant == 'unknown'")
-    assert unk["entropy"].iloc[0] == pytest.approx(1.0)  # eq 1, nothing seen
+def test_control_filters_run_on_the_same_walk():
+    c = replace(MA.NotebookConfig(), n_per_state=1)
+    rows = pd.DataFrame(M.trial_localization(replace(MA.localization_config(c), n_steps=4), 3))
+    by = {v: d.reset_index(drop=True) for v, d in rows.groupby("variant")}
+    assert set(by) == {v[0] for v in MA.VARIANTS}
+    for v in by.values():  # one walk: the same truth and observations for every filter
+        assert v[["true_state", "obs_lights", "obs_doors", "obs_landmarks"]].equals(
+            by["unknown"][["true_state", "obs_lights", "obs_doors", "obs_landmarks"]])
+    assert by["unknown, no observations"]["entropy"][0] == pytest.approx(1.0)  # eq 1, unseen
+    assert by["unknown, no motion"]["entropy"][0] == by["unknown"]["entropy"][0]
+    moved = by["unknown"]["action"] != ""
+    assert (by["unknown, no motion"]["p_true"][moved] != by["unknown"]["p_true"][moved]).any()
+    # without eq 9 nothing narrows the known start: the first action spreads it (eq 4)
+    blind = by["known, no observations"]["entropy"]
+    assert blind[1] > blind[0] and by["known"]["entropy"][0] < blind[0]  # the first look
+    assert MA.filters(replace(c, filter="no motion")) == ("unknown, no motion",
+                                                          "known, no motion")
 
 
 def test_run_localization_from_the_command_line(capsys):

@@ -9,7 +9,8 @@ the same sweeps, which :func:`repro.registry.shared` keeps per process:
   detector counts against the geometry, M-F5/F6);
 * :func:`state_change_walks` -- the corridor walks of M-C1 and M-F7;
 * :func:`localization_walks` and :func:`slip_walks` -- the guided walks of M-F9/F10 and
-  M-F12/F13, with the Table 1 robot and with the robot that slips more than Table 1 says.
+  M-F12/F13, with the Table 1 robot and with the robot that slips more than Table 1 says
+  (:func:`walks`).
 
 :class:`NotebookConfig` holds the notebook's settings around the simulation config
 (:class:`~repro.experiments.martin.trials.MartinConfig`): the sensor model's estimation, the
@@ -27,7 +28,11 @@ from repro.estimation.markov import build_action_model
 from repro.experiments.martin import metrics as MM
 from repro.experiments.martin.map import topomap_from_spec
 from repro.experiments.martin.scene import OfficeSim, render
-from repro.experiments.martin.sensor import fit_sensor_model, labelled_observations
+from repro.experiments.martin.sensor import (
+    WIDE_ASPECT,
+    fit_sensor_model,
+    labelled_observations,
+)
 from repro.experiments.martin.trials import (
     MartinConfig,
     state_change_walk,
@@ -43,10 +48,15 @@ from repro.registry import shared
 from repro.sensors.detectors_martin import detect_ceiling_lights, detect_doors
 from repro.world import load_world
 
-#: the localization filters run side by side on each walk: (name, initial belief, sensations)
+#: the localization filters run side by side on each walk: (name, initial belief, sensations
+#: used[, motion step]); the last four are the negative controls of M-F9/F10 and M-F12/F13
 VARIANTS = (("unknown", "uniform", (True, True, True)),
             ("known", "known", (True, True, True)),
-            ("landmarks only", "uniform", (False, False, True)))
+            ("landmarks only", "uniform", (False, False, True)),
+            ("unknown, no motion", "uniform", (True, True, True), False),
+            ("known, no motion", "known", (True, True, True), False),
+            ("unknown, no observations", "uniform", (False, False, False)),
+            ("known, no observations", "known", (False, False, False)))
 FILTERS = ("markov", "no motion", "no observations")
 COUNTS = ("detected", "shuffled")
 
@@ -63,12 +73,13 @@ class NotebookConfig:
     episode of at least ``min_lost`` steps with error > 0 is "lost" and recovers if it ends
     within ``k_recover`` steps (M-F12/F13). ``sim_turn_probs`` / ``sim_forward_probs``: what
     the robot of the slipping-robot ablation draws (the filter keeps Table 1).
-    ``ablations``: run the landmarks-only filter and the slipping robot (read by the text,
-    not by any verdict).
+    ``ablations``: report the landmarks-only filter and run the slipping robot (read by the
+    text, not by any verdict).
 
-    Negative controls: ``filter`` "no motion" (the filter skips eq 4) or "no observations"
-    (it skips eq 9); ``counts`` "shuffled" (each render gets the detected counts of another
-    render, M-F5/F6); the chance detector of M-C1 / M-F7 is ``martin.stop_rule``.
+    Negative controls: ``filter`` "no motion" (the filters skip eq 4) or "no observations"
+    (they skip eq 9), read from the same walks (:data:`VARIANTS`); ``counts`` "shuffled" (each
+    render gets the detected counts of another render, M-F5/F6); the chance detector of
+    M-C1 / M-F7 is ``martin.stop_rule``.
     """
 
     martin: MartinConfig = field(default_factory=MartinConfig)
@@ -200,15 +211,21 @@ def band_units(c: NotebookConfig, data: dict) -> dict:
 def m_f5_f6(c: NotebookConfig, n_seeds: int) -> dict:
     """M-F5/F6: the Fig. 5 view's counts, and over the corridor renders (``n_seeds`` labelled
     renders per state) the share of counts in the band [resolved, in view], in the band
-    widened by one, above it, below it, and equal to the in-view count."""
+    widened by one, above it, below it, and equal to the in-view count; ``*_before``: the
+    door counts with the detector's shape rule as it was before issue 27 (not shuffled)."""
     v = fig5_views(c)["A west end, facing E"]
     out = {"fig5_lights": v["lights"].count, "fig5_doors": v["doors"].count,
+           "fig5_doors_before": detect_doors(v["image"], min_aspect=WIDE_ASPECT).count,
            "fig5_lights_in_view": v["lights_geo"].in_view,
            "fig5_lights_resolved": v["lights_geo"].resolved,
            "fig5_doors_in_view": v["doors_geo"].in_view,
            "fig5_doors_resolved": v["doors_geo"].resolved}
-    units = band_units(c, labelled(c.martin, n_seeds, c.sensor_seed))
+    data = labelled(c.martin, n_seeds, c.sensor_seed)
+    units = band_units(c, data)
     out["n_renders"] = int(len(units["light"]["det"]))
+    before = data["doors_before"][corridor_renders(data)]
+    out["door_in_band_before"] = float(np.mean((units["door"]["lo"] <= before)
+                                               & (before <= units["door"]["hi"])))
     for kind, u in units.items():
         out[f"{kind}_in_band"] = float(np.mean(u["in_band"]))
         out[f"{kind}_in_band1"] = float(np.mean(u["in_band1"]))
@@ -286,17 +303,53 @@ def m_f7(c: NotebookConfig, n_seeds: int) -> dict:
             "median_accuracy": float(c1["accuracy"].median())}
 
 
+#: how the robustness study's choices read in a row (M-C1)
+CHOICE_LABELS = {"martin.n_people": "walkers", "martin.p_door_open": "open doors",
+                 "martin.debounce": "debounce", "alpha": "smoothing"}
+
+
+def robustness_record(letter: str = "M") -> dict:
+    """The stored robustness study (``results/robustness/<letter>.json``, ``make
+    robustness``), from the first results directory that has it."""
+    import json
+
+    from repro.paths import results_search_path
+
+    for d in results_search_path():
+        p = d / "robustness" / f"{letter}.json"
+        if p.exists():
+            return json.loads(p.read_text(encoding="utf-8"))
+    raise FileNotFoundError(f"no results/robustness/{letter}.json: run make robustness")
+
+
+def c1_range(rec: dict) -> dict:
+    """M-C1 over the free parameters: the range of the mean accuracy over the effective
+    settings of the robustness record ``rec`` (each at the study's seed count), with the
+    setting of the lowest and the highest."""
+    rows = [r for r in rec["settings"] if "M-C1" in r["verdicts"]
+            and r["verdicts"]["M-C1"].get("effective", True)]
+    if not rows or any("values" not in r["verdicts"]["M-C1"] for r in rows):
+        raise ValueError("the robustness record keeps no M-C1 accuracy: run make robustness")
+    acc = [r["verdicts"]["M-C1"]["values"]["accuracy_mean"] for r in rows]
+
+    def at(r):
+        return ", ".join(f"{CHOICE_LABELS.get(k, k)} {v}" for k, v in
+                         r.get("shown", r["changes"]).items()) or "our setting"
+
+    lo, hi = int(np.argmin(acc)), int(np.argmax(acc))
+    return {"acc_min": acc[lo], "acc_min_at": at(rows[lo]), "acc_max": acc[hi],
+            "acc_max_at": at(rows[hi]), "n_settings": len(rows),
+            "study_seeds": next(p["n_seeds"] for p in rec["parts"] if p["name"] == "M-C1")}
+
+
 # ------------------------------------------------------------------------------ localization
 
 def localization_config(c: NotebookConfig, sim_probs: bool = False) -> MartinConfig:
-    """The localization walks' config: the estimated sensor tables, the filters side by side
-    (with ``c.ablations`` the landmarks-only filter too) and the negative control's filter;
-    with ``sim_probs`` the robot draws from ``c.sim_*_probs`` (the slipping robot)."""
-    variants = VARIANTS if c.ablations and not sim_probs else VARIANTS[:2]
-    if c.filter == "no observations":
-        variants = tuple((n, init, (False, False, False)) for n, init, _ in variants)
-    cfg = replace(c.martin, sensor_tables=tuple(sensor_model(c).tables), variants=variants,
-                  filter_motion=c.filter != "no motion")
+    """The localization walks' config: the estimated sensor tables and the filters of
+    :data:`VARIANTS` side by side; with ``sim_probs`` the robot draws from
+    ``c.sim_*_probs`` (the slipping robot) and only the unknown- and known-start filters run."""
+    cfg = replace(c.martin, sensor_tables=tuple(sensor_model(c).tables),
+                  variants=VARIANTS[:2] if sim_probs else VARIANTS)
     if sim_probs:
         cfg = replace(cfg, sim_turn_probs=c.sim_turn_probs,
                       sim_forward_probs=c.sim_forward_probs)
@@ -304,22 +357,31 @@ def localization_config(c: NotebookConfig, sim_probs: bool = False) -> MartinCon
 
 
 @shared
-def localization_walks(c: NotebookConfig, n_seeds: int) -> pd.DataFrame:
-    """The guided walks of M-F9/F10 and M-F12/F13, each filtered from the uniform and the
-    known start (and, with ``c.ablations``, with the side landmarks only)."""
+def walks(cfg: MartinConfig, n_seeds: int, root_seed: int, desc: str) -> pd.DataFrame:
+    """:func:`trial_localization` over ``n_seeds`` seeds, kept per process."""
     from repro.runner import run_trials
 
-    return run_trials(trial_localization, localization_config(c), n_seeds,
-                      root_seed=c.localization_seed, desc="M-F9/F12 localization walks")
+    return run_trials(trial_localization, cfg, n_seeds, root_seed=root_seed, desc=desc)
 
 
-@shared
+def localization_walks(c: NotebookConfig, n_seeds: int) -> pd.DataFrame:
+    """The guided walks of M-F9/F10 and M-F12/F13, each filtered by every filter of
+    :data:`VARIANTS` (so the controls are paired with ours)."""
+    return walks(localization_config(c), n_seeds, c.localization_seed,
+                 "M-F9/F12 localization walks")
+
+
 def slip_walks(c: NotebookConfig, n_seeds: int) -> pd.DataFrame:
     """The same seeds with the robot slipping more than the filter's Table 1 says."""
-    from repro.runner import run_trials
+    return walks(localization_config(c, sim_probs=True), n_seeds, c.localization_seed,
+                 "slipping robot, Table 1 filter")
 
-    return run_trials(trial_localization, localization_config(c, sim_probs=True), n_seeds,
-                      root_seed=c.localization_seed, desc="slipping robot, Table 1 filter")
+
+def filters(c: NotebookConfig) -> tuple[str, str]:
+    """The names of the unknown- and known-start variants of ``c.filter``."""
+    if c.filter == "markov":
+        return "unknown", "known"
+    return f"unknown, {c.filter}", f"known, {c.filter}"
 
 
 def variant(df: pd.DataFrame, name: str) -> pd.DataFrame:
@@ -338,12 +400,12 @@ def m_f9_f10(c: NotebookConfig, n_seeds: int) -> dict:
     robot (keys ``abl_*``, ``mm_*``)."""
     loc = localization_walks(c, n_seeds)
     ns = n_states(c)
-    unk = variant(loc, "unknown")
+    unk = variant(loc, filters(c)[0])
     su = MM.unknown_start_stats(unk, ns)
     out = {**{k: su[k] for k in su if k != "conv"},
            "n_states_90_step2": unk.groupby("step")["n_states_90"].median()[2],
            "n_seeds": n_seeds}
-    if not c.ablations:
+    if not c.ablations or c.filter != "markov":
         return out
     abl = variant(loc, "landmarks only")
     sa = MM.unknown_start_stats(abl, ns)
@@ -364,8 +426,10 @@ KNOWN_SLIP = ("n_episodes", "n_recovered", "n_censored", "n_decided", "late_erro
 
 
 def known_stats(c: NotebookConfig, loc: pd.DataFrame) -> dict:
-    """:func:`~repro.experiments.martin.metrics.known_start_stats` of the walks ``loc``."""
-    return MM.known_start_stats(variant(loc, "known"), variant(loc, "unknown"), c.k_recover,
+    """:func:`~repro.experiments.martin.metrics.known_start_stats` of the walks ``loc``
+    (the filters of ``c.filter``)."""
+    unknown, known = filters(c)
+    return MM.known_start_stats(variant(loc, known), variant(loc, unknown), c.k_recover,
                                 c.min_lost)
 
 
@@ -375,7 +439,7 @@ def m_f12_f13(c: NotebookConfig, n_seeds: int) -> dict:
     sk = known_stats(c, localization_walks(c, n_seeds))
     out = {**{k: sk[k] for k in KNOWN_SHOWN}, "k_recover": c.k_recover,
            "min_lost_len": c.min_lost, "n_seeds_known": n_seeds}
-    if not c.ablations:
+    if not c.ablations or c.filter != "markov":
         return out
     skm = known_stats(c, slip_walks(c, n_seeds))
     return {**out, **{f"mm_{k}": skm[k] for k in KNOWN_SLIP}}

@@ -19,12 +19,12 @@ def _chance_detector(c: A.NotebookConfig) -> A.NotebookConfig:
 
 
 def _no_motion(c: A.NotebookConfig) -> A.NotebookConfig:
-    """M-F9/F10 control: the filters skip the movement step (eq 4)."""
+    """M-F9/F10 control: the filters skip the movement step (eq 4), on the same walks."""
     return replace(c, filter="no motion", ablations=False)
 
 
 def _no_observations(c: A.NotebookConfig) -> A.NotebookConfig:
-    """M-F12/F13 control: the filters skip the observation step (eq 9)."""
+    """M-F12/F13 control: the filters skip the observation step (eq 9), on the same walks."""
     return replace(c, filter="no observations", ablations=False)
 
 

@@ -24,6 +24,11 @@ from repro.experiments.martin.scene import (
 )
 from repro.experiments.martin.trials import MartinConfig
 from repro.experiments.martin.truth import doors_in_view, lights_in_view
+from repro.sensors.detectors_martin import detect_doors
+
+#: ``min_aspect`` that gives the door detector's shape rule as it was before issue 27 (a region
+#: dropped only when shorter than 0.4 x its width), to report how the fix moved the counts
+WIDE_ASPECT = 0.4
 
 
 def sample_state_pose(tm: TopoMap, state: int, rng: np.random.Generator, lateral=0.3,
@@ -55,7 +60,8 @@ def labelled_observations(cfg: MartinConfig, n_per_state: int, seed: int) -> dic
     doors open (p_door_open) and people about.
 
     Returns ``state``, ``obs`` (the clipped sensations), ``det`` (unclipped detected lights and
-    doors ahead), and the geometric truth of the ahead view from
+    doors ahead), ``doors_before`` (the doors ahead as the detector counted them before its
+    shape rule was fixed, :data:`WIDE_ASPECT`), and the geometric truth of the ahead view from
     :mod:`repro.experiments.martin.truth`: ``lights_in_view``, ``lights_resolved``,
     ``doors_in_view``, ``doors_resolved``; plus the ``topomap``.
     """
@@ -65,7 +71,7 @@ def labelled_observations(cfg: MartinConfig, n_per_state: int, seed: int) -> dic
     rects = corridor_rects(world.spec)
     people = [world.add_person((-50.0 - i, -50.0), [], name=f"extra{i}") for i in range(
         cfg.n_people)]
-    states, obs, det, truth = [], [], [], []
+    states, obs, det, truth, before = [], [], [], [], []
     for s in range(tm.n_states):
         for _ in range(n_per_state):
             for d in world.doors:
@@ -80,12 +86,13 @@ def labelled_observations(cfg: MartinConfig, n_per_state: int, seed: int) -> dic
             states.append(s)
             obs.append(sensations(cfg, ahead, left, right, counts))
             det.append(counts)
+            before.append(detect_doors(ahead, min_aspect=WIDE_ASPECT).count)
             li = lights_in_view(world, sim.robot.pose, sim.ahead_cam, cfg.eye_height)
             do = doors_in_view(world, sim.robot.pose, sim.ahead_cam, cfg.eye_height)
             truth.append((li.in_view, li.resolved, do.in_view, do.resolved))
     truth = np.array(truth, int).reshape(-1, 4)
     return {"state": np.array(states), "obs": np.array(obs, int), "topomap": tm,
-            "det": np.array(det, int).reshape(-1, 2),
+            "det": np.array(det, int).reshape(-1, 2), "doors_before": np.array(before, int),
             **{k: truth[:, i] for i, k in enumerate(("lights_in_view", "lights_resolved",
                                                      "doors_in_view", "doors_resolved"))}}
 

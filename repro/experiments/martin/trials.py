@@ -50,7 +50,7 @@ class MartinConfig:
 
     Negative controls: ``stop_rule="chance"`` replaces the state-change detector of M-C1 /
     M-F7 by one that stops at random, as often as there are node boundaries on the walk;
-    ``filter_motion=False`` makes the localization filters skip the movement step (eq 4).
+    a localization variant with ``motion`` False skips the movement step (eq 4).
     """
 
     world: str = str(WORLD_PATH)
@@ -84,10 +84,9 @@ class MartinConfig:
     on_zero: str = "keep"
     sensor_tables: tuple | None = None  # from estimate_sensor_model(...).tables
     use_sensations: tuple = (True, True, True)  # lights, doors, landmarks (for ablations)
-    variants: tuple | None = None  # ((name, initial, use_sensations), ...) on the same walk
+    variants: tuple | None = None  # ((name, initial, use_sensations[, motion]), ...), one walk
     c1_x_end: float = 29.0
     stop_rule: str = "landmarks"  # or "chance" (negative control of M-C1 / M-F7)
-    filter_motion: bool = True  # False: the filters skip eq 4 (negative control of M-F9/F10)
 
     def __post_init__(self):
         if self.stop_rule not in STOP_RULES:
@@ -237,20 +236,24 @@ def trial_localization(cfg: MartinConfig, seed: int) -> list[dict]:
     mode of Bel and the true node. The outcome is drawn from ``cfg.sim_*_probs`` when given
     (the filter keeps ``cfg.turn_probs`` / ``cfg.forward_probs``).
 
-    With ``cfg.filter_motion`` False the filters skip eq 4 (a negative control).
-
-    With ``cfg.variants`` (tuples ``(name, initial, use_sensations)``) several filters run on
-    the *same* simulated walk (a paired comparison) and each row carries its ``variant``;
-    otherwise one filter with ``cfg.initial`` and ``cfg.use_sensations``.
+    With ``cfg.variants`` (tuples ``(name, initial, use_sensations)`` or ``(name, initial,
+    use_sensations, motion)``) several filters run on the *same* simulated walk (a paired
+    comparison) and each row carries its ``variant``; otherwise one filter with
+    ``cfg.initial`` and ``cfg.use_sensations``. A variant with ``motion`` False skips eq 4
+    (a negative control: the belief is not moved when the robot acts).
     """
     if cfg.sensor_tables is None:
         raise ValueError("trial_localization needs cfg.sensor_tables (estimate_sensor_model)")
     variants = cfg.variants or (("main", cfg.initial, cfg.use_sensations),)
-    for name, initial, use in variants:
+    for v in variants:
+        if len(v) not in (3, 4):
+            raise ValueError(f"a variant is (name, initial, use_sensations[, motion]), got {v!r}")
+        name, initial, use = v[:3]
         if initial not in ("uniform", "known"):
             raise ValueError(f"initial must be 'uniform' or 'known', got {initial!r}")
         if len(use) != 3:
             raise ValueError(f"variant {name}: use_sensations needs 3 flags, got {use!r}")
+    motion = [bool(v[3]) if len(v) == 4 else True for v in variants]
     rng = np.random.default_rng(seed)
     spec_tm = topomap_from_spec(load_spec(cfg.world))
     a_nodes = [n.index for n in spec_tm.nodes if n.corridor == "A"]
@@ -272,7 +275,7 @@ def trial_localization(cfg: MartinConfig, seed: int) -> list[dict]:
                                                     or cfg.forward_probs)))
     s_true = tm.state_of_pose(sim.pose)
     filters, bels = [], []
-    for _name, initial, _use in variants:
+    for _name, initial, *_ in variants:
         filters.append(TopologicalMarkov(T, sensor, on_zero=cfg.on_zero))
         bels.append(uniform_belief(tm.n_states) if initial == "uniform"
                     else known_belief(tm.n_states, s_true, cfg.delta))
@@ -292,9 +295,9 @@ def trial_localization(cfg: MartinConfig, seed: int) -> list[dict]:
                 sim.turn(outcome if action == "TL" else -outcome)
         obs = sim.observe()
         s_true = tm.state_of_pose(sim.pose)
-        for i, (name, _initial, use) in enumerate(variants):
+        for i, (name, _initial, use, *_) in enumerate(variants):
             filt = filters[i]
-            moved = action is not None and cfg.filter_motion
+            moved = action is not None and motion[i]
             bel = filt.predict(bels[i], action) if moved else bels[i]
             bel = filt.update(bel, [o if u else None for o, u in zip(obs, use, strict=True)])
             bels[i] = bel

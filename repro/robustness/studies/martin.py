@@ -21,14 +21,15 @@ def _m_study() -> Study:
     not_walks = ("martin.debounce",)  # the state-change detector: only M-C1 / M-F7 read it
     return Study(
         "M", ("M-C1", "M-F7", "M-F5/F6", "M-F9/F10", "M-F12/F13"), _config,
-        studied=(Studied("M-C1", 10, ignores=("alpha",)),
+        studied=(Studied("M-C1", 10, ignores=("alpha",), keep=("accuracy_mean",)),
                  Studied("M-F7", 10, ignores=("alpha",)),
                  Studied("M-F5/F6", 10, ignores=(*not_walks, "alpha")),
                  Studied("M-F9/F10", 10, ignores=not_walks),
                  Studied("M-F12/F13", 10, ignores=not_walks)),
         choices=(
             Choice("martin.n_people", (0, 4, 8), "nb 01, Reconstruction: people are our choice"),
-            Choice("martin.p_door_open", (0.1, 0.2, 0.4), "nb 01, Reconstruction: door rates"),
+            Choice("martin.p_door_open", (0.1, 0.2, 0.4), "nb 01, Reconstruction: door rates",
+                   unit="%", scale=100),
             Choice("martin.debounce", (1, 2, 3),
                    "nb 01, Reconstruction: the two-image confirmation (M-C1)"),
             Choice("alpha", (0.1, 0.5, 2.0),
