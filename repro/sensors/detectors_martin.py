@@ -5,8 +5,9 @@ All three work on rendered RGB pixels only (no depth, no geometry):
 * :func:`detect_ceiling_lights` -- "Depth": bright blobs above the horizon (Fig. 5, green
   boxes); their number falls as the robot nears the end of the corridor.
 * :func:`detect_doors` -- "Doors": a colour filter for the door colour, keeping regions that
-  are taller than wide (at least ``min_aspect`` times) and stand on the floor side of the
-  horizon, i.e. door leaves and vertical jambs (Fig. 6, blue boxes).
+  stand on the floor side of the horizon and are taller than wide (at least ``min_aspect``
+  times: door leaves and vertical jambs), or cut off by the top of the image (a door seen
+  face-on from close by) (Fig. 6, blue boxes).
 * :func:`classify_side` -- "Nearby landmarks": what is on one side of the robot, from an image
   taken with the head turned to about +-90 deg: a door, a wall, or an opening (no surface
   nearby, e.g. a corridor crossing or an open door with a room behind it).
@@ -82,18 +83,23 @@ def door_mask(img) -> np.ndarray:
 
 
 def detect_doors(img, *, min_height: int = 3, min_aspect: float = 1.2,
-                 min_area: int = 3) -> Detection:
+                 face_aspect: float = 0.4, min_area: int = 3) -> Detection:
     """Count doors ahead: door-coloured regions that look like doors (tall, on the floor).
 
     Sec 3.2: "the doors are supposed to be perpendicular to the floor and the jambs parallel
-    to them". A region of at least ``min_area`` pixels is kept if its bounding box is at least
-    ``min_height`` pixels tall, at least ``min_aspect`` times as tall as it is wide (a door
-    leaf is about twice as tall as wide, and narrower still seen at an angle down the
-    corridor; a jamb is a thin vertical strip), and it reaches below the horizon (doors stand
-    on the floor). Wide, low regions (a fragment of a door beside a person, or a door seen
-    face-on from closer than about 1.2 m, whose top the image cuts off) are not counted; nor
-    are the two frame posts of an open door told apart from two doors: both are genuine
-    failure modes of this detector.
+    to them". A region of at least ``min_area`` pixels whose bounding box is at least
+    ``min_height`` pixels tall and reaches below the horizon (doors stand on the floor) is
+    kept if
+
+    * it is at least ``min_aspect`` times as tall as it is wide: a door leaf (about twice as
+      tall as wide, narrower still seen at an angle down the corridor) or a jamb; or
+    * it touches the top row of the image and is at least ``face_aspect`` times as tall as
+      wide: a door seen nearly face-on from close by, whose top the image cuts off, so that
+      its visible part can be wider than tall.
+
+    Wide, low regions that the image does not cut (a fragment of a door beside a person) are
+    not counted. The two frame posts of an open door are separate regions and count as two
+    doors; that is a genuine failure mode.
     """
     img = _check_image(img)
     h = img.shape[0]
@@ -106,7 +112,9 @@ def detect_doors(img, *, min_height: int = 3, min_aspect: float = 1.2,
             continue
         if y + hh - 1 < horizon:  # entirely above the horizon: not standing on the floor
             continue
-        if hh < min_aspect * w:  # wider than a door stood upright
+        upright = hh >= min_aspect * w
+        face_on = y == 0 and hh >= face_aspect * w  # cut off by the top of the image
+        if not (upright or face_on):
             continue
         out.append((x, y, w, hh))
     return Detection(np.asarray(out, int).reshape(-1, 4))

@@ -130,6 +130,17 @@ def test_door_shape_rule_keeps_height_at_least_min_aspect_width():
     assert none.shape == (0, 4) and none.dtype == int
 
 
+def test_a_door_cut_by_the_top_of_the_image_is_kept_down_to_face_aspect():
+    # a face-on door close by: the image cuts its top; at least face_aspect (0.4) x w tall
+    img = _door_scene(20, 80, [(1, 0, 15, 12), (20, 0, 30, 11)])  # 12 >= 0.4 x 15; 11 < 12
+    np.testing.assert_array_equal(detect_doors(img).boxes, [[1, 0, 15, 12]])
+    assert detect_doors(img, face_aspect=0.3).count == 2  # 11 >= 0.3 x 30: both wide faces
+    assert detect_doors(img, face_aspect=0.81).count == 0  # 12 < 0.81 * 15
+    # the same 15 x 12 region one row lower is not cut: the upright rule alone decides it
+    low = _door_scene(20, 40, [(1, 1, 15, 12)])
+    assert detect_doors(low).count == 0 and detect_doors(low, min_aspect=0.8).count == 1
+
+
 # ------------------------------------------------------------------------- side landmarks
 def _side(h=20, w=20, floor_from=15, door_cols=(), floor=GREY):
     img = _img(h, w, WALL_RGB)
