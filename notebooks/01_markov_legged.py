@@ -70,8 +70,9 @@ from repro.estimation.markov import (
 from repro.estimation.topomap import LANDMARK_NAMES
 from repro.experiments.martin import analysis as MA
 from repro.experiments.martin import metrics as MM
+from repro.experiments.martin import robustness as MR
 from repro.plotting import martin as MP
-from repro.plotting.common import savefig
+from repro.plotting.common import save_animation, savefig
 from repro.prose import say
 from repro.reference import check, check_spread, record, record_control
 from repro.runner import scaled
@@ -186,9 +187,8 @@ summary["M-F2 nodes / states"] = f"{f2['n_nodes']} / {f2['n_states']}"
 summary["M-F2 ray-cast side probes agreeing"] = f"{f2['n_agree']}/{f2['n_probes']}"
 
 # %% tags=["hide-input"]
-check("M-F2/n_nodes", f2["n_nodes"])
-check("M-F2/n_states", f2["n_states"])  # configuration sanity check: 4 states per node
-check("M-F2/n_probes", f2["n_probes"])
+for name in ("n_nodes", "n_states", "n_probes", "n_agree", "n_corridor", "n_junction", "n_room"):
+    check(f"M-F2/{name}", f2[name])  # n_states: a configuration sanity check (4 per node)
 check("M-F2/n_probes_disagree", f2["n_probes"] - f2["n_agree"])
 
 # %% [markdown]
@@ -217,22 +217,20 @@ fig = MP.plot_action_model(T, sel, labels, {"turn (TL, TR)": TABLE1_TURN,
 savefig(fig, "M-T1_action_model", dpi=MP.DPI)
 t1 = registry.compute("M-T1", conf)
 record("M-T1", t1)
-print("forward from node 2 facing E -> nodes 2..5:", np.round(t1["forward"], 3))
-print("turn left from node 2 facing E -> E, N, W, S:", np.round(t1["turn"], 3))
-print("forward from node 1 facing W: stay", t1["wall_pileup"][0], " node 0",
-      t1["wall_pileup"][1])
+f_out = [t1[f"forward_{m}"] for m in range(4)]
+tl_out = [t1[f"turn_{m}"] for m in range(4)]
+print("forward from node 2 facing E -> nodes 2..5:", np.round(f_out, 3))
+print("turn left from node 2 facing E -> E, N, W, S:", np.round(tl_out, 3))
+print("forward from node 1 facing W: stay", t1["wall_stay"], " node 0", t1["wall_pileup"])
 print("largest column-sum error", t1["max_column_sum_error"], "; nonzeros:",
       {a: t.nnz for a, t in T.items()})
-summary["M-T1 F outcomes"] = " ".join(f"{v:.2f}" for v in t1["forward"])
-summary["M-T1 TL outcomes"] = " ".join(f"{v:.2f}" for v in t1["turn"])
+summary["M-T1 F outcomes"] = " ".join(f"{v:.2f}" for v in f_out)
+summary["M-T1 TL outcomes"] = " ".join(f"{v:.2f}" for v in tl_out)
 
 # %% tags=["hide-input"]
-for m, v in enumerate(t1["forward"]):
-    check(f"M-T1/forward_{m}", v)
-for m, v in enumerate(t1["turn"]):
-    check(f"M-T1/turn_{m}", v)
-check("M-T1/wall_pileup", t1["wall_pileup"][1])
-check("M-T1/max_column_sum_error", t1["max_column_sum_error"])
+for name in (*(f"forward_{m}" for m in range(4)), *(f"turn_{m}" for m in range(4)),
+             "wall_stay", "wall_pileup", "max_column_sum_error", "nnz_F", "n_states"):
+    check(f"M-T1/{name}", t1[name])
 
 # %% [markdown]
 # ## The simulated legged robot
@@ -263,9 +261,11 @@ check("M-T1/max_column_sum_error", t1["max_column_sum_error"])
 # * **ceiling lights**: pixels with every channel ≥ 235 above the horizon, connected
 #   components (green boxes);
 # * **doors**: an HSV colour filter for the door colour; a component counts as a door if it is
-#   at least 3 px tall, at least 1.2 times as tall as wide (a door leaf, narrower still seen
-#   at an angle down the corridor, or a jamb: "the jambs parallel to [the floor's normal]",
-#   sec 3.2), and reaches below the horizon, i.e. stands on the floor (blue boxes);
+#   at least 3 px tall, reaches below the horizon (it stands on the floor), and is at least
+#   1.2 times as tall as wide (a door leaf, narrower still seen at an angle down the
+#   corridor, or a jamb: "the doors are supposed to be perpendicular to the floor and the
+#   jambs parallel to them", sec 3.2) or, cut off by the top of the image, at least 0.4
+#   times (a door seen face-on from close by) (blue boxes);
 # * **nearby landmarks**: in a side image, the median row where the floor meets the first
 #   surface in the central 40% of columns tells *near surface* from *opening*; a near surface
 #   that is more than 30% door-coloured is a door, else a wall.
@@ -293,10 +293,13 @@ check("M-T1/max_column_sum_error", t1["max_column_sum_error"])
 # detector from a guess.
 #
 # **The door detector was fixed (issue 27).** Until then its shape test never used its
-# `min_aspect` parameter: a region was dropped only when it was shorter than 0.4 × its width,
-# unlike its documentation. It now does what it says; the row reports the counts of the rule
-# as it was next to the fixed one, and every sensor model and localization run below was
-# re-run with the fixed detector.
+# `min_aspect` parameter: any region at least 0.4 × as tall as wide was kept, unlike its
+# documentation (taller than wide, or a door seen face-on). It now does what it says; the
+# row reports the counts of the rule as it was next to the fixed one, and every sensor model
+# and localization run below was re-run with the fixed detector. (A first version of the
+# fix kept only regions 1.2 × as tall as wide and lost the doors seen face-on from 1 m away,
+# in the north- and south-facing states of the corridor's door stretches; the face-on case
+# of the documentation, a region cut off by the top of the image, restored them.)
 
 # %%
 views = MA.fig5_views(conf)  # the three fixed views, one door open, nobody about
@@ -363,22 +366,31 @@ summary["M-F5 in band: lights / doors"] = (f"{f56['light_in_band']:.3f} / "
                                            f"{f56['door_in_band']:.3f}")
 
 # %% tags=["hide-input"]
-check("M-F5/lights_west_end", f56["fig5_lights"])
-check("M-F5/doors_west_end", f56["fig5_doors"])
-in_band = MA.band_units(conf, renders)  # per render: in the band, in the band widened by one
-for kind in ("light", "door"):
-    check_spread(f"M-F5/{kind}_in_band", in_band[kind]["in_band"])
-    check_spread(f"M-F5/{kind}_in_band1", in_band[kind]["in_band1"])
-check("M-SM/landmark_agreement", sm["landmark_agreement"])
-check("M-SM/max_column_sum_error", sm["max_column_sum_error"])
-check("M-SM/min_probability", sm["min_probability"])
+for name in ("fig5_lights", "fig5_doors", "fig5_doors_before", "fig5_lights_in_view",
+             "fig5_lights_resolved", "fig5_doors_in_view", "fig5_doors_resolved", "n_renders",
+             "n_doors_changed"):
+    check(f"M-F5/{name}", f56[name])
+in_band = MA.band_units(conf, renders)  # per render: the count against the geometry
+before = renders["doors_before"][MA.corridor_renders(renders)]
+for kind, u in in_band.items():
+    for name, per_render in (("in_band", u["in_band"]), ("in_band1", u["in_band1"]),
+                             ("over", u["det"] > u["hi"]), ("under", u["det"] < u["lo"]),
+                             ("exact_in_view", u["det"] == u["hi"])):
+        check_spread(f"M-F5/{kind}_{name}", per_render)
+check_spread("M-F5/door_in_band_before",
+             (in_band["door"]["lo"] <= before) & (before <= in_band["door"]["hi"]))
+for name in ("landmark_agreement", "max_column_sum_error", "min_probability", "alpha",
+             "n_renders"):
+    check(f"M-SM/{name}", sm[name])
 
 # %% tags=["remove-input"]
 say("Over the {n_renders} corridor and crossing renders the light count lies between what "
     "is resolved and what is in view in {light_in_band:.0%} of renders and the door count in "
-    "{door_in_band:.0%}; with the door detector's shape rule as it was before the fix, "
-    "{door_in_band_before:.0%}, and the Fig. 5 view showed {fig5_doors_before} doors instead "
-    "of {fig5_doors}. Counts taken from another render (the control) are in the band in "
+    "{door_in_band:.0%}. With the door detector's shape rule as it was before the fix the "
+    "door count was in the band in {door_in_band_before:.0%} of renders (the fix changed the "
+    "door count of {n_doors_changed} of them), and the Fig. 5 view shows "
+    "{fig5_doors_before} doors with the old rule, {fig5_doors} with the new one. Counts "
+    "taken from another render (the control) are in the band in "
     "{c_light_in_band:.0%} (lights) and {c_door_in_band:.0%} (doors) of renders.",
     "M-F5/F6", {f"c_{k}": v for k, v in ctl56.items()})
 
@@ -414,8 +426,8 @@ say("Over the {n_renders} corridor and crossing renders the light count lies bet
 # %%
 mc1 = registry.compute("M-C1", conf, N_SEEDS)
 record("M-C1", mc1)
-record("M-C1_range", MA.c1_range(MA.robustness_record()))  # over the free parameters
-ctl_c1 = registry.compute_control("M-C1", conf, N_SEEDS)  # the chance detector
+record("M-C1_range", MR.c1_range(MR.robustness_record()))  # over the free parameters
+ctl_c1 = registry.compute_control("M-C1", conf)  # the chance detector, 10 walks
 record_control("M-C1", ctl_c1)
 c1 = MA.state_change_walks(conf, N_SEEDS)  # the walks behind it, one row per seed
 print(c1[["n_stops", "n_correct", "n_same_node", "n_skipped", "accuracy", "recall"]].describe()
@@ -427,8 +439,15 @@ summary["M-C1 recall mean"] = round(mc1["recall_mean"], 3)
 summary["M-C1 wrong stops: same node / skipped"] = f"{mc1['n_same_node']} / {mc1['n_skipped']}"
 
 # %% tags=["hide-input"]
-for col in ("accuracy", "recall", "n_same_node", "n_skipped"):
-    check_spread(f"M-C1/{col}_mean", c1[col])
+check_spread("M-C1/accuracy_mean", c1["accuracy"])
+check_spread("M-C1/recall_mean", c1["recall"])
+for col in ("n_stops", "n_same_node", "n_skipped"):  # totals over seeds, guarded per seed
+    check_spread(f"M-C1/{col}", c1[col])
+for name in ("accuracy_std", "pooled", "n_seeds"):
+    check(f"M-C1/{name}", mc1[name])
+c1_range = MR.c1_range(MR.robustness_record())
+for name in ("acc_min", "acc_max", "n_settings", "study_seeds"):  # from the robustness study
+    check(f"M-C1/{name}", c1_range[name])
 
 # %% tags=["remove-input"]
 say("Over {n_seeds} walks the state changes are {accuracy_mean:.0%} correct on average "
@@ -454,7 +473,7 @@ say("Over {n_seeds} walks the state changes are {accuracy_mean:.0%} correct on a
 # %%
 f7 = registry.compute("M-F7", conf, N_SEEDS)
 record("M-F7", f7)
-ctl_f7 = registry.compute_control("M-F7", conf, N_SEEDS)
+ctl_f7 = registry.compute_control("M-F7", conf)  # its typical walk
 record_control("M-F7", ctl_f7)
 i_typ, walk = MA.typical_walk(conf, N_SEEDS)
 stops = pd.DataFrame(walk["stops"])
@@ -465,16 +484,18 @@ savefig(fig, "M-F7_state_changes", dpi=MP.DPI)
 summary["M-F7 typical run correct/stops"] = f"{f7['typ_correct']}/{len(stops)}"
 
 # %% tags=["hide-input"]
-check("M-F7/typical_accuracy", stops["correct"].mean())
-check("M-F7/typ_correct", f7["typ_correct"])
-check("M-F7/typ_wrong", f7["typ_wrong"])
+check("M-F7/typ_accuracy", stops["correct"].mean())
+for name in ("typ_correct", "typ_wrong", "typ_trial"):
+    check(f"M-F7/{name}", f7[name])
+check_spread("M-F7/median_accuracy", c1["accuracy"])
 # the walk is one seeded simulation: its ground-truth path is deterministic, so a changed
 # motion, slip or centring constant moves it even when the stop counts stay the same
 check("M-F7/path_mean_abs_dy_m", float(np.abs(np.diff(np.asarray(walk["path"])[:, 1])).mean()))
 
 # %% tags=["remove-input"]
-say("The typical walk stops {typ_correct} times correctly and {typ_wrong} times wrongly "
-    "({typ_accuracy:.0%} correct). The typical walk of the chance detector: "
+say("On the typical walk {typ_correct} stops are correct and {typ_wrong} "
+    "{'is' if typ_wrong == 1 else 'are'} wrong ({typ_accuracy:.0%} correct). The typical "
+    "walk of the chance detector: "
     "{c_typ_correct} correct and {c_typ_wrong} wrong stops ({c_typ_accuracy:.0%}).",
     "M-F7", {f"c_{k}": v for k, v in ctl_f7.items()})
 
@@ -535,9 +556,28 @@ summary["M-F9 lost episode length (mean)"] = round(f9["lost_mean"], 3)
 summary["M-F9 error-0 rate steps 20-40"] = round(f9["late_error0"], 3)
 
 # %% tags=["hide-input"]
-units_u = MA.unknown_units(unk, su)
-for name, v in units_u.items():
+for name, v in MM.unknown_units(unk, su).items():
     check_spread(f"M-F9/{name}", v)
+for name in ("exp_entropy_step2", "lost_mean", "n_seeds"):  # seeded; a ratio, a transform
+    check(f"M-F9/{name}", f9[name])
+
+# %% [markdown]
+# ### The belief over the map, step by step
+#
+# The typical unknown-start run again, now with the belief itself: each node is shaded by its
+# share of $Bel$ (summed over its four states), the purple dot is the robot, the red box the
+# node of the mode. After the first look the belief covers every stretch that looks like the
+# start; each move and look removes some of them.
+
+# %%
+run, beliefs = MA.belief_run(conf, N_SEEDS, i_typ)  # the same walk, simulated again
+run_u = run[run["variant"] == "unknown"]
+fig, update, frames = MP.animate_belief(world, tm, run_u, beliefs, "unknown",
+                                        f"unknown start, trial {i_typ}: ")
+save_animation(fig, update, frames, "M-F9_F10_belief", fps=3, dpi=80)
+
+# %% [markdown]
+# ![The belief over the map as the robot walks (unknown start)](../figures/M-F9_F10_belief.gif)
 
 # %% [markdown]
 # ### Which sensation breaks the symmetry? (ablation, beyond the paper)
@@ -570,9 +610,11 @@ summary["M-F9 landmarks only: convergence (median)"] = f9["abl_convergence_media
 summary["M-F9 landmarks only: exp(H) at step 2"] = round(f9["abl_exp_entropy_step2"], 2)
 
 # %% tags=["hide-input"]
-units_a = MA.unknown_units(abl, sa)
-for name in ("convergence_step_median", "converged_fraction", "entropy_step2"):
-    check_spread(f"M-F9/ablation_{name}", units_a[name])
+units_a = MM.unknown_units(abl, sa)
+for name in ("convergence_median", "converged_fraction", "entropy_step2"):
+    check_spread(f"M-F9/abl_{name}", units_a[name])
+for name in ("abl_exp_entropy_step2", "abl_first_below1"):
+    check(f"M-F9/{name}", f9[name])
 
 # %% [markdown]
 # ### The filter's action model is wrong (ablation, beyond the paper)
@@ -627,10 +669,12 @@ summary["M-F9 slip: convergence (median) / converged"] = (f"{f9['mm_convergence_
 summary["M-F9 slip: error-0 rate steps 20-40"] = round(f9["mm_late_error0"], 3)
 
 # %% tags=["hide-input"]
-units_mm = MA.unknown_units(unk_mm, smm)
-for name in ("late_error0_rate", "entropy_step2", "convergence_step_median",
+units_mm = MM.unknown_units(unk_mm, smm)
+for name in ("late_error0", "entropy_step0", "entropy_step2", "convergence_median",
              "converged_fraction"):
-    check_spread(f"M-F9/slip_{name}", units_mm[name])
+    check_spread(f"M-F9/mm_{name}", units_mm[name])
+for name in ("mm_exp_entropy_step2", "mm_lost_mean", "mm_forward_0", "mm_turn_0"):
+    check(f"M-F9/{name}", f9[name])
 
 # %% tags=["remove-input"]
 say("Unknown start: the median entropy falls from {entropy_step0:.2f} after the first look "
@@ -698,10 +742,13 @@ summary["M-F12 same mode as unknown, steps 20-40"] = round(f12["same_mode_late"]
 summary["M-F12 slip: recovered / decided"] = f"{f12['mm_n_recovered']}/{f12['mm_n_decided']}"
 
 # %% tags=["hide-input"]
-for name, v in MA.known_units(conf, kno, unk).items():
+for name, v in MM.known_units(kno, unk, conf.k_recover, conf.min_lost).items():
     check_spread(f"M-F12/{name}", v)
-for name in ("recovered_per_seed", "decided_per_seed"):
-    check_spread(f"M-F12/slip_{name}", MA.known_units(conf, kno_mm, unk_mm)[name])
+units_kmm = MM.known_units(kno_mm, unk_mm, conf.k_recover, conf.min_lost)
+for name in ("n_recovered", "n_decided", "same_mode_late"):
+    check_spread(f"M-F12/mm_{name}", units_kmm[name])
+for name in ("k_recover", "min_lost_len", "n_seeds_known", "max_episode", "mm_max_episode"):
+    check(f"M-F12/{name}", f12[name])
 
 # %% tags=["remove-input"]
 say("Known start: error 0 at step 0 in {error0_step0_known:.0%} of the {n_seeds_known} "
@@ -712,6 +759,66 @@ say("Known start: error 0 at step 0 in {error0_step0_known:.0%} of the {n_seeds_
     "Without eq 9 (the control) {c_n_recovered} of {c_n_decided} episodes end within "
     "{k_recover} steps and the modes agree in {c_same_mode_late:.0%} of late steps.",
     "M-F12/F13", {f"c_{k}": v for k, v in ctl_f12.items()})
+
+# %% [markdown]
+# ## Exercises
+#
+# Each asks for a prediction first; the answer is folded below it. The calls that run the
+# experiment are given, at a small seed count (a minute or two each).
+#
+# **1. The debounce.** The robot accepts a state change after two consecutive side images of
+# one side disagree with its memory (`debounce = 2`). Predict how the accuracy of M-C1 moves
+# with `debounce = 1` and with `debounce = 3`, and why.
+# `registry.compute("M-C1", replace(conf, martin=replace(cfg, debounce=1)), 10)`
+# (with `from dataclasses import replace`).
+
+# %% tags=["hide-output"]
+rob = MR.robustness_record()
+say("**Answer.** With one image, every flicker of the side classifier (a person passing, a "
+    "door opening, one misread image) is a state change, and stops inside the same node "
+    "multiply: the robustness study (10 seeds) measures an accuracy of {d1:.0%} with "
+    "`debounce = 1`, against {d2:.0%} with 2 and {d3:.0%} with 3. One might expect a longer "
+    "debounce to skip short nodes, but three images are still fewer than the shortest node "
+    "gives: at 0.25 m/s with one image per side per second, a 1 m door stretch shows each "
+    "side about four. So the accuracy keeps rising, and with it the distance to the paper's "
+    "82%: at `debounce = 3` the row would read partly (more than 10 points above). The "
+    "paper's number sits between our settings; it does not pin the debounce down.",
+    {f"d{k}": MR.setting_value(rob, "M-C1", "accuracy_mean", {"martin.debounce": k})
+     for k in (1, 2, 3)})
+
+# %% [markdown]
+# **2. A motion model that trusts the legs.** Give the filter a deterministic action model
+# (forward always exactly one node, a turn always exactly a quarter) while the simulated legs
+# keep Table 1: `replace(cfg, forward_probs=(0, 1, 0, 0), turn_probs=(0, 1, 0, 0),
+# sim_forward_probs=TABLE1_FORWARD, sim_turn_probs=TABLE1_TURN)`. Predict what happens to
+# the lost episodes of M-F12/F13.
+#
+# <details><summary>Answer</summary>
+#
+# Four forward actions in ten do not end one node ahead (Table 1: nothing 0.20, two or three
+# nodes 0.20). Each time, the deterministic prediction moves all of the belief to the node
+# the robot did not reach, and the state it did reach keeps no belief at all: eq 4 with a
+# deterministic model never spreads mass to a neighbour. The observation step only reweights
+# states that still have belief, so it cannot bring the true state back; the filter stays
+# lost until the belief piles up against a corridor end. Episodes stop being "a few
+# movements" and the recovery criterion fails. The spread of Table 1 is what lets eq 9 find
+# the robot again.
+#
+# </details>
+#
+# **3. Stopping at chance.** The negative control of M-C1 stops at random, as often as there
+# are node boundaries. If the boundaries were evenly spaced, what share of its stops would be
+# correct (exactly one boundary since the previous stop)?
+
+# %% tags=["hide-output"]
+say("**Answer.** With stops at random (a Poisson process) at the mean spacing $L$ of the "
+    "boundaries, the gap $g$ between stops is exponential with mean $L$; a gap shorter than "
+    "$L$ crosses one boundary with probability $g/L$, a gap between $L$ and $2L$ with "
+    "probability $2 - g/L$. Integrating: $1 - 2/e + 1/e^2 \\approx$ {p:.0%}. Our corridor's "
+    "nodes are of uneven length (1 m door stretches between longer walls), and the control "
+    "measures {c_accuracy_mean:.0%} over its walks, far from the {accuracy_mean:.0%} of "
+    "the landmark detector: the rate alone does not make a detector.",
+    "M-C1", {"p": 1 - 2 / np.e + np.exp(-2)}, {f"c_{k}": v for k, v in ctl_c1.items()})
 
 # %% [markdown]
 # ## Reproduction table

@@ -73,27 +73,6 @@ def unguarded(letter: str) -> set[str]:
 
 #: unguarded when this test was written; to be emptied (see the module doc)
 PENDING: dict[str, set[str]] = {
-    "M": {
-        "M-C1:accuracy_std", "M-C1:n_same_node", "M-C1:n_seeds", "M-C1:n_skipped", "M-C1:n_stops",
-        "M-C1:pooled", "M-F12/F13:error0_step0_known", "M-F12/F13:k_recover",
-        "M-F12/F13:max_episode", "M-F12/F13:min_lost_len", "M-F12/F13:mm_max_episode",
-        "M-F12/F13:mm_n_decided", "M-F12/F13:mm_n_recovered", "M-F12/F13:mm_same_mode_late",
-        "M-F12/F13:n_censored", "M-F12/F13:n_decided", "M-F12/F13:n_lost_runs",
-        "M-F12/F13:n_recovered", "M-F12/F13:n_seeds_known", "M-F2:n_agree", "M-F2:n_corridor",
-        "M-F2:n_junction", "M-F2:n_room", "M-F5/F6:door_exact_in_view", "M-F5/F6:door_over",
-        "M-F5/F6:door_under", "M-F5/F6:fig5_doors", "M-F5/F6:fig5_doors_in_view",
-        "M-F5/F6:fig5_doors_resolved", "M-F5/F6:fig5_lights", "M-F5/F6:fig5_lights_in_view",
-        "M-F5/F6:fig5_lights_resolved", "M-F5/F6:light_exact_in_view", "M-F5/F6:light_over",
-        "M-F5/F6:light_under", "M-F5/F6:n_renders", "M-F7:median_accuracy", "M-F7:typ_trial",
-        "M-F9/F10:abl_convergence_median", "M-F9/F10:abl_exp_entropy_step2",
-        "M-F9/F10:abl_first_below1", "M-F9/F10:convergence_median", "M-F9/F10:exp_entropy_step2",
-        "M-F9/F10:late_error0", "M-F9/F10:lost_mean", "M-F9/F10:mm_converged_fraction",
-        "M-F9/F10:mm_convergence_median", "M-F9/F10:mm_entropy_step0", "M-F9/F10:mm_entropy_step2",
-        "M-F9/F10:mm_exp_entropy_step2", "M-F9/F10:mm_forward", "M-F9/F10:mm_late_error0",
-        "M-F9/F10:mm_lost_mean", "M-F9/F10:mm_turn", "M-F9/F10:n_seeds",
-        "M-F9/F10:n_states_90_step2", "M-SM:alpha", "M-SM:n_renders", "M-T1:forward",
-        "M-T1:n_states", "M-T1:nnz_F", "M-T1:turn",
-    },
     "K": {
         "K-C1:median_rel_change_train", "K-C1:n_seeds", "K-C1:ratio_unchanged_q10",
         "K-C1:ratio_unchanged_q5", "K-C1:risk_pca_q5", "K-C1:risk_sup_q5", "K-F1:spacing",

@@ -96,7 +96,7 @@ def plot_topomap(world, tm, zoom_nodes=range(6)):
         fig, axes = plt.subplots(2, 1, figsize=(WIDTH, 6.4), layout="constrained",
                                  gridspec_kw={"height_ratios": [1.0, 1.05]})
         ax = axes[0]
-        _node_patches(ax, tm, fontsize=7.5)
+        _node_patches(ax, tm, fontsize=8)
         draw_world(world, ax, people=False)
         ax.set_xlim(*MAP_XLIM)
         ax.set_ylim(*MAP_YLIM)
@@ -113,7 +113,7 @@ def plot_topomap(world, tm, zoom_nodes=range(6)):
                                    edgecolor="0.3", lw=0.8))
             c = n.center
             ax.text(x0 + 0.06, y0 + 0.06, f"node {n.index}" if x1 - x0 >= 2 else str(n.index),
-                    ha="left", va="bottom", fontsize=7, color="0.4")
+                    ha="left", va="bottom", fontsize=8, color="0.35")
             hx, hy = 0.36 * min(x1 - x0, 2.0), 0.3 * min(y1 - y0, 2.0)
             for d, (dx, dy) in enumerate(((0, 1), (1, 0), (0, -1), (-1, 0))):
                 ax.text(c[0] + dx * hx, c[1] + dy * hy, str(4 * n.index + d),
@@ -161,7 +161,7 @@ def plot_sensor_model(model, tm, value_labels):
             im = ax.imshow(t, aspect="auto", cmap="magma", vmin=0, vmax=1, origin="lower",
                            interpolation="nearest")
             ax.set_ylabel(name)
-            ax.set_yticks(range(t.shape[0]), labels, fontsize=8)
+            ax.set_yticks(range(t.shape[0]), labels, fontsize=8.5)
         bounds = [4 * n.index for n in tm.nodes if n.kind == "room"]
         if bounds:
             for ax in axes:
@@ -284,3 +284,63 @@ def plot_variants(per_step: dict, title: str, bands: bool = True, styles: dict |
         axes[0].legend(loc="lower right")
         fig.suptitle(title)
     return fig
+
+
+def animate_belief(world, tm, run, beliefs: list, variant: str = "unknown", title: str = ""):
+    """The belief over the map as the robot walks, one frame per step (M-F9/F10).
+
+    Each node is shaded by its share of Bel (the sum over its four states N, E, S, W), the
+    true position is the purple dot with its path so far, and the node of the mode of Bel is
+    outlined in red. ``run`` holds the rows of the shown filter (``variant``) of one walk,
+    ``beliefs`` its per-step ``{variant: Bel}`` (``trial_localization(..., beliefs=[])``).
+    Returns ``(fig, update, frames)`` for :func:`repro.plotting.common.save_animation`.
+    """
+    from matplotlib.colors import PowerNorm
+
+    run = run.reset_index(drop=True)
+    mass = np.array([b[variant].reshape(-1, 4).sum(axis=1) for b in beliefs])
+    norm = PowerNorm(0.5, vmin=0.0, vmax=1.0)  # small shares stay visible
+    cmap = plt.get_cmap("YlOrRd")
+    with _style():
+        fig, ax = plt.subplots(figsize=(WIDTH, 3.9), layout="constrained")
+        patches = []
+        for n in tm.nodes:
+            x0, y0, x1, y1 = n.rect
+            patches.append(ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0,
+                                                  facecolor=cmap(0.0), edgecolor="0.6",
+                                                  lw=0.5)))
+        draw_world(world, ax, people=False, lights=False)
+        mode_box = ax.add_patch(Rectangle((0, 0), 1, 1, fill=False, edgecolor="tab:red",
+                                          lw=2.2, zorder=6))
+        (trail,) = ax.plot([], [], "-", color="tab:purple", lw=1.2, zorder=7)
+        (robot,) = ax.plot([], [], "o", ms=8, color="tab:purple", zorder=8)
+        ax.set_xlim(*MAP_XLIM)
+        ax.set_ylim(*MAP_YLIM)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
+        fig.colorbar(sm, ax=ax, shrink=0.8, label="Bel of the node (sum of its 4 states)")
+        ax.legend(handles=[Line2D([], [], ls="", marker="o", ms=8, color="tab:purple",
+                                  label="robot (true position)"),
+                           Patch(fill=False, edgecolor="tab:red", lw=2.2,
+                                 label="node of the mode of Bel")],
+                  loc="upper left", frameon=False)
+        head = ax.set_title(title)
+        fig.canvas.draw()
+        fig.set_layout_engine("none")  # the layout is fixed: frames only change colours
+
+    def update(k):
+        for p, m in zip(patches, mass[k], strict=True):
+            p.set_facecolor(cmap(norm(m)))
+        r = run.iloc[k]
+        x0, y0, x1, y1 = tm.nodes[int(r["mode_state"]) // 4].rect
+        mode_box.set_bounds(x0, y0, x1 - x0, y1 - y0)
+        trail.set_data(run["x"].iloc[:k + 1], run["y"].iloc[:k + 1])
+        robot.set_data([r["x"]], [r["y"]])
+        act = f"after {r['action']}" if r["action"] else "first look"
+        head.set_text(f"{title}step {int(r['step'])} ({act}): error {int(r['error'])} "
+                      f"nodes, entropy {r['entropy']:.2f}")
+        return [*patches, mode_box, trail, robot, head]
+
+    return fig, update, range(len(run))

@@ -115,3 +115,27 @@ def test_run_localization_from_the_command_line(capsys):
     out, err = capsys.readouterr()
     assert rc == 0, err
     assert "entropy" in out and "error" in out
+
+
+def test_range_and_setting_values_from_a_robustness_record():
+    from repro.experiments.martin import robustness as MR
+
+    def row(kind, changes, acc, effective=True):
+        return {"kind": kind, "changes": changes, "shown": {k: str(v) for k, v in changes.items()},
+                "verdicts": {"M-C1": {"verdict": "partly", "effective": effective,
+                                      "values": {"accuracy_mean": acc}}}}
+
+    rec = {"choices": [{"name": "martin.debounce", "ours": 2}, {"name": "alpha", "ours": 0.5}],
+           "parts": [{"name": "M-C1", "n_seeds": 10}],
+           "settings": [row("ours", {}, 0.8), row("one", {"martin.debounce": 1}, 0.6),
+                        row("one", {"alpha": 0.1}, 0.1, effective=False)]}
+    r = MR.c1_range(rec)
+    assert (r["acc_min"], r["acc_max"], r["n_settings"], r["study_seeds"]) == (0.6, 0.8, 2, 10)
+    assert r["acc_min_at"] == "debounce 1" and r["acc_max_at"] == "our setting"
+    assert MR.setting_value(rec, "M-C1", "accuracy_mean", {"martin.debounce": 2}) == 0.8
+    assert MR.setting_value(rec, "M-C1", "accuracy_mean", {"martin.debounce": 1}) == 0.6
+    with pytest.raises(ValueError, match="keeps no M-C1"):
+        MR.setting_value(rec, "M-C1", "accuracy_mean", {"martin.debounce": 3})
+    rec["settings"][1]["verdicts"]["M-C1"].pop("values")
+    with pytest.raises(ValueError, match="run make robustness"):
+        MR.c1_range(rec)

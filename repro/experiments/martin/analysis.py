@@ -119,7 +119,9 @@ def action_model(c: NotebookConfig) -> dict:
 
 def m_t1(c: NotebookConfig, n_seeds: int = 1) -> dict:
     """M-T1: the Table 1 outcomes as they land in p(s'|s,a), from node 2 of corridor A facing
-    east (forward and turn left), the pile-up one node from a wall, and the column sums."""
+    east (``forward_m``: m nodes ahead; ``turn_m``: m quarter turns left), one node from a
+    wall (``wall_stay``, ``wall_pileup``: the blocked outcomes piled up on the last node),
+    and the column sums."""
     _, tm = office(c)
     T = action_model(c)
     s_mid = 4 * 2 + 1  # node 2 (corridor A) facing east
@@ -129,7 +131,9 @@ def m_t1(c: NotebookConfig, n_seeds: int = 1) -> dict:
     tl_out = [col_tl[4 * 2 + (1 - m) % 4] for m in range(4)]
     col_end = T["F"][:, 4 * 1 + 3].toarray().ravel()  # node 1 facing W: the wall 1 node away
     sums = np.concatenate([np.asarray(t.sum(axis=0)).ravel() for t in T.values()])
-    return {"forward": f_out, "turn": tl_out, "wall_pileup": [col_end[7], col_end[3]],
+    return {**{f"forward_{m}": v for m, v in enumerate(f_out)},
+            **{f"turn_{m}": v for m, v in enumerate(tl_out)},
+            "wall_stay": col_end[7], "wall_pileup": col_end[3],
             "max_column_sum_error": float(np.abs(sums - 1).max()),
             "nnz_F": T["F"].nnz, "n_states": tm.n_states}
 
@@ -224,6 +228,7 @@ def m_f5_f6(c: NotebookConfig, n_seeds: int) -> dict:
     units = band_units(c, data)
     out["n_renders"] = int(len(units["light"]["det"]))
     before = data["doors_before"][corridor_renders(data)]
+    out["n_doors_changed"] = int(np.sum(before != data["det"][corridor_renders(data), 1]))
     out["door_in_band_before"] = float(np.mean((units["door"]["lo"] <= before)
                                                & (before <= units["door"]["hi"])))
     for kind, u in units.items():
@@ -303,45 +308,6 @@ def m_f7(c: NotebookConfig, n_seeds: int) -> dict:
             "median_accuracy": float(c1["accuracy"].median())}
 
 
-#: how the robustness study's choices read in a row (M-C1)
-CHOICE_LABELS = {"martin.n_people": "walkers", "martin.p_door_open": "open doors",
-                 "martin.debounce": "debounce", "alpha": "smoothing"}
-
-
-def robustness_record(letter: str = "M") -> dict:
-    """The stored robustness study (``results/robustness/<letter>.json``, ``make
-    robustness``), from the first results directory that has it."""
-    import json
-
-    from repro.paths import results_search_path
-
-    for d in results_search_path():
-        p = d / "robustness" / f"{letter}.json"
-        if p.exists():
-            return json.loads(p.read_text(encoding="utf-8"))
-    raise FileNotFoundError(f"no results/robustness/{letter}.json: run make robustness")
-
-
-def c1_range(rec: dict) -> dict:
-    """M-C1 over the free parameters: the range of the mean accuracy over the effective
-    settings of the robustness record ``rec`` (each at the study's seed count), with the
-    setting of the lowest and the highest."""
-    rows = [r for r in rec["settings"] if "M-C1" in r["verdicts"]
-            and r["verdicts"]["M-C1"].get("effective", True)]
-    if not rows or any("values" not in r["verdicts"]["M-C1"] for r in rows):
-        raise ValueError("the robustness record keeps no M-C1 accuracy: run make robustness")
-    acc = [r["verdicts"]["M-C1"]["values"]["accuracy_mean"] for r in rows]
-
-    def at(r):
-        return ", ".join(f"{CHOICE_LABELS.get(k, k)} {v}" for k, v in
-                         r.get("shown", r["changes"]).items()) or "our setting"
-
-    lo, hi = int(np.argmin(acc)), int(np.argmax(acc))
-    return {"acc_min": acc[lo], "acc_min_at": at(rows[lo]), "acc_max": acc[hi],
-            "acc_max_at": at(rows[hi]), "n_settings": len(rows),
-            "study_seeds": next(p["n_seeds"] for p in rec["parts"] if p["name"] == "M-C1")}
-
-
 # ------------------------------------------------------------------------------ localization
 
 def localization_config(c: NotebookConfig, sim_probs: bool = False) -> MartinConfig:
@@ -384,6 +350,16 @@ def filters(c: NotebookConfig) -> tuple[str, str]:
     return f"unknown, {c.filter}", f"known, {c.filter}"
 
 
+def belief_run(c: NotebookConfig, n_seeds: int, trial: int) -> tuple[pd.DataFrame, list]:
+    """Walk ``trial`` of :func:`localization_walks` simulated again with its seed: its rows
+    and the belief of every filter at every step (for the animation)."""
+    loc = localization_walks(c, n_seeds)
+    seed = int(loc.loc[loc["trial"] == trial, "seed"].iloc[0])
+    beliefs: list = []
+    rows = trial_localization(localization_config(c), seed, beliefs=beliefs)
+    return pd.DataFrame(rows), beliefs
+
+
 def variant(df: pd.DataFrame, name: str) -> pd.DataFrame:
     """The rows of one filter of the walks ``df``."""
     return df[df["variant"] == name].reset_index(drop=True)
@@ -414,7 +390,7 @@ def m_f9_f10(c: NotebookConfig, n_seeds: int) -> dict:
     return {**out, "abl_convergence_median": sa["convergence_median"],
             "abl_exp_entropy_step2": sa["exp_entropy_step2"],
             "abl_first_below1": MM.first_below(mean_err, 1.0),
-            "mm_forward": list(c.sim_forward_probs), "mm_turn": list(c.sim_turn_probs),
+            "mm_forward_0": c.sim_forward_probs[0], "mm_turn_0": c.sim_turn_probs[0],
             **{f"mm_{k}": smm[k] for k in smm if k != "conv"}}
 
 
@@ -443,36 +419,3 @@ def m_f12_f13(c: NotebookConfig, n_seeds: int) -> dict:
         return out
     skm = known_stats(c, slip_walks(c, n_seeds))
     return {**out, **{f"mm_{k}": skm[k] for k in KNOWN_SLIP}}
-
-
-# ------------------------------------------------------------------------------ per-seed units
-
-def unknown_units(df: pd.DataFrame, stats: dict) -> dict:
-    """Per-seed values behind the summary statistics of an unknown-start run ``df`` (for the
-    notebook's spread checks)."""
-    at = {k: df[df["step"] == k].set_index("trial") for k in (0, 2)}
-    lost = MM.lost_after_convergence(df, stats["conv"])
-    return {"entropy_step0": at[0]["entropy"], "entropy_step2": at[2]["entropy"],
-            "states90_step2": at[2]["n_states_90"],
-            "convergence_step_median": stats["conv"].dropna(),
-            "converged_fraction": np.isfinite(stats["conv"]),
-            "lost_steps_per_seed": [sum(v) for v in lost.values()],
-            "lost_episodes_per_seed": [len(v) for v in lost.values()],
-            "late_error0_rate": df[df["step"] >= 20].groupby("trial")["error"]
-            .apply(lambda e: float((e == 0).mean()))}
-
-
-def known_units(c: NotebookConfig, kno: pd.DataFrame, unk: pd.DataFrame) -> dict:
-    """Per-seed values behind the known-start statistics (paired walks, as
-    :func:`~repro.experiments.martin.metrics.known_start_stats`)."""
-    late_k, late_u = kno[kno["step"] >= 20], unk[unk["step"] >= 20]
-    rec = {t: MM.recovery(MM.loss_episodes(e.to_numpy()), c.k_recover, c.min_lost)
-           for t, e in kno.groupby("trial")["error"]}
-    return {"error0_step0": kno[kno["step"] == 0]["error"].to_numpy() == 0,
-            "late_error0_rate": late_k.groupby("trial")["error"]
-            .apply(lambda e: float((e == 0).mean())),
-            "same_mode_late": pd.Series(late_k["mode_state"].to_numpy()
-                                        == late_u["mode_state"].to_numpy())
-            .groupby(late_k["trial"].to_numpy()).mean(),
-            "recovered_per_seed": [r["n_recovered"] for r in rec.values()],
-            "decided_per_seed": [r["n_decided"] for r in rec.values()]}

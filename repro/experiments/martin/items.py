@@ -14,7 +14,9 @@ from repro.registry import Control, Item, Paper
 
 
 def _chance_detector(c: A.NotebookConfig) -> A.NotebookConfig:
-    """M-C1 / M-F7 control: the detector stops at random, once per node boundary on average."""
+    """M-C1 / M-F7 control: the detector stops at random, once per node boundary on average
+    (10 walks: its accuracy is far enough from ours that more seeds would not change the
+    verdict, and they would cost the notebook's time budget)."""
     return replace(c, martin=replace(c.martin, stop_rule="chance"))
 
 
@@ -64,14 +66,14 @@ ITEMS = (
     ),
     Item(
         "M-F7", compute=A.m_f7, config=A.NotebookConfig, n_seeds=20,
-        control=Control(config=_chance_detector),
+        control=Control(config=_chance_detector, n_seeds=10),
         figure="M-F7_state_changes",
         caption=("Martín, Fig. 7: correct (blue circles) and incorrect (red boxes) state-change "
                  "detections"),
     ),
     Item(
         "M-F9/F10", compute=A.m_f9_f10, config=A.NotebookConfig, n_seeds=20,
-        control=Control(config=_no_motion),
+        control=Control(config=_no_motion), animation="M-F9_F10_belief.gif",
         figure="M-F9_F10_unknown_start",
         caption="Martín, Figs. 8-10: unknown initial position, error and entropy of Bel",
     ),
@@ -82,6 +84,6 @@ ITEMS = (
         caption="Martín, Figs. 11-13: known initial position, error and entropy of Bel",
     ),
     Item("M-C1", compute=A.m_c1, config=A.NotebookConfig, n_seeds=20,
-         control=Control(config=_chance_detector)),
+         control=Control(config=_chance_detector, n_seeds=10)),
     Item("M-SM", compute=A.m_sm, config=A.NotebookConfig, n_seeds=10),
 )

@@ -12,6 +12,7 @@ From the error series of one run:
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 
 
 def convergence_step(errors, run: int = 3) -> float:
@@ -162,3 +163,37 @@ def state_change_summary(df) -> dict:
             "recall_mean": float(df["recall"].mean()), "n_seeds": int(len(df)),
             "n_stops": int(df["n_stops"].sum()), "n_same_node": int(df["n_same_node"].sum()),
             "n_skipped": int(df["n_skipped"].sum())}
+
+
+def unknown_units(df, stats: dict) -> dict:
+    """Per-seed values behind the summary statistics of an unknown-start run ``df`` (for the
+    notebook's spread checks), named as the statistic they guard."""
+    at = {k: df[df["step"] == k].set_index("trial") for k in (0, 2)}
+    lost = lost_after_convergence(df, stats["conv"])
+    return {"entropy_step0": at[0]["entropy"], "entropy_step2": at[2]["entropy"],
+            "n_states_90_step2": at[2]["n_states_90"],
+            "convergence_median": stats["conv"].dropna(),
+            "converged_fraction": np.isfinite(stats["conv"]),
+            "lost_steps_per_seed": [sum(v) for v in lost.values()],
+            "lost_episodes_per_seed": [len(v) for v in lost.values()],
+            "late_error0": df[df["step"] >= 20].groupby("trial")["error"]
+            .apply(lambda e: float((e == 0).mean()))}
+
+
+def known_units(kno, unk, k: int, min_len: int) -> dict:
+    """Per-seed values behind the known-start statistics (paired walks, as
+    :func:`known_start_stats`), named as the statistic they guard (the counts over seeds are
+    guarded by their mean per seed)."""
+    late_k, late_u = kno[kno["step"] >= 20], unk[unk["step"] >= 20]
+    eps = {t: loss_episodes(e.to_numpy()) for t, e in kno.groupby("trial")["error"]}
+    rec = {t: recovery(ep, k, min_len) for t, ep in eps.items()}
+    return {"error0_step0_known": kno[kno["step"] == 0]["error"].to_numpy() == 0,
+            "late_error0_known": late_k.groupby("trial")["error"]
+            .apply(lambda e: float((e == 0).mean())),
+            "same_mode_late": pd.Series(late_k["mode_state"].to_numpy()
+                                        == late_u["mode_state"].to_numpy())
+            .groupby(late_k["trial"].to_numpy()).mean(),
+            "n_recovered": [r["n_recovered"] for r in rec.values()],
+            "n_decided": [r["n_decided"] for r in rec.values()],
+            "n_censored": [r["n_censored"] for r in rec.values()],
+            "n_lost_runs": [any(n >= min_len for n, _ in ep) for ep in eps.values()]}

@@ -225,7 +225,7 @@ def route_action(tm: TopoMap, hops: np.ndarray, state: int, goal: int) -> str:
     return "TR" if (best - d) % 4 == 1 else "TL"
 
 
-def trial_localization(cfg: MartinConfig, seed: int) -> list[dict]:
+def trial_localization(cfg: MartinConfig, seed: int, beliefs: list | None = None) -> list[dict]:
     """M-F9/F10 (``initial="uniform"``) and M-F12/F13 (``initial="known"``).
 
     The robot starts in a random node of corridor A facing east or west and is guided back
@@ -241,6 +241,9 @@ def trial_localization(cfg: MartinConfig, seed: int) -> list[dict]:
     comparison) and each row carries its ``variant``; otherwise one filter with
     ``cfg.initial`` and ``cfg.use_sensations``. A variant with ``motion`` False skips eq 4
     (a negative control: the belief is not moved when the robot acts).
+
+    ``beliefs``: if a list is given, ``{variant: Bel}`` of every step is appended to it (to
+    show the belief itself, e.g. animated over the map).
     """
     if cfg.sensor_tables is None:
         raise ValueError("trial_localization needs cfg.sensor_tables (estimate_sensor_model)")
@@ -301,6 +304,10 @@ def trial_localization(cfg: MartinConfig, seed: int) -> list[dict]:
             bel = filt.predict(bels[i], action) if moved else bels[i]
             bel = filt.update(bel, [o if u else None for o, u in zip(obs, use, strict=True)])
             bels[i] = bel
+            if beliefs is not None:
+                if i == 0:
+                    beliefs.append({})
+                beliefs[-1][name] = bel.copy()
             mode = belief_mode(bel)
             node_marg = bel.reshape(-1, 4).sum(axis=1)
             rows.append({
