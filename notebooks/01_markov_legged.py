@@ -564,17 +564,17 @@ for name in ("exp_entropy_step2", "lost_mean", "n_seeds"):  # seeded; a ratio, a
 # %% [markdown]
 # ### The belief over the map, step by step
 #
-# The typical unknown-start run again, now with the belief itself: each node is shaded by its
-# share of $Bel$ (summed over its four states), the purple dot is the robot, the red box the
-# node of the mode. After the first look the belief covers every stretch that looks like the
-# start; each move and look removes some of them.
+# The typical unknown-start run again, now with the belief itself (its first 25 steps): each
+# node is shaded by its share of $Bel$ (summed over its four states), the purple dot is the
+# robot, the red box the node of the mode. After the first look the belief covers every
+# stretch that looks like the start; each move and look removes some of them.
 
 # %%
 run, beliefs = MA.belief_run(conf, N_SEEDS, i_typ)  # the same walk, simulated again
 run_u = run[run["variant"] == "unknown"]
 fig, update, frames = MP.animate_belief(world, tm, run_u, beliefs, "unknown",
                                         f"unknown start, trial {i_typ}: ")
-save_animation(fig, update, frames, "M-F9_F10_belief", fps=3, dpi=80)
+save_animation(fig, update, frames[:25], "M-F9_F10_belief", fps=3, dpi=80)  # steps 0-24
 
 # %% [markdown]
 # ![The belief over the map as the robot walks (unknown start)](../figures/M-F9_F10_belief.gif)

@@ -10,10 +10,19 @@ from repro.paths import REPO_RESULTS, ROOT
 from repro.rules import load_rules
 
 #: notebooks whose prose has been moved to rendered numbers (every paper notebook, in the end)
-CHECKED: tuple[str, ...] = ()
+CHECKED: tuple[str, ...] = ("M",)
 #: per paper, numbers of its configuration that its results also record (seed counts, grid
 #: spacings, thresholds): typing them is stating the set-up, not quoting a result
-CONFIG_NUMBERS: dict[str, set[str]] = {}
+CONFIG_NUMBERS: dict[str, set[str]] = {
+    # office geometry (30 m x 2 m corridor, 10 m branch, 11 doors, 12 m repeat, 13 node
+    # boundaries, 1.5 m probe range), simulation (0.5 m into a node, 10 deg blue zone, 20%
+    # doors open, 0.25 m/s, 120 x 90 camera at 0.3 m), detectors (0.4 face-on aspect, 30%
+    # door colour), sensor model (10 renders per state, doors open with p 0.2), seeds and
+    # steps (20 seeds, steps 20-40), rule thresholds (80%, 10 and 20 points, entropy 0.5,
+    # 50%-100%, 1e-12) and the slipping robot's table (0.25, 0.30, 0.50)
+    "M": {"30", "10", "11", "12", "13", "1.5", "0.5", "20%", "0.25", "120", "0.3", "0.4",
+          "30%", "80%", "0.2", "20", "50%", "100%", "0.30", "0.50"},
+}
 
 
 def markdown_cells(py: str) -> list[str]:

@@ -53,8 +53,11 @@ def test_cli_item_writes_what_the_registry_computes(item, tmp_path, capsys):
 
 def test_na_items_compute_the_notebook_numbers():
     t1 = registry.compute("M-T1")
-    assert t1["forward"] == pytest.approx([0.20, 0.60, 0.15, 0.05], abs=1e-12)
-    assert t1["turn"] == pytest.approx([0.15, 0.70, 0.15, 0.0], abs=1e-12)
+    assert [t1[f"forward_{m}"] for m in range(4)] == pytest.approx([0.20, 0.60, 0.15, 0.05],
+                                                                   abs=1e-12)
+    assert [t1[f"turn_{m}"] for m in range(4)] == pytest.approx([0.15, 0.70, 0.15, 0.0],
+                                                                abs=1e-12)
+    assert t1["wall_stay"] + t1["wall_pileup"] == pytest.approx(1.0, abs=1e-12)
     f2 = registry.compute("M-F2")
     assert f2["n_states"] == 4 * f2["n_nodes"] and f2["n_agree"] == f2["n_probes"]
 
