@@ -73,31 +73,10 @@ def unguarded(letter: str) -> set[str]:
 
 #: unguarded when this test was written; to be emptied (see the module doc)
 PENDING: dict[str, set[str]] = {
-    "K": {
-        "K-C1:median_rel_change_train", "K-C1:n_seeds", "K-C1:ratio_unchanged_q10",
-        "K-C1:ratio_unchanged_q5", "K-C1:risk_pca_q5", "K-C1:risk_sup_q5", "K-F1:spacing",
-        "K-F2:max_rel_gain_loo", "K-F2:n_seeds_f2", "K-F2:test_pca_q1", "K-F2:test_sup_q1",
-        "K-F3:h_best_q1", "K-F3:h_best_q10", "K-F3:h_max", "K-F3:h_min", "K-F3:n_q",
-        "K-F3:test_h_ratio_q5", "K-M2:markov_frac_sup_better", "K-M2:markov_q",
-        "K-M2:motion_sigma0", "K-M2:motion_sigma_per_m", "K-M2:n_moved", "K-M2:n_seeds_markov",
-        "K-M2:n_steps",
-    },
     "P": {
-        "P-C1:bandwidth_h", "P-C1:bandwidth_h_before_fix", "P-C1:diag_1500_particles_snapped",
-        "P-C1:diag_desk_unchanged", "P-C1:diag_on_grid_1500_particles_snapped",
-        "P-C1:diag_on_grid_150_particles", "P-C1:distinct_after_img1_median", "P-C1:n_many",
-        "P-C1:success_entropy_merged_many", "P-C2:exact_150_ms", "P-C2:exponent_I_snapped",
-        "P-C2:kernel_150_ms", "P-C2:kernel_5000_ms", "P-C2:limit_150_ms", "P-C2:limit_5000_ms",
-        "P-C2:literal_s", "P-C2:sizes_I", "P-C2:sizes_J", "P-C2:snapped_150_ms",
-        "P-F2:change_desk", "P-F2:change_other_median", "P-F2:n_views", "P-F2:offset_cm",
-        "P-F2:pans_changed", "P-F2:to_train_desk", "P-F2:to_train_other_median",
-        "P-F3:bandwidth_h", "P-F3:bandwidth_h_before_fix", "P-F3:best_error_cm_entropy_many",
-        "P-F3:best_image_entropy_many", "P-F3:error_img2_cm_entropy_1500",
-        "P-F3:error_img4_cm_entropy_merged_many", "P-F3:error_img8_cm_entropy_1500",
-        "P-F3:error_img8_cm_entropy_many", "P-F3:merged_decisions", "P-F3:n_many",
-        "P-F4:collapse_var_m2", "P-F4:frac_several_at_start", "P-F4:median_collapsed",
-        "P-F4:median_correct", "P-F4:median_final_error_cm", "P-F4:median_final_spread_m2",
-        "P-F4:median_first_spread_m2", "P-F4:median_test", "P-F4:n_runs",
+        "P-C2:exact_150_ms", "P-C2:exponent_I_snapped", "P-C2:kernel_150_ms",
+        "P-C2:kernel_5000_ms", "P-C2:limit_150_ms", "P-C2:limit_5000_ms", "P-C2:literal_s",
+        "P-C2:sizes_I", "P-C2:sizes_J", "P-C2:snapped_150_ms",
     },
     "T": {
         "T-A1:blocker_runs_gave_up", "T-A1:n_runs_blocker", "T-A1:n_runs_passers",

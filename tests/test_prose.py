@@ -10,7 +10,7 @@ from repro.paths import REPO_RESULTS, ROOT
 from repro.rules import load_rules
 
 #: notebooks whose prose has been moved to rendered numbers (every paper notebook, in the end)
-CHECKED: tuple[str, ...] = ("M",)
+CHECKED: tuple[str, ...] = ("M", "K", "P")
 #: per paper, numbers of its configuration that its results also record (seed counts, grid
 #: spacings, thresholds): typing them is stating the set-up, not quoting a result
 CONFIG_NUMBERS: dict[str, set[str]] = {
@@ -22,6 +22,15 @@ CONFIG_NUMBERS: dict[str, set[str]] = {
     # 50%-100%, 1e-12) and the slipping robot's table (0.25, 0.30, 0.50)
     "M": {"30", "10", "11", "12", "13", "1.5", "0.5", "20%", "0.25", "120", "0.3", "0.4",
           "30%", "80%", "0.2", "20", "50%", "100%", "0.30", "0.50"},
+    # K: grid spacing 0.5 m (and its square), clearance 0.35 m, test step 0.4 m, Markov cell
+    # 0.1 m, K = 30 components, q up to 10, the h rule's 1%, the rules' 10% and 80%
+    "K": {"0.5", "0.25", "0.35", "0.4", "0.1", "30", "10", "1%", "10%", "80%"},
+    # P: reference numbers [11], [13]; the paper's 15 deg pan step; the room (7.5 m), image
+    # (64 x 48) and camera (1.0 m); phi's width 0.375 m, the trigger 0.02 m² (14 cm), the test
+    # poses' 23 cm offset, 100 runs (50 for the ablations), the 0-30 cm sweep; the rules'
+    # thresholds (1.2, 0.5, 50%); P-C2's 50 ms target
+    "P": {"11", "13", "15", "7.5", "64", "48", "1.0", "0.375", "0.02", "14", "23", "100",
+          "50", "30", "1.2", "0.5", "50%"},
 }
 
 

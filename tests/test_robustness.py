@@ -168,6 +168,6 @@ def test_studied_form_keeps_named_values_and_seeds_its_joint_draws(monkeypatch):
     rec = R.run_study(s, progress=False, write=False)
     assert [r["verdicts"]["H-F1"]["values"] for r in rec["settings"]] == [{"x": -0.003},
                                                                            {"x": -0.03}]
-    joint = replace(s, choices=choices, n_joint=1, joint_seed=3)  # no parts: joint_seed seeds
+    joint = replace(s, choices=choices, n_joint=1, seed=3)  # no parts: the study's seed seeds
     draws = [g for g in R.settings(joint) if g["kind"] == "joint"]
     assert len(draws) == 1 and draws == [g for g in R.settings(joint) if g["kind"] == "joint"]

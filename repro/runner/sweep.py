@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-import asyncio
 import concurrent.futures as cf
 import functools
 import math
 import os
+import signal
+import threading
 import traceback
-import uuid
-from collections.abc import Callable, Iterable
-from contextlib import nullcontext
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager, nullcontext
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -20,7 +20,15 @@ import pandas as pd
 from repro.progress import progress as tqdm
 from repro.runner import workers as W
 from repro.runner.keys import _count, config_hash, trial_name, trial_seeds
-from repro.runner.store import RESERVED, ResultsStore, SweepKey, locked, storable
+from repro.runner.store import (
+    RESERVED,
+    ResultsFileError,
+    ResultsStore,
+    SweepKey,
+    check_out,
+    locked,
+    storable,
+)
 
 #: default seconds a sweep waits for another sweep on the same ``out`` to finish.
 LOCK_TIMEOUT = 600.0
@@ -73,11 +81,70 @@ class SweepError(RuntimeError):
                  out: str | Path | None = None):
         self.failures, self.n_trials, self.results, self.out = failures, n_trials, results, out
         names = sorted({f.trial_fn for f in failures})
-        kept = f"kept in {out}" if out is not None else "in .results"
+        n_ok = n_trials - len(failures)
+        kept = (f"the {n_ok} finished trials are kept in {out}; rerun to retry the failed ones"
+                if out is not None else f"{n_ok} trials finished")
         shown = "; ".join(str(f) for f in failures[:10])
         more = f"; and {len(failures) - 10} more" if len(failures) > 10 else ""
         super().__init__(f"{len(failures)} of {n_trials} trials of {', '.join(names)} failed "
-                         f"(the finished trials' rows are {kept}): {shown}{more}")
+                         f"({kept}): {shown}{more}")
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C (SIGINT) in the process that runs the sweep: the finished trials are kept.
+
+    ``str()`` is the one line to show, e.g. ``interrupted: 12 rows kept in out.csv; rerun the
+    same command to resume``. Attributes: ``rows`` (rows of this sweep kept), ``out``.
+    """
+
+    def __init__(self, rows: int, n_done: int, n_trials: int, out: str | Path | None):
+        self.rows, self.n_done, self.n_trials, self.out = rows, n_done, n_trials, out
+        if out is not None:
+            text = (f"interrupted: {rows} rows kept in {out}; rerun the same command to "
+                    "resume")
+        else:
+            text = (f"interrupted after {n_done} of {n_trials} trials: nothing is kept without "
+                    "an out file (give one to make a sweep resumable)")
+        super().__init__(text)
+
+    def __str__(self) -> str:
+        return self.args[0]
+
+
+class _Sigint:
+    """Whether SIGINT reached this process during the current sweep (see :func:`_sigint`)."""
+
+    hit = False
+
+
+@contextmanager
+def _sigint() -> Iterator[None]:
+    """Tell a KeyboardInterrupt from Ctrl-C apart from one a trial raises itself.
+
+    While a sweep runs in the main thread, SIGINT sets :attr:`_Sigint.hit` before it raises
+    (or before the handler that was installed runs), so :func:`_call` re-raises the
+    interrupt of the parent and records a trial's own ``raise KeyboardInterrupt`` as a
+    failure."""
+    _Sigint.hit = False
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.getsignal(signal.SIGINT)
+    if not callable(old):  # ignored, or not installed from Python: leave it as it is
+        yield
+        return
+
+    def handler(signum, frame):
+        _Sigint.hit = True
+        if old is signal.default_int_handler:
+            raise KeyboardInterrupt
+        old(signum, frame)
+
+    signal.signal(signal.SIGINT, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
 
 
 def _rows(result: Any, index: int, seed: int, store: bool) -> list[dict]:
@@ -97,7 +164,7 @@ def _rows(result: Any, index: int, seed: int, store: bool) -> list[dict]:
         if store:
             try:
                 r = {c: storable(v, c) for c, v in r.items()}
-            except TypeError as exc:
+            except (TypeError, ValueError) as exc:
                 raise TrialResultError(f"trial {index} (seed {seed}): {exc}") from None
         out.append(r)
     return out
@@ -105,13 +172,29 @@ def _rows(result: Any, index: int, seed: int, store: bool) -> list[dict]:
 
 def _call(trial: Callable, config: Any, index: int, seed: int, store: bool, name: str,
           chash: str) -> tuple[list[dict] | None, TrialFailure | None]:
-    """Run one trial: ``(rows, None)``, or ``(None, failure)`` if the trial raised."""
+    """Run one trial: ``(rows, None)``, or ``(None, failure)`` if the trial raised.
+
+    ``SystemExit`` and a ``KeyboardInterrupt`` that the trial raised itself are failures of
+    the trial like any exception; Ctrl-C in the process running the sweep is re-raised."""
     try:
         result = trial(config, seed)
-    except Exception as exc:
-        return None, TrialFailure(name, chash, index, seed, type(exc).__qualname__, str(exc),
-                                  traceback.format_exc())
+    except KeyboardInterrupt as exc:
+        if _Sigint.hit:
+            raise
+        return None, _failure(name, chash, index, seed, exc)
+    except (Exception, SystemExit) as exc:
+        return None, _failure(name, chash, index, seed, exc)
     return _rows(result, index, seed, store), None
+
+
+def _failure(name: str, chash: str, index: int, seed: int, exc: BaseException) -> TrialFailure:
+    msg = str(exc)
+    if isinstance(exc, SystemExit):
+        msg = f"the trial called sys.exit({exc.code!r})"
+    elif isinstance(exc, KeyboardInterrupt):
+        msg = msg or "the trial raised KeyboardInterrupt"
+    return TrialFailure(name, chash, index, seed, type(exc).__qualname__, msg,
+                        traceback.format_exc())
 
 
 @functools.lru_cache(maxsize=4)
@@ -149,7 +232,7 @@ def _check_args(trial, workers, out, lock_timeout) -> Path | None:
     path = Path(out)
     if path.suffix != ".csv":
         raise ValueError(f"out must be a .csv file (a typed results CSV), got {str(out)!r}")
-    return path
+    return check_out(path)
 
 
 def run_trials(trial: Callable[[Any, int], dict | list[dict]], config: Any, n_seeds: int, *,
@@ -198,54 +281,101 @@ def run_trials(trial: Callable[[Any, int], dict | list[dict]], config: Any, n_se
         after every other trial has run, if some trials raised; it lists them (trial index,
         seed, error type and message) and carries the finished rows in ``.results``.
     TrialResultError
-        at once if a trial returns something that is not rows of storable values.
+        at once if a trial returns something that is not rows of storable values (including
+        a string too long for a results file cell, :data:`repro.runner.store.MAX_CELL`).
+    SweepInterrupted
+        (a ``KeyboardInterrupt``) on Ctrl-C in this process: the finished trials are kept in
+        ``out``; its message says how many rows and how to resume. A ``KeyboardInterrupt`` or
+        ``SystemExit`` raised *by a trial* is a failure of that trial (in the SweepError).
+    repro.runner.store.ResultsFileError
+        before any trial runs if ``out`` cannot be a results file (a directory, FIFO, device,
+        a parent that is a file, a name too long, a read-only place for its lock), or when a
+        write fails (a full disk): one line naming the file; the temporary file is removed.
+
+    With Dask, at most as many trials are in flight as the cluster has threads, and a
+    finished trial's result is released at once (a later worker death cannot make Dask run it
+    again). A trial that keeps killing its worker fails with ``KilledWorker`` after the
+    scheduler's ``allowed-failures``; a trial that was only running beside it when a worker
+    died (so the scheduler counted the death against it too) is run again alone before it is
+    reported, so no innocent trial is blamed.
     """
     path = _check_args(trial, workers, out, lock_timeout)
     seeds = trial_seeds(n_seeds, root_seed)
-    name = trial_name(trial)
-    key = SweepKey(name, config_hash(config), int(root_seed))
+    key = SweepKey(trial_name(trial), config_hash(config), int(root_seed))
     address = W.resolve(scheduler, workers)
     guard = locked(path, lock_timeout, announce=progress) if path is not None else nullcontext()
-    with guard:
-        store = ResultsStore.read(path) if path is not None and path.exists() else ResultsStore()
-        done = {i: v for i, v in store.finished(key).items() if i < len(seeds)}
-        todo = [i for i in range(len(seeds)) if i not in done]
-        failures: list[TrialFailure] = []
-        dask_client = W.client(address) if todo and address is not None else None
-        bar = tqdm(total=len(seeds), initial=len(done), desc=desc or name.rsplit(".", 1)[-1],
-                   disable=not progress, leave=False)
-
-        def finish(index: int, rows: list[dict] | None, failure: TrialFailure | None) -> None:
-            if failure is not None:
-                failures.append(failure)
-                bar.set_postfix(failed=len(failures))
-            else:
-                done[index] = (seeds[index], rows)
-                if path is not None:
-                    store.put(key, index, seeds[index], rows)
-                    store.write(path)
-            bar.update(1)
-
-        args = (path is not None, name, key.config_hash)
-        try:
-            if not todo:
-                pass
-            elif dask_client is not None:
-                _run_dask(dask_client, trial, config, todo, seeds, args, finish)
-            elif workers == 1 or len(todo) == 1:
-                for i in todo:
-                    finish(i, *_call(trial, config, i, seeds[i], *args))
-            else:
-                n = min(len(todo), os.cpu_count() or 1) if workers is None else workers
-                _run_pool(W.local_pool(min(n, len(todo))), trial, config, todo, seeds, args,
-                          finish)
-        finally:
-            bar.close()
+    done: dict[int, tuple[int, list[dict]]] = {}
+    try:
+        with guard, _sigint():
+            failures, resumed = _sweep(trial, config, key, seeds, path, workers, address,
+                                       progress, desc, done)
+    except SweepInterrupted:
+        raise
+    except KeyboardInterrupt:
+        raise SweepInterrupted(_kept_rows(path, key, done), len(done), len(seeds), out
+                               ) from None
     df = _frame(done)
+    df.attrs["resumed_rows"] = resumed  # rows that were in ``out`` before this run
     if failures:
         failures.sort(key=lambda f: f.trial)
         raise SweepError(failures, len(seeds), df, out)
     return df
+
+
+def _kept_rows(path: Path | None, key: SweepKey, done: dict) -> int:
+    """Rows of ``key`` in ``path`` after an interrupt, read back from the file (the interrupt
+    may have come between a write and its bookkeeping)."""
+    if path is None:
+        return sum(len(r) for _, r in done.values())
+    try:
+        return sum(len(r) for _, r in ResultsStore.read(path).finished(key).values())
+    except (ResultsFileError, OSError):
+        return sum(len(r) for _, r in done.values())
+
+
+def _sweep(trial, config, key: SweepKey, seeds: list[int], path: Path | None, workers,
+           address: str | None, progress: bool, desc: str | None,
+           done: dict[int, tuple[int, list[dict]]]) -> tuple[list[TrialFailure], int]:
+    """Run the trials of ``key`` missing from ``path`` (under its lock); fill ``done``.
+    Returns the failures and the number of rows that were already in ``path``."""
+    store = ResultsStore.read(path) if path is not None and path.exists() else ResultsStore()
+    done.update({i: v for i, v in store.finished(key).items() if i < len(seeds)})
+    resumed = sum(len(rows) for _, rows in done.values())
+    todo = [i for i in range(len(seeds)) if i not in done]
+    failures: list[TrialFailure] = []
+    dask_client = W.client(address) if todo and address is not None else None
+    bar = tqdm(total=len(seeds), initial=len(done), desc=desc or key.trial_fn.rsplit(".", 1)[-1],
+               disable=not progress, leave=False)
+
+    def finish(index: int, rows: list[dict] | None, failure: TrialFailure | None) -> None:
+        if failure is not None:
+            failures.append(failure)
+            bar.set_postfix(failed=len(failures))
+        else:
+            if path is not None:
+                store.put(key, index, seeds[index], rows)
+                store.write(path)
+            done[index] = (seeds[index], rows)
+        bar.update(1)
+
+    args = (path is not None, key.trial_fn, key.config_hash)
+    try:
+        if not todo:
+            pass
+        elif dask_client is not None:
+            from repro.runner.on_dask import run_dask
+
+            run_dask(dask_client, trial, config, todo, seeds, args, finish)
+        elif workers == 1 or len(todo) == 1:
+            for i in todo:
+                finish(i, *_call(trial, config, i, seeds[i], *args))
+        else:
+            n = min(len(todo), os.cpu_count() or 1) if workers is None else workers
+            _run_pool(W.local_pool(min(n, len(todo))), trial, config, todo, seeds, args,
+                      finish)
+    finally:
+        bar.close()
+    return failures, resumed
 
 
 def _infra_failure(args, index: int, seed: int, exc: BaseException) -> TrialFailure:
@@ -271,31 +401,6 @@ def _run_pool(pool, trial, config, todo, seeds, args, finish) -> None:
             pool.shutdown(wait=True)
         else:
             W.kill_pool(pool)
-
-
-def _run_dask(client, trial, config, todo, seeds, args, finish) -> None:
-    import cloudpickle
-    import distributed
-
-    payload = cloudpickle.dumps((trial, config))
-    tag = uuid.uuid4().hex[:12]
-    futures = {client.submit(_call_payload, payload, i, seeds[i], *args, pure=False, retries=0,
-                             key=f"{args[1].rsplit('.', 1)[-1]}-{tag}-{i}"): i for i in todo}
-    ok = False
-    try:
-        for fut in distributed.as_completed(list(futures), loop=client.loop):
-            i = futures[fut]
-            try:
-                rows, failure = fut.result()
-            except TrialResultError:
-                raise
-            except (Exception, asyncio.CancelledError) as exc:  # KilledWorker, lost scheduler
-                rows, failure = None, _infra_failure(args, i, seeds[i], exc)
-            finish(i, rows, failure)
-        ok = True
-    finally:
-        if not ok:
-            client.cancel(list(futures), force=True)
 
 
 def run_grid(trial: Callable, configs: Iterable[Any], n_seeds: int, **kwargs) -> pd.DataFrame:

@@ -34,7 +34,7 @@ def _m_study() -> Study:
                    "nb 01, Reconstruction: the two-image confirmation (M-C1)"),
             Choice("alpha", (0.1, 0.5, 2.0),
                    "nb 01, Reconstruction: the sensor model's Laplace smoothing"),
-        ), n_joint=1, joint_seed=101,  # the joint draw of the parts form (walks' root seed)
+        ), n_joint=1, seed=101,  # the joint draw of the parts form (the walks' root seed)
         notes={"deviation": "10 seeds per item instead of the notebook's 20 (walks and "
                             "localization) to fit the time budget; M-F5/F6 at the notebook's 10 "
                             "renders per state; the localization walks run the unknown- and "
