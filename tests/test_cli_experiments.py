@@ -32,8 +32,7 @@ SMALL = {
     ("humanoid", "closed_loop"): [],
 }
 # still failing on this branch; their paper helpers' fix turns these green
-PORT = {("martin", "localization"): "needs cfg.sensor_tables: a config factory that builds them",
-        ("kluge", "guide"): "its rows hold a Scene: a scalar summary or a TRIAL_OBJECTS "
+PORT = {("kluge", "guide"): "its rows hold a Scene: a scalar summary or a TRIAL_OBJECTS "
                             "declaration"}
 LISTED = [(name, trial) for name, (_, trials) in EXPERIMENTS.items() for trial in trials]
 

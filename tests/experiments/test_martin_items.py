@@ -1,6 +1,6 @@
 """Paper M's items: ``repro item ID`` writes what the registry function computes, every item of
-the table has one, controls run the item's own function, and ``repro run martin`` runs every
-listed trial from the command line."""
+the table has one, and the controls run the item's own function (``repro run martin`` for
+every listed trial is in tests/test_cli_experiments.py)."""
 
 import json
 from dataclasses import replace
@@ -110,14 +110,6 @@ def test_control_filters_run_on_the_same_walk():
     assert blind[1] > blind[0] and by["known"]["entropy"][0] < blind[0]  # the first look
     assert MA.filters(replace(c, filter="no motion")) == ("unknown, no motion",
                                                           "known, no motion")
-
-
-def test_run_localization_from_the_command_line(capsys):
-    rc = main(["run", "martin", "--trial", "localization", "--seeds", "1", "--workers", "1",
-               "--set", "n_steps=2"])
-    out, err = capsys.readouterr()
-    assert rc == 0, err
-    assert "entropy" in out and "error" in out
 
 
 def test_range_and_setting_values_from_a_robustness_record():
