@@ -52,30 +52,23 @@ import numpy as np
 import pandas as pd
 from matplotlib.patches import Wedge
 
-from repro.bench import per_call
-from repro.benchmarks.tracking import cost_growth, crowd_pair, growth_exponent, synthetic_scan
+from repro import registry
+from repro.benchmarks.tracking import crowd_pair
 from repro.claims import render_rows, write_claims  # rows from rules + results, via update_claims
 from repro.experiments import kluge as K
+from repro.experiments.kluge import items as KI  # the item functions (what each row records)
+from repro.experiments.kluge import runs as KR  # the runs behind them, computed once
 from repro.paths import figures_dir
 from repro.plotting import kluge as KP
 from repro.plotting.common import savefig
-from repro.progress import progress
 from repro.reference import check, check_spread, record
-from repro.runner import run_trials, scaled
-from repro.tracking.association import (
-    DENSE_LIMIT,
-    assignment_cost,
-    brute_force_assign,
-    cost_matrix,
-    flow_assign,
-    flow_assign_networkx,
-    greedy_assign,
-)
-from repro.tracking.segmentation import segment_scan
+from repro.runner import scaled
+from repro.tracking.association import assignment_cost, cost_matrix, flow_assign, greedy_assign
 
 plt.rcParams["figure.dpi"] = 80
 T0 = time.perf_counter()
 SUMMARY = {}
+CFG = K.KlugeConfig()  # every item's settings (the defaults of repro.experiments.kluge.config)
 
 # %% [markdown]
 # ## The method
@@ -217,27 +210,11 @@ print(f"flow_by_hand == flow_assign: {len(r_hand)} pairs {pairs_demo}, "
 # concrete example where greedy strands an object.
 
 # %%
-rng = np.random.default_rng(4)
-n_cases, n_opt_flow, n_opt_greedy, n_same_nx = 300, 0, 0, 0
-for _ in range(n_cases):
-    n, m = rng.integers(1, 6, 2)
-    old = rng.uniform(0, 3, (n, 2))
-    new = rng.uniform(0, 3, (m, 2))
-    c = cost_matrix(old, new)
-    best = assignment_cost(c, *brute_force_assign(old, new, 1.0))
-    f = assignment_cost(c, *flow_assign(old, new, 1.0))
-    g = assignment_cost(c, *greedy_assign(old, new, 1.0))
-    x = assignment_cost(c, *flow_assign_networkx(old, new, 1.0))
-    n_opt_flow += f[0] == best[0] and abs(f[1] - best[1]) < 1e-9
-    n_opt_greedy += g[0] == best[0] and abs(g[1] - best[1]) < 1e-9
-    n_same_nx += x[0] == best[0] and abs(x[1] - best[1]) < 1e-5
-tm1 = {"n_cases": n_cases, "flow_optimal_frac": n_opt_flow / n_cases,
-       "greedy_optimal_frac": n_opt_greedy / n_cases,
-       "networkx_optimal_frac": n_same_nx / n_cases}
+tm1 = registry.compute("T-M1")  # KI.t_m1: 300 random cases of 1-5 objects per scan
 print(tm1)
 
 old, new = crowd_pair(14, seed=3, step=0.35, density=1.2)
-gate = K.SceneConfig().gate
+gate = CFG.scene.gate
 pairs = {"flow": flow_assign(old, new, gate), "greedy": greedy_assign(old, new, gate)}
 fig = KP.plot_assignment_example(old, new, pairs, gate)
 savefig(fig, "T-M1_assignment")
@@ -283,14 +260,8 @@ SUMMARY["T-M1 greedy optimal (frac)"] = tm1["greedy_optimal_frac"]
 # another person), the fragmentations (a person's track is interrupted) and MOTA.
 
 # %%
-METHODS = ("flow", "greedy", "greedy_global")
-cfg3 = K.SceneConfig(n_people=40, n_cycles=90, scan_hz=3.0, methods=METHODS)
-cfg1 = K.SceneConfig(n_people=40, n_cycles=30, scan_hz=1.0, methods=METHODS)
-cfg15 = K.SceneConfig(n_people=40, n_cycles=300, scan_hz=15.0, methods=METHODS)
-df3 = run_trials(K.trial_tc1, cfg3, n_seeds=scaled(20), root_seed=1, workers=2)
-df1 = run_trials(K.trial_tc1, cfg1, n_seeds=scaled(10), root_seed=3, workers=2)
-df15 = run_trials(K.trial_tc1, cfg15, n_seeds=scaled(6), root_seed=2, workers=2)
-tc1 = pd.concat([df1, df3, df15], ignore_index=True)
+N_TC1 = scaled(registry.item("T-C1").n_seeds)  # 20 at 3 Hz; 10 at 1 Hz and 6 at 15 Hz
+tc1 = KR.tc1_sweeps(CFG, N_TC1)  # one row per trial and method
 tc1.groupby(["scan_hz", "method"])[
     ["mota", "motp", "num_switches", "num_fragmentations", "objects_per_scan"]
 ].mean().round(3)
@@ -308,7 +279,7 @@ pd.DataFrame({"switches greedy": d3["num_switches_b"].to_numpy(),
               "MOTA flow - greedy": d3["mota"].round(4).to_numpy()})
 
 # %%
-tc1_res = K.tc1_summary(tc1)
+tc1_res = registry.compute("T-C1")  # KI.t_c1: summary of the same sweeps (not re-run)
 print({k: round(v, 4) if isinstance(v, float) else v for k, v in tc1_res.items()
        if not isinstance(v, list)})
 fig = KP.plot_tc1(diffs)
@@ -358,29 +329,14 @@ SUMMARY["T-C1 1Hz median d MOTA"] = tc1_res["median_d_mota_1hz"]
 # $b = 1.0 \pm 0.3$.  `python -m repro bench tracking` measures the same.
 
 # %%
-r0, a0 = synthetic_scan(20, seed=1)
-r1, a1 = synthetic_scan(20, seed=2)
-prev = segment_scan(r0, a0, max_range=10.0).cog
-n_obj = len(segment_scan(r1, a1, max_range=10.0))
-t_cycle = per_call(lambda: flow_assign(prev, segment_scan(r1, a1, max_range=10.0).cog, 1.0))
-growth = cost_growth(sizes=(10, 20, 50, 100, 200, 500, 1000), networkx_up_to=1000)
-g = pd.DataFrame(growth)
-fits = {"flow": growth_exponent(g.n, g.flow_s), "networkx": growth_exponent(g.n, g.networkx_s)}
-g
+growth = KR.cost_runs(CFG)["growth"]  # seconds per association, flow and networkx
+pd.DataFrame(growth)
 
 # %%
+tc2 = registry.compute("T-C2")  # KI.t_c2: exponents, same-run ratios, identical assignments
+fits = {"flow": tc2["exp_flow"], "networkx": tc2["exp_networkx"]}
 fig = KP.plot_cost_growth(growth, fits)
 savefig(fig, "T-C2_cost_growth")
-small, large = g[g.n <= 100], g[g.n >= 200]
-by_n = g.set_index("n")
-tc2 = {"exp_flow": fits["flow"], "exp_networkx": fits["networkx"],
-       "exp_flow_small": growth_exponent(small.n, small.flow_s),
-       "exp_flow_large": growth_exponent(large.n, large.flow_s),
-       "networkx_ratio_500": float(by_n.networkx_s[500] / by_n.flow_s[500]),
-       "networkx_ratio_1000": float(by_n.networkx_s[1000] / by_n.flow_s[1000]),
-       "identical_all": bool(g.identical.all()),
-       "dense_limit": int(round(DENSE_LIMIT ** 0.5)),
-       "cycle_ms": t_cycle * 1e3, "cycle_objects": n_obj}
 print({k: round(v, 3) if isinstance(v, float) else v for k, v in tc2.items()})
 
 # %% tags=["hide-input"]
@@ -419,8 +375,7 @@ SUMMARY["T-C2 objects per scan"] = tc1_res["objects_per_scan_3hz"]
 # `python -m repro run kluge --trial scale` runs the same trial from the command line.
 
 # %%
-SCALE_SEED = 0
-sc_scale = {n: K.run_scale(K.scale_config(n_people=n), seed=SCALE_SEED) for n in (40, 500)}
+sc_scale = KR.scale_runs(CFG)  # the station with 40 and with 500 pedestrians, seed 0
 scale = {n: K.scale_summary(sc) for n, sc in sc_scale.items()}
 area = np.prod(np.subtract([38, 6], [-4, -16]))  # the placement box of station_spec
 cost_cols = [f"{k}_ms" for k in (*K.COST_PARTS, "total")]
@@ -498,7 +453,7 @@ for n in (40, 500):
     check(f"T-C2/scale_{n}_mota", scale[n]["mota"])
     check(f"T-C2/scale_{n}_num_switches", scale[n]["num_switches"])
     check(f"T-C2/scale_{n}_objects_per_scan", scale[n]["objects_per_scan"])
-record("T-C2/scale", {f"{k}_{n}": v for n, r in scale.items() for k, v in r.items()})
+record("T-C2/scale", KI.scale_results(CFG))
 SUMMARY["T-C2 scale 500 MOTA"] = scale[500]["mota"]
 SUMMARY["T-C2 scale 500 ID switches"] = scale[500]["num_switches"]
 SUMMARY["T-C2 scale 500 objects per scan"] = scale[500]["objects_per_scan"]
@@ -538,11 +493,8 @@ SUMMARY["T-C2 scale 500 objects per scan"] = scale[500]["objects_per_scan"]
 # run of T-F4) in detail.
 
 # %%
-cfg_f4 = K.SceneConfig(n_people=40, n_cycles=247, record_points=True)
-sc_f4 = K.run_station(cfg_f4, seed=0, progress=lambda it: progress(it, desc="station"))
-cfg_a2 = K.SceneConfig(n_people=40, n_cycles=247, methods=("flow",))
-df_a2 = run_trials(K.trial_following, cfg_a2, n_seeds=scaled(10), root_seed=5, workers=2)
-df_a2["followed"] = (df_a2.guide_on_true_frac >= 0.9) & (df_a2.end_guide_dist_m <= 3.0)
+sc_f4 = KR.station_run(CFG)  # seed 0, the run of T-F4
+df_a2 = KR.following_runs(CFG, scaled(registry.item("T-A2").n_seeds))  # the 10 runs
 df_a2[["followed", "guide_on_true_frac", "median_guide_dist_m", "end_guide_dist_m",
        "contact_events", "contact_events_robot_toward", "contact_events_toward_rav_empty",
        "contact_events_toward_out_of_view", "guide_losses", "reacquisitions",
@@ -569,32 +521,17 @@ savefig(fig, "T-A2_velocity_obstacles")
 print(f"cycle {k_vo}: {info['cv'].mean():.0%} of RV collide")
 
 # %%
-ta2 = {"n_seeds": len(df_a2), "n_cycles_run": cfg_a2.n_cycles,
-       "runs_followed": int(df_a2.followed.sum()),
-       "median_guide_on_true_frac": float(df_a2.guide_on_true_frac.median()),
-       "median_guide_dist_m": float(df_a2.median_guide_dist_m.median()),
-       "runs_with_contact": int((df_a2.contact_events > 0).sum()),
-       "contacts_per_run": df_a2.contact_events.astype(int).tolist(),
-       "min_clearance_m": float(df_a2.min_clearance_m.min()),
-       "n_cycles_total": int(df_a2.n_cycles.sum())}
-for k in ("contact_events", "contact_events_people", "contact_events_guide",
-          "contact_events_static", "contact_events_robot_toward",
-          "contact_events_toward_rav_empty", "contact_events_toward_out_of_view", "guide_losses",
-          "reacquisitions", "reacquisitions_correct", "reacquisitions_wrong", "guide_given_up",
-          "rav_empty_cycles"):
-    ta2[f"{k}_total"] = int(df_a2[k].sum())
-print(ta2)
+ta2 = registry.compute("T-A2")  # KI.t_a2: the same 10 runs, summarised
+print({k: v for k, v in ta2.items() if k != "per_run"})
 
 # %% tags=["hide-input"]
 # per run, over the 10 runs: tolerances from their spread (data/reference)
-ta2["per_run"] = {k: df_a2[k].astype(float).tolist() for k in (
-    "followed", "median_guide_dist_m", "contact_events", "contact_events_robot_toward",
-    "reacquisitions", "reacquisitions_wrong")}
-check_spread("T-A2/frac_runs_followed", df_a2.followed)
-check_spread("T-A2/median_guide_dist_m", df_a2.median_guide_dist_m)
+per = ta2["per_run"]
+check_spread("T-A2/frac_runs_followed", per["followed"])
+check_spread("T-A2/median_guide_dist_m", per["median_guide_dist_m"])
 for k in ("contact_events", "contact_events_robot_toward", "reacquisitions",
           "reacquisitions_wrong"):
-    check_spread(f"T-A2/{k}_per_run", df_a2[k])
+    check_spread(f"T-A2/{k}_per_run", per[k])
 record("T-A2", ta2)
 SUMMARY["T-A2 runs followed"] = ta2["runs_followed"]
 SUMMARY["T-A2 contacts (all)"] = ta2["contact_events_total"]
@@ -627,15 +564,12 @@ SUMMARY["T-A2 re-acquisitions wrong"] = ta2["reacquisitions_wrong_total"]
 
 # %%
 fig = KP.plot_tracks(sc_f4, title=f"station, {len(sc_f4.log)} cycles "
-                     f"({len(sc_f4.log) / cfg_f4.scan_hz:.0f} s)")
+                     f"({len(sc_f4.log) / sc_f4.cfg.scan_hz:.0f} s)")
 savefig(fig, "T-F4_station_tracks")
 gif = figures_dir() / "T-F4_station.gif"
 KP.station_gif(sc_f4, gif)
-end = sc_f4.log[-1].pose[:2]
-tf4 = {"cycles": len(sc_f4.log), "person_tracks": K.person_tracks(sc_f4),
-       "end_x": float(end[0]), "end_y": float(end[1]),
-       "end_dist_to_30_m10": float(np.hypot(end[0] - 30, end[1] + 10)),
-       **K.pedestrian_coverage(sc_f4), "gif_kb": gif.stat().st_size / 1024}
+tf4 = registry.compute("T-F4")  # KI.t_f4: coverage of the pedestrians in this run
+tf4_setup = registry.compute("T-F4/setup")  # its cycles and end point (our settings)
 print({k: round(v, 3) if isinstance(v, float) else v for k, v in tf4.items()
        if not isinstance(v, list)})
 
@@ -653,13 +587,14 @@ check_spread("T-F4/frac_tracked_crossing", classes == "crossing")
 check_spread("T-F4/frac_tracked_parallel", classes == "parallel")
 check_spread("T-F4/pillar_drift_median_m", tf4["pillar_drift_m"])
 check("T-F4/person_tracks", tf4["person_tracks"])
-check("T-F4/cycles", tf4["cycles"])
-check("T-F4/end_dist_to_30_m10", tf4["end_dist_to_30_m10"])
-check("T-F4/gif_kb", tf4["gif_kb"])
+check("T-F4/cycles", tf4_setup["cycles"])
+check("T-F4/end_dist_to_30_m10", tf4_setup["end_dist_to_30_m10"])
+check("T-F4/gif_kb", gif.stat().st_size / 1024)  # the animation stays small
 record("T-F4", tf4)
+record("T-F4/setup", tf4_setup)
 SUMMARY["T-F4 pedestrians tracked (frac)"] = tf4["frac_pedestrians_tracked"]
 SUMMARY["T-F4 person tracks"] = tf4["person_tracks"]
-SUMMARY["T-F4 end dist to (30,-10) m"] = tf4["end_dist_to_30_m10"]
+SUMMARY["T-F4 end dist to (30,-10) m"] = tf4_setup["end_dist_to_30_m10"]
 
 # %% [markdown]
 # ## T-F3 · Following a guide on the parking place until the track is lost
@@ -671,36 +606,24 @@ SUMMARY["T-F4 end dist to (30,-10) m"] = tf4["end_dist_to_30_m10"]
 # is read from the ground truth of that scan.  Five seeds; the figure shows the median run.
 
 # %%
-MAX_CYCLES = 1100
-runs = [K.trial_guide(K.SceneConfig(methods=("flow",), n_people=6), seed, max_cycles=MAX_CYCLES)
-        for seed in progress(range(5), desc="guide runs")]
-tab_f3 = pd.DataFrame([{k: r[k] for k in ("cycles_tracked", "cause", "seconds")} for r in runs])
-tab_f3
+runs = KR.guide_runs(CFG, scaled(registry.item("T-F3").n_seeds))  # seeds 0-4, with scenes
+pd.DataFrame([{k: r[k] for k in ("cycles_tracked", "cause", "seconds")} for r in runs])
 
 # %%
-order = np.argsort(tab_f3.cycles_tracked.to_numpy(), kind="stable")
-med = runs[int(order[len(order) // 2])]
+tf3 = registry.compute("T-F3")  # KI.t_f3: the same runs, summarised
+med = KR.median_run(runs)
 fig = KP.plot_tracks(med["scene"], title=f"parking place, median run: guide tracked "
                      f"{med['cycles_tracked']} cycles ({med['cause']})")
 savefig(fig, "T-F3_guide_trajectory")
-ended = tab_f3[tab_f3.cause != "not lost"]
-tf3 = {"n_runs": len(tab_f3), "max_cycles": MAX_CYCLES,
-       "cycles_tracked": tab_f3.cycles_tracked.astype(int).tolist(),
-       "causes": tab_f3.cause.tolist(),
-       "runs_text": ", ".join(f"{n} ({c})" for n, c in zip(tab_f3.cycles_tracked, tab_f3.cause,
-                                                           strict=True)),
-       "max_cycles_tracked": int(tab_f3.cycles_tracked.max()),
-       "median_cycles_tracked": float(tab_f3.cycles_tracked.median()),
-       "n_occluded": int((ended.cause == "occluded").sum()),
-       "n_lost_other": int((ended.cause != "occluded").sum())}
 print(tf3)
 
 # %% tags=["hide-input"]
 # over the 5 seeds: tolerances from their spread (data/reference), and at least one
 # occlusion (the previous one-sided guard, tighter than the spread on that side)
-check_spread("T-F3/median_cycles_tracked", tab_f3.cycles_tracked)
-check_spread("T-F3/frac_occluded", tab_f3.cause == "occluded")
-check_spread("T-F3/frac_lost_other", ~tab_f3.cause.isin(["occluded", "not lost"]))
+causes = np.array(tf3["causes"])
+check_spread("T-F3/median_cycles_tracked", tf3["cycles_tracked"])
+check_spread("T-F3/frac_occluded", causes == "occluded")
+check_spread("T-F3/frac_lost_other", ~np.isin(causes, ["occluded", "not lost"]))
 check("T-F3/n_occluded", tf3["n_occluded"])
 record("T-F3", tf3)
 SUMMARY["T-F3 median cycles tracked"] = tf3["median_cycles_tracked"]
@@ -723,38 +646,21 @@ SUMMARY["T-F3 median cycles tracked"] = tf3["median_cycles_tracked"]
 # wheelchair.  Scenario *passers*: eight pedestrians cross its path at their own pace.
 
 # %%
-obs_runs = {m: [K.run_obstruction(m, seed=k) for k in range(5)] for m in ("blocker", "passers")}
-obs = {m: r[0] for m, r in obs_runs.items()}
-fig = KP.plot_obstruction(obs)
+obs_runs = KR.obstruction_runs(CFG, scaled(registry.item("T-A1").n_seeds))  # seeds 0-4 each
+fig = KP.plot_obstruction({m: r[0] for m, r in obs_runs.items()})
 savefig(fig, "T-A1_obstruction")
-rows = []
-for m, runs_m in obs_runs.items():
-    for k, r in enumerate(runs_m):
-        rows.append({"scenario": m, "seed": k, "detections": r["detections"],
-                     "false_alarms": r["false_alarms"], "gave_up": r["gave_up"],
-                     "people_in_area": len(r["people_in_area"]),
-                     "responses": " > ".join(e["response"] for e in r["events"])})
-tab_a1 = pd.DataFrame(rows)
-ta1 = {"n_runs_blocker": len(obs_runs["blocker"]), "n_runs_passers": len(obs_runs["passers"]),
-       "blocker_runs_detected": int((tab_a1.query("scenario == 'blocker'").detections > 0).sum()),
-       "blocker_runs_gave_up": int(tab_a1.query("scenario == 'blocker'").gave_up.sum()),
-       "false_alarms_total": int(tab_a1.false_alarms.sum()),
-       "passers_in_area_total": int(tab_a1.query("scenario == 'passers'").people_in_area.sum())}
-print(ta1)
-tab_a1
+ta1 = registry.compute("T-A1")  # KI.t_a1: the same runs, summarised
+print({k: v for k, v in ta1.items() if k != "per_run"})
+KI.obstruction_table(obs_runs)
 
 # %% tags=["hide-input"]
 # over the runs (5 per scenario): tolerances from their spread (data/reference), and the
 # previous one-sided guards on the counts, tighter than the spread's value range
-blk, pas = tab_a1.query("scenario == 'blocker'"), tab_a1.query("scenario == 'passers'")
-ta1["per_run"] = {"blocker_detected": (blk.detections > 0).astype(float).tolist(),
-                  "blocker_gave_up": blk.gave_up.astype(float).tolist(),
-                  "false_alarms": tab_a1.false_alarms.astype(float).tolist(),
-                  "passers_in_area": pas.people_in_area.astype(float).tolist()}
-check_spread("T-A1/frac_blocker_runs_detected", blk.detections > 0)
-check_spread("T-A1/frac_blocker_runs_gave_up", blk.gave_up)
-check_spread("T-A1/false_alarms_per_run", tab_a1.false_alarms)
-check_spread("T-A1/passers_in_area_per_run", pas.people_in_area)
+per = ta1["per_run"]
+check_spread("T-A1/frac_blocker_runs_detected", per["blocker_detected"])
+check_spread("T-A1/frac_blocker_runs_gave_up", per["blocker_gave_up"])
+check_spread("T-A1/false_alarms_per_run", per["false_alarms"])
+check_spread("T-A1/passers_in_area_per_run", per["passers_in_area"])
 check("T-A1/blocker_runs_detected", ta1["blocker_runs_detected"])
 check("T-A1/false_alarms_total", ta1["false_alarms_total"])
 record("T-A1", ta1)
@@ -781,21 +687,10 @@ SUMMARY["T-A1 false alarms (10 runs)"] = ta1["false_alarms_total"]
 #    quarter of their size each (`merge_hints`).
 
 # %%
-occ = K.failure_occlusion()
-shift = K.failure_shift()
-shift_tight = K.failure_shift(gate=0.5)
-merge = K.failure_merge()
-fig = KP.plot_failures(occ, shift, merge)
+fail = KR.failure_runs(CFG)  # the four scripted scenes
+fig = KP.plot_failures(fail["occlusion"], fail["shift"], fail["merge"])
 savefig(fig, "T-C3_failures")
-tc3 = {"occlusion_hidden_cycles": occ["hidden_cycles"], "occlusion_track_ids": occ["n_track_ids"],
-       "shift_gate": shift["gate"], "shift_spacing": shift["spacing"],
-       "shift_wrong_flow": shift["wrong_assignments"]["flow"],
-       "shift_wrong_greedy": shift["wrong_assignments"]["greedy"],
-       "shift_wrong_flow_tight_gate": shift_tight["wrong_assignments"]["flow"],
-       "merge_min_tracks": min(len(r["tracks"]) for r in merge["rows"][8:]),
-       "merge_first_merged_cycle": next(r["cycle"] for r in merge["rows"]
-                                        if r["objects_near"] == 1),
-       "merge_hint_cycles": [r["cycle"] for r in merge["rows"] if r["merge_hint"]]}
+tc3 = registry.compute("T-C3")  # KI.t_c3: what happened in each
 print(tc3)
 
 # %% tags=["hide-input"]

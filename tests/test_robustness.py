@@ -121,10 +121,6 @@ def test_analyses_of_inline_notebook_cells():
                        "n_correct": [2, 4, 5], "n_stops": [4, 5, 5]})
     f7 = R.studies.martin.m_f7(c1)
     assert (f7["typ_trial"], f7["typ_correct"], f7["typ_wrong"]) == (1, 4, 1)
-    df = pd.DataFrame({"guide_on_true_frac": [0.95, 0.95, 0.5], "end_guide_dist_m": [1, 4, 1],
-                       "contact_events": [0, 2, 1], "median_guide_dist_m": [1, 2, 3]})
-    assert R.studies.kluge.t_a2(df) == {"n_seeds": 3, "runs_followed": 1, "contact_events_total": 3,
-                                  "median_guide_dist_m": 2.0}
 
 
 def test_plot(out):

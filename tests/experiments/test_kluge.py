@@ -254,7 +254,7 @@ def test_obstruction_scenarios():
 
 
 def test_guide_trial_short():
-    r = K.trial_guide(K.SceneConfig(methods=("flow",), n_people=2), seed=0, max_cycles=20)
+    r = K.run_guide(K.SceneConfig(methods=("flow",), n_people=2), seed=0, max_cycles=20)
     assert 0 < r["cycles_tracked"] <= 20
     assert not r["scene"].cfg.guide_reacquire  # Fig. 3: the run ends with the first loss
     st = K.following_stats(r["scene"])

@@ -4,7 +4,10 @@
 - :mod:`.scene`: the wheelchair, its laser, trackers, guide following (one control cycle);
 - :mod:`.trials`: the runs of T-C1, T-A2, T-F4, T-F3, T-A1 and the station at scale (T-C2);
 - :mod:`.failures`: the scripted failure cases of section 6 (T-C3);
-- :mod:`.analysis`: scoring of the runs against the ground truth.
+- :mod:`.analysis`: scoring of the runs against the ground truth;
+- :mod:`.config`: :class:`KlugeConfig`, the one config of every item of notebook 04;
+- :mod:`.runs`: the runs behind the items, computed once per process;
+- :mod:`.items`: the item functions and the registry entries (``PAPER``, ``ITEMS``).
 
 Everything is importable from this package (``from repro.experiments import kluge as K``).
 """
@@ -19,10 +22,13 @@ from repro.experiments.kluge.analysis import (
     person_tracks,
     tc1_summary,
 )
+from repro.experiments.kluge.config import KlugeConfig, scene_config
 from repro.experiments.kluge.failures import failure_merge, failure_occlusion, failure_shift
 from repro.experiments.kluge.scene import CycleLog, Scene, SceneConfig
 from repro.experiments.kluge.trials import (
     COST_PARTS,
+    GuideConfig,
+    run_guide,
     run_obstruction,
     run_scale,
     run_station,
@@ -45,6 +51,10 @@ from repro.experiments.kluge.worlds import (
 
 __all__ = [
     "SceneConfig",
+    "KlugeConfig",
+    "scene_config",
+    "GuideConfig",
+    "run_guide",
     "Scene",
     "CycleLog",
     "ROOT",
@@ -87,4 +97,5 @@ def default_config() -> SceneConfig:
 
 TRIALS = {"tc1": trial_tc1, "following": trial_following, "guide": trial_guide,  # command line
           "scale": trial_scale}
-TRIAL_CONFIGS = {"scale": scale_config}  # the station at 500 people (T-C2 at scale)
+#: the station at 500 people (T-C2 at scale); the guide on the parking place (T-F3)
+TRIAL_CONFIGS = {"scale": scale_config, "guide": GuideConfig}

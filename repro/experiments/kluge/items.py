@@ -1,8 +1,38 @@
-"""Paper T: its reference, its notebook and the registry entry of every item."""
+"""Paper T: its reference, its notebook and the registry entry of every item.
+
+Each item function ``t_xx(config, n_seeds) -> dict`` returns exactly what notebook 04 records
+as ``results/<ITEM>.json``; the runs behind it come from :mod:`repro.experiments.kluge.runs`
+(computed once per process, so the notebook's figures and the item read the same runs).
+"""
 
 from __future__ import annotations
 
+import numpy as np
+import pandas as pd
+
+from repro.experiments.kluge.analysis import pedestrian_coverage, person_tracks, tc1_summary
+from repro.experiments.kluge.config import KlugeConfig
+from repro.experiments.kluge.runs import (
+    cost_runs,
+    failure_runs,
+    following_runs,
+    guide_runs,
+    obstruction_runs,
+    scale_runs,
+    station_run,
+    tc1_sweeps,
+)
+from repro.experiments.kluge.trials import scale_summary
 from repro.registry import Item, Paper
+from repro.tracking.association import (
+    DENSE_LIMIT,
+    assignment_cost,
+    brute_force_assign,
+    cost_matrix,
+    flow_assign,
+    flow_assign_networkx,
+    greedy_assign,
+)
 
 PAPER = Paper(
     letter="T",
@@ -16,36 +46,222 @@ PAPER = Paper(
     from_text="author and title (the text is the same volume as the Kröse paper)",
 )
 
+
+# ------------------------------------------------------------------------------ T-M1
+
+def t_m1(cfg: KlugeConfig, n_seeds: int) -> dict:
+    """T-M1: on ``n_seeds`` small random cases (1 to ``cfg.m1_max_objects`` objects per scan,
+    from ``default_rng(cfg.m1_case_seed)``), how often the fast flow, the sequential greedy
+    search and networkx's literal network find the brute-force optimum (most pairs, then the
+    least total distance)."""
+    rng = np.random.default_rng(cfg.m1_case_seed)
+    n_flow = n_greedy = n_nx = 0
+    for _ in range(n_seeds):
+        n, m = rng.integers(1, cfg.m1_max_objects + 1, 2)
+        old = rng.uniform(0, 3, (n, 2))
+        new = rng.uniform(0, 3, (m, 2))
+        c = cost_matrix(old, new)
+        best = assignment_cost(c, *brute_force_assign(old, new, cfg.m1_gate))
+        f = assignment_cost(c, *flow_assign(old, new, cfg.m1_gate))
+        g = assignment_cost(c, *greedy_assign(old, new, cfg.m1_gate))
+        x = assignment_cost(c, *flow_assign_networkx(old, new, cfg.m1_gate))
+        n_flow += f[0] == best[0] and abs(f[1] - best[1]) < 1e-9
+        n_greedy += g[0] == best[0] and abs(g[1] - best[1]) < 1e-9
+        n_nx += x[0] == best[0] and abs(x[1] - best[1]) < 1e-5  # networkx: integer costs
+    return {"n_cases": n_seeds, "flow_optimal_frac": n_flow / n_seeds,
+            "greedy_optimal_frac": n_greedy / n_seeds, "networkx_optimal_frac": n_nx / n_seeds}
+
+
+# ------------------------------------------------------------------------------ T-C1, T-C2
+
+def t_c1(cfg: KlugeConfig, n_seeds: int) -> dict:
+    """T-C1: flow against greedy on the same scans, paired per seed
+    (:func:`~repro.experiments.kluge.analysis.tc1_summary` of :func:`tc1_sweeps`)."""
+    return tc1_summary(tc1_sweeps(cfg, n_seeds))
+
+
+def t_c2(cfg: KlugeConfig, n_seeds: int) -> dict:
+    """T-C2: growth exponents of the association's cost (flow and networkx, log-log fit over
+    ``cfg.c2_sizes``), networkx's time over the flow's in the same run, whether the two
+    assignments are identical at every size, and the time of one cycle (segmentation of a
+    synthetic 361-beam scan + association).  Times are this machine's (context); ``n_seeds``
+    is not used (one timing run)."""
+    from repro.benchmarks.tracking import growth_exponent
+
+    runs = cost_runs(cfg)
+    g = pd.DataFrame(runs["growth"])
+    small, large = g[g.n <= 100], g[g.n >= 200]
+    by_n = g.set_index("n")
+
+    def exponent(part):  # NaN when fewer than two sizes fall in the range
+        return growth_exponent(part.n, part.flow_s) if len(part) >= 2 else float("nan")
+
+    def ratio(n):  # networkx's time over the flow's at n objects (NaN if n was not timed)
+        return float(by_n.networkx_s[n] / by_n.flow_s[n]) if n in by_n.index else float("nan")
+
+    return {"exp_flow": growth_exponent(g.n, g.flow_s),
+            "exp_networkx": growth_exponent(g.n, g.networkx_s),
+            "exp_flow_small": exponent(small), "exp_flow_large": exponent(large),
+            "networkx_ratio_500": ratio(500), "networkx_ratio_1000": ratio(1000),
+            "identical_all": bool(g.identical.all()),
+            "dense_limit": int(round(DENSE_LIMIT ** 0.5)),
+            "cycle_ms": runs["cycle_s"] * 1e3, "cycle_objects": runs["cycle_objects"]}
+
+
+def scale_results(cfg: KlugeConfig) -> dict:
+    """T-C2 at scale (recorded as ``T-C2/scale``): :func:`scale_summary` of each crowd size,
+    keys ``<name>_<people>``."""
+    return {f"{k}_{n}": v for n, sc in scale_runs(cfg).items()
+            for k, v in scale_summary(sc).items()}
+
+
+# ------------------------------------------------------------------------------ T-F4, T-A2
+
+def t_f4(cfg: KlugeConfig, n_seeds: int) -> dict:
+    """T-F4: the station run's cycles, end point, person-sized tracks and the pedestrians'
+    coverage (:func:`~repro.experiments.kluge.analysis.pedestrian_coverage`); one seeded run
+    (``n_seeds`` is not used)."""
+    sc = station_run(cfg)
+    return {**t_f4_setup(cfg, n_seeds), "person_tracks": person_tracks(sc),
+            **pedestrian_coverage(sc)}
+
+
+def t_f4_setup(cfg: KlugeConfig, n_seeds: int) -> dict:
+    """T-F4/setup: the station run's cycle count and where the wheelchair ended, against the
+    paper's (30, -10)."""
+    sc = station_run(cfg)
+    end = sc.log[-1].pose[:2]
+    return {"cycles": len(sc.log), "end_x": float(end[0]), "end_y": float(end[1]),
+            "end_dist_to_30_m10": float(np.hypot(end[0] - 30, end[1] + 10))}
+
+
+#: per-run columns of T-A2 kept for the spread tolerances
+A2_PER_RUN = ("followed", "median_guide_dist_m", "contact_events", "contact_events_robot_toward",
+              "reacquisitions", "reacquisitions_wrong")
+A2_TOTALS = ("contact_events", "contact_events_people", "contact_events_guide",
+             "contact_events_static", "contact_events_robot_toward",
+             "contact_events_toward_rav_empty", "contact_events_toward_out_of_view",
+             "guide_losses", "reacquisitions", "reacquisitions_correct", "reacquisitions_wrong",
+             "guide_given_up", "rav_empty_cycles")
+
+
+def t_a2(cfg: KlugeConfig, n_seeds: int) -> dict:
+    """T-A2: ``n_seeds`` guide-following runs in the station (:func:`following_runs`): runs
+    followed, the guide track on the true guide, distances, every contact, losses and
+    re-acquisitions, totals and per run."""
+    df = following_runs(cfg, n_seeds)
+    out = {"n_seeds": len(df), "n_cycles_run": cfg.station_cycles,
+           "runs_followed": int(df.followed.sum()),
+           "median_guide_on_true_frac": float(df.guide_on_true_frac.median()),
+           "median_guide_dist_m": float(df.median_guide_dist_m.median()),
+           "runs_with_contact": int((df.contact_events > 0).sum()),
+           "contacts_per_run": df.contact_events.astype(int).tolist(),
+           "min_clearance_m": float(df.min_clearance_m.min()),
+           "n_cycles_total": int(df.n_cycles.sum())}
+    for k in A2_TOTALS:
+        out[f"{k}_total"] = int(df[k].sum())
+    out["per_run"] = {k: df[k].astype(float).tolist() for k in A2_PER_RUN}
+    return out
+
+
+# ------------------------------------------------------------------------------ T-F3
+
+def t_f3(cfg: KlugeConfig, n_seeds: int) -> dict:
+    """T-F3: ``n_seeds`` guide runs on the parking place (:func:`guide_runs`): cycles tracked
+    per run and why each ended."""
+    runs = guide_runs(cfg, n_seeds)
+    cycles = [int(r["cycles_tracked"]) for r in runs]
+    causes = [r["cause"] for r in runs]
+    ended = [c for c in causes if c != "not lost"]
+    return {"n_runs": len(runs), "max_cycles": cfg.guide_max_cycles, "cycles_tracked": cycles,
+            "causes": causes,
+            "runs_text": ", ".join(f"{n} ({c})" for n, c in zip(cycles, causes, strict=True)),
+            "max_cycles_tracked": max(cycles), "median_cycles_tracked": float(np.median(cycles)),
+            "n_occluded": sum(c == "occluded" for c in ended),
+            "n_lost_other": sum(c != "occluded" for c in ended)}
+
+
+# ------------------------------------------------------------------------------ T-A1
+
+def obstruction_table(runs: dict[str, list[dict]]) -> pd.DataFrame:
+    """One row per obstruction run: scenario, seed, detections, false alarms, whether the
+    robot gave up, the people who entered the supervised area and the responses in order."""
+    return pd.DataFrame([{"scenario": m, "seed": k, "detections": r["detections"],
+                          "false_alarms": r["false_alarms"], "gave_up": r["gave_up"],
+                          "people_in_area": len(r["people_in_area"]),
+                          "responses": " > ".join(e["response"] for e in r["events"])}
+                         for m, rs in runs.items() for k, r in enumerate(rs)])
+
+
+def t_a1(cfg: KlugeConfig, n_seeds: int) -> dict:
+    """T-A1: ``n_seeds`` runs of each obstruction scenario (:func:`obstruction_runs`):
+    blocker runs detected and ended by the full escalation, false alarms, passers-by in the
+    supervised area, totals and per run."""
+    runs = obstruction_runs(cfg, n_seeds)
+    tab = obstruction_table(runs)
+    blk, pas = tab[tab.scenario == "blocker"], tab[tab.scenario == "passers"]
+    return {"n_runs_blocker": len(runs["blocker"]), "n_runs_passers": len(runs["passers"]),
+            "blocker_runs_detected": int((blk.detections > 0).sum()),
+            "blocker_runs_gave_up": int(blk.gave_up.sum()),
+            "false_alarms_total": int(tab.false_alarms.sum()),
+            "passers_in_area_total": int(pas.people_in_area.sum()),
+            "per_run": {"blocker_detected": (blk.detections > 0).astype(float).tolist(),
+                        "blocker_gave_up": blk.gave_up.astype(float).tolist(),
+                        "false_alarms": tab.false_alarms.astype(float).tolist(),
+                        "passers_in_area": pas.people_in_area.astype(float).tolist()}}
+
+
+# ------------------------------------------------------------------------------ T-C3
+
+def t_c3(cfg: KlugeConfig, n_seeds: int) -> dict:
+    """T-C3: what happens in each scripted failure scene of section 6 (:func:`failure_runs`;
+    deterministic, ``n_seeds`` is not used)."""
+    f = failure_runs(cfg)
+    occ, shift, merge = f["occlusion"], f["shift"], f["merge"]
+    return {"occlusion_hidden_cycles": occ["hidden_cycles"],
+            "occlusion_track_ids": occ["n_track_ids"],
+            "shift_gate": shift["gate"], "shift_spacing": shift["spacing"],
+            "shift_wrong_flow": shift["wrong_assignments"]["flow"],
+            "shift_wrong_greedy": shift["wrong_assignments"]["greedy"],
+            "shift_wrong_flow_tight_gate": f["shift_tight"]["wrong_assignments"]["flow"],
+            "merge_min_tracks": min(len(r["tracks"]) for r in merge["rows"][8:]),
+            "merge_first_merged_cycle": next(r["cycle"] for r in merge["rows"]
+                                             if r["objects_near"] == 1),
+            "merge_hint_cycles": [r["cycle"] for r in merge["rows"] if r["merge_hint"]]}
+
+
+# ------------------------------------------------------------------------------ the registry
+
 ITEMS = (
     Item(
-        "T-F3",
+        "T-F3", compute=t_f3, config=KlugeConfig, n_seeds=5, seconds=15,
         figure="T-F3_guide_trajectory",
         caption="Kluge, Fig. 3: outdoor trajectory of a guide tracked for 1073 cycles",
     ),
     Item(
-        "T-F4",
+        "T-F4", compute=t_f4, config=KlugeConfig, n_seeds=1, seconds=3,
         figure="T-F4_station_tracks",
         caption="Kluge, Fig. 4: trajectories of objects tracked in the railway station of Ulm",
         animation="T-F4_station.gif",
     ),
-    Item("T-F4/setup"),
+    Item("T-F4/setup", compute=t_f4_setup, config=KlugeConfig, n_seeds=1, seconds=3),
     Item(
-        "T-A1",
+        "T-A1", compute=t_a1, config=KlugeConfig, n_seeds=5, seconds=5,
         figure="T-A1_obstruction",
         caption="Kluge, section 4: obstruction detection with counters and an escalating response",
     ),
     Item(
-        "T-A2",
+        "T-A2", compute=t_a2, config=KlugeConfig, n_seeds=10, seconds=20,
         figure="T-A2_velocity_obstacles",
         caption="Kluge, section 4: motion coordination with a guide by velocity obstacles",
     ),
-    Item("T-M1"),
+    Item("T-M1", compute=t_m1, config=KlugeConfig, n_seeds=300, seconds=1),
     Item(
-        "T-C1",
+        "T-C1", compute=t_c1, config=KlugeConfig, n_seeds=20, seconds=50,
         figure="T-C1_clear_mot",
         caption=("Kluge, text: flow-based correspondence is considerably more robust than greedy "
                  "nearest neighbour"),
     ),
-    Item("T-C2"),
-    Item("T-C3"),
+    Item("T-C2", compute=t_c2, config=KlugeConfig, n_seeds=1, seconds=6),
+    Item("T-C3", compute=t_c3, config=KlugeConfig, n_seeds=1, seconds=1),
 )

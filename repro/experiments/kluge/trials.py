@@ -7,7 +7,7 @@ Functions ``trial_*`` are top-level so that :func:`repro.runner.run_trials` can 
 from __future__ import annotations
 
 import copy
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -19,7 +19,8 @@ from repro.tracking.association import cost_matrix
 from repro.tracking.obstruction import ObstructionMonitor, ObstructionParams
 from repro.world import load_spec
 
-__all__ = ["run_station", "trial_tc1", "trial_following", "trial_guide", "run_obstruction",
+__all__ = ["run_station", "trial_tc1", "trial_following", "run_guide", "trial_guide",
+           "GuideConfig", "run_obstruction",
            "COST_PARTS", "scale_config", "run_scale", "scale_summary", "trial_scale"]
 
 
@@ -130,11 +131,12 @@ def _guide_in_fov(c: CycleLog, gi: int, cfg: SceneConfig) -> bool:
     return abs(rel) <= np.radians(cfg.fov_deg / 2) and np.linalg.norm(g) < cfg.max_range
 
 
-def trial_guide(cfg: SceneConfig, seed: int, max_cycles: int = 1500) -> dict:
+def run_guide(cfg: SceneConfig, seed: int, max_cycles: int = 1500) -> dict:
     """T-F3: follow a guide on the parking place until its track is lost (or max_cycles).
 
     The guide is indicated once at the start; the run ends at the first cycle in which the
-    guide's track has no correspondent, and the cause is read from the ground truth.
+    guide's track has no correspondent, and the cause is read from the ground truth.  Returns
+    :func:`trial_guide`'s numbers and the ``scene`` (for the figure).
     """
     spec = parking_spec(seed, n_people=cfg.n_people)
     # the tour is a loop; the run ends with the first loss (no re-acquisition, as in Fig. 3)
@@ -155,18 +157,39 @@ def trial_guide(cfg: SceneConfig, seed: int, max_cycles: int = 1500) -> dict:
             "scene": sc}
 
 
+@dataclass(frozen=True)
+class GuideConfig(SceneConfig):
+    """A guide run on the parking place (:func:`trial_guide`): the scene's fields with its
+    six passers-by, the flow tracker only, and ``max_cycles``, the cycle at which a run still
+    tracking the guide is stopped."""
+
+    n_people: int = 6
+    methods: tuple = ("flow",)
+    max_cycles: int = 1500
+
+
+def trial_guide(cfg: SceneConfig, seed: int) -> dict:
+    """T-F3 trial: :func:`run_guide` with ``cfg.max_cycles`` (1500 for a plain
+    :class:`SceneConfig`): the cycles the guide was tracked, why the run ended and the seconds
+    it lasted (plain numbers, so that a sweep can store them)."""
+    r = run_guide(cfg, seed, max_cycles=getattr(cfg, "max_cycles", 1500))
+    return {k: r[k] for k in ("cycles_tracked", "cause", "seconds")}
+
+
 def run_obstruction(mode: str, seed: int, n_cycles: int = 150,
-                    params: ObstructionParams | None = None):
+                    params: ObstructionParams | None = None, cfg: SceneConfig | None = None):
     """T-A1 scenario in an empty part of the concourse.
 
     ``mode="blocker"``: one pedestrian deliberately keeps stepping into the robot's way.
     ``mode="passers"``: pedestrians cross the robot's path at their own pace.
     The robot drives east; it stops for 5 s on "stop_and_ask" and ends the run on "give_up".
+    ``cfg``: the scene's sensor and tracker settings (default :class:`SceneConfig`); its crowd,
+    guide and methods are replaced (no crowd, no guide, the flow tracker).
     Returns a dict with the events (object id -> person name) and a per-cycle log.
     """
     if mode not in ("blocker", "passers"):
         raise ValueError(f"mode must be 'blocker' or 'passers', got {mode!r}")
-    cfg = SceneConfig(methods=("flow",), guide=False, n_people=0)
+    cfg = replace(cfg or SceneConfig(), methods=("flow",), guide=False, n_people=0)
     spec = copy.deepcopy(load_spec(cfg.world))
     spec["objects"] = [o for o in spec["objects"] if o["name"].startswith("pillar_n")]
     rng = np.random.default_rng([seed, 41])
