@@ -152,3 +152,33 @@ def test_entry_says_when_the_study_seeds_change_the_table_verdict(tmp_path):
     assert R.robustness_text("M-C1", directory=tmp_path) == (
         f"our setting gives {other} with the study's seeds (table: {table}); holds in 1 of 2 "
         f"effective settings; flips to {table} when martin.debounce = 1")
+
+
+def test_studied_items_keep_results_at_our_setting_with_their_own_seed_count(monkeypatch):
+    """The studied form: each setting recomputes through the registry; ``ours_seeds`` is the
+    count at our setting only, ``keep`` stores its results and its control's in the record."""
+    from types import SimpleNamespace
+
+    from repro import registry
+
+    calls = []
+
+    def compute(item_id, cfg, n):
+        calls.append((item_id, cfg["x"], n))
+        return {"x": cfg["x"], "n": n, "v": 0.5}
+
+    monkeypatch.setattr(registry, "compute", compute)
+    monkeypatch.setattr(registry, "compute_control", lambda i, cfg: {"control_of": cfg["x"]})
+    monkeypatch.setattr(registry, "item", lambda i: SimpleNamespace(control=i == "Z-A1"))
+    monkeypatch.setattr(R.core, "verdicts", lambda res, letter: {k: {"verdict": "partly"}
+                                                                 for k in res})
+    monkeypatch.setattr(R.core, "with_changes", lambda base, ch: {**base, **ch})
+    monkeypatch.setattr(R.core, "get_field", lambda cfg, name: cfg[name])
+    s = R.Study("Z", ("Z-A1", "Z-B1"), lambda: {"x": 1},
+                studied=(R.core.Studied("Z-A1", 2, ours_seeds=5, keep=True), R.core.Studied("Z-B1", 3)),
+                choices=(R.Choice("x", (1, 2)),), n_joint=0)
+    rec = R.run_study(s, progress=False, write=False)
+    assert calls == [("Z-A1", 1, 5), ("Z-B1", 1, 3), ("Z-A1", 2, 2), ("Z-B1", 2, 3)]
+    assert rec["results"] == {"Z-A1": {"x": 1, "n": 5, "v": 0.5}}
+    assert rec["controls"] == {"Z-A1": {"control_of": 1}}
+    assert [p.get("ours_seeds") for p in rec["parts"]] == [5, None]

@@ -62,11 +62,19 @@ class Studied:
     """An item a study recomputes through its registry function
     (:func:`repro.registry.compute`) with ``n_seeds`` seeds; ``ignores``: the choices its
     computation does not read (a setting that changes only those is not an effective test of
-    the claim: it is counted apart and not re-run)."""
+    the claim: it is counted apart and not re-run).
+
+    ``ours_seeds``: the seed count at our setting, when the notebook's is too large for every
+    setting (default ``n_seeds``). ``keep``: store the item's results at our setting, and its
+    negative control's (:func:`repro.registry.compute_control`, its own seed count), in the
+    record (``"results"``, ``"controls"``), for a notebook that records them from there
+    instead of running them within its time budget."""
 
     id: str
     n_seeds: int
     ignores: tuple[str, ...] = ()
+    ours_seeds: int | None = None
+    keep: bool = False
 
 
 @dataclass(frozen=True)
@@ -274,6 +282,7 @@ def run_study(study: Study, scale: float | None = None, n_joint: int | None = No
     t0 = time.perf_counter()
     todo = settings(study, n_joint)
     ours_v: dict[str, dict] = {}
+    kept: dict[str, dict] = {}
     for k, s in enumerate(todo):
         cfg = with_changes(base, s["changes"])
         t = time.perf_counter()
@@ -284,9 +293,16 @@ def run_study(study: Study, scale: float | None = None, n_joint: int | None = No
                     v[it.id] = {**ours_v[it.id], "effective": False}
                     continue
                 tp = time.perf_counter()
-                from repro.registry import compute
+                from repro.registry import compute, compute_control, item
 
-                res = compute(it.id, cfg, n_of[it.id])
+                ours = s["kind"] == "ours"
+                n = count(it.ours_seeds) if ours and it.ours_seeds is not None else n_of[it.id]
+                res = compute(it.id, cfg, n)
+                if ours and it.keep:
+                    kept.setdefault("results", {})[it.id] = _jsonable(res)
+                    if item(it.id).control is not None:
+                        kept.setdefault("controls", {})[it.id] = _jsonable(
+                            compute_control(it.id, cfg))
                 part_seconds[it.id] += time.perf_counter() - tp
                 v.update(verdicts({it.id: res}, study.letter))
                 v[it.id]["effective"] = True
@@ -313,7 +329,8 @@ def run_study(study: Study, scale: float | None = None, n_joint: int | None = No
                   + f" ({rows[-1]['seconds']:.0f} s)", file=sys.stderr, flush=True)
     if study.studied:
         parts = [{"name": it.id, "n_seeds": n_of[it.id], "trial": f"registry item {it.id}",
-                  "ignores": list(it.ignores), "seconds": round(part_seconds[it.id], 1)}
+                  "ignores": list(it.ignores), "seconds": round(part_seconds[it.id], 1),
+                  **({"ours_seeds": count(it.ours_seeds)} if it.ours_seeds else {})}
                  for it in study.studied]
     else:
         parts = [{"name": p.name, "n_seeds": n_of[p.name], "root_seed": p.root_seed,
@@ -325,7 +342,8 @@ def run_study(study: Study, scale: float | None = None, n_joint: int | None = No
                         "shown": [c.show(x) for x in c.values],
                         "ours": plain(get_field(base, c.name)), "why": c.why}
                        for c in study.choices],
-           "settings": rows, "seconds": round(time.perf_counter() - t0, 1), **study.notes}
+           "settings": rows, "seconds": round(time.perf_counter() - t0, 1), **kept,
+           **study.notes}
     if write:
         from repro.robustness.report import robustness_path
 
@@ -335,6 +353,11 @@ def run_study(study: Study, scale: float | None = None, n_joint: int | None = No
         tmp.write_text(json.dumps(rec, indent=1) + "\n")
         tmp.replace(path)
     return rec
+
+
+def _jsonable(values: dict) -> dict:
+    """A results dict as plain JSON types (numpy scalars unwrapped)."""
+    return json.loads(json.dumps(values, default=plain))
 
 
 def _choice(study: Study, name: str) -> Choice:

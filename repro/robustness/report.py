@@ -22,10 +22,9 @@ NOT_STUDIED = {
             "enters it, and its own (the 64 x 48 image size) needs a new training set",
     "P-C2": "timing exponents of the entropy computation, set by the machine and the "
             "algorithm, not by the open choices",
-    "T-A1": "its open choices are the obstruction detector's thresholds, fixed inside "
-            "run_obstruction, not config fields",
-    "T-C2": "timing exponents of the flow solvers, set by the machine and the algorithm",
-    "T-C3": "constructed failure scenarios; the gate values varied are part of the claim",
+    "T-A1": "its open choices are the obstruction detector's thresholds and area "
+            "(KlugeConfig.obstruction), which the study does not vary, to stay within its "
+            "time budget",
     "H-F2": "deterministic geometry of the map and the views (no seeded draw)",
     "H-F3": "deterministic geometry of the map and the views (no seeded draw)",
     "H-T1-sim": "deterministic geometry of the map and the views (no seeded draw)",

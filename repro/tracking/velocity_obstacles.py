@@ -38,6 +38,7 @@ class VOParams:
     robot_radius: float = 0.45  # m, wheelchair half-width plus safety margin
     n_grid: int = 15  # grid points per axis over the reachable disc
     gain: float = 0.8  # 1/s, correction toward the desired relative position
+    avoid: bool = True  # False: CV is ignored (a controller without velocity obstacles)
 
 
 def reachable_velocities(v_current, p: VOParams) -> np.ndarray:
@@ -109,6 +110,9 @@ def guide_goal_velocity(guide_pos, guide_vel, robot_pos, offset, p: VOParams) ->
 def choose_velocity(v_current, v_goal, robot_pos, obst_pts, obst_vel, p: VOParams):
     """Pick ``v in RAV = RV \\ CV`` minimising ``||v - v_g||``.
 
+    With ``p.avoid`` false the velocity obstacles are ignored (CV empty): the reachable
+    velocity closest to ``v_g`` (the negative control of T-A2).
+
     Returns
     -------
     v : (2,) chosen velocity
@@ -118,7 +122,11 @@ def choose_velocity(v_current, v_goal, robot_pos, obst_pts, obst_vel, p: VOParam
         ``rav_empty``.
     """
     rv = reachable_velocities(v_current, p)
-    cv = colliding_velocities(rv, robot_pos, obst_pts, obst_vel, p.robot_radius, p.horizon)
+    if p.avoid:
+        cv = colliding_velocities(rv, robot_pos, obst_pts, obst_vel, p.robot_radius,
+                                  p.horizon)
+    else:
+        cv = np.zeros(len(rv), dtype=bool)
     rav = ~cv
     if rav.any():
         k = np.flatnonzero(rav)

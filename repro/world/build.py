@@ -156,6 +156,10 @@ class World:
             self._add_object(o)
         self.lights = np.array(spec["lights"], float).reshape(-1, 2)
         self.people: list[Person] = []
+        #: other bodies the crowd steers around, as (pymunk body, radius): e.g. a robot that
+        #: the pedestrians see (repro.world.crowd, ``discs``); empty: people avoid only each
+        #: other and the walls
+        self.crowd_avoids: list[tuple[pymunk.Body, float]] = []
         for p in spec["people"]:
             self.add_person(p["start"], p["goals"], radius=p["radius"], speed=p["speed"],
                             name=p["name"], standing=p["standing"], color=p["color"],
@@ -333,7 +337,12 @@ class World:
         """Advance the world ``n`` fixed steps: crowd steering, then one pymunk step each."""
         for _ in range(n):
             if self.people:
-                vel = crowd_velocities(self.people, self.segments(), self.rng, self.dt)
+                discs = None
+                if self.crowd_avoids:
+                    discs = (np.array([b.position for b, _ in self.crowd_avoids], float),
+                             np.array([r for _, r in self.crowd_avoids], float))
+                vel = crowd_velocities(self.people, self.segments(), self.rng, self.dt,
+                                       discs=discs)
                 for p, v in zip(self.people, vel, strict=True):
                     p.body.velocity = (float(v[0]), float(v[1]))
             self.space.step(self.dt)

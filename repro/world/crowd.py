@@ -2,8 +2,9 @@
 
 A light social-force model (Helbing and Molnar 1995, simplified): each person's desired
 velocity points at its current goal at its preferred speed; exponential repulsion from
-nearby people and from wall segments is added; the result is capped at 1.3 x the preferred
-speed. pymunk then resolves any remaining contact. A tiny seeded jitter breaks symmetric
+nearby people and from wall segments is added (and, if given, from other discs the crowd sees,
+such as a robot: ``discs``, avoided like a person of their radius); the result is capped at
+1.3 x the preferred speed. pymunk then resolves any remaining contact. A tiny seeded jitter breaks symmetric
 deadlocks, so the same seed gives the same crowd.
 
 Two implementations of one step compute the same velocities:
@@ -69,6 +70,17 @@ def _closest_on_segments(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndar
     return a + t[:, None] * ab
 
 
+def _discs(discs) -> tuple[np.ndarray, np.ndarray]:
+    """``discs`` = (centres (D, 2), radii (D,)) as arrays, or two empty arrays for None."""
+    if discs is None:
+        return np.zeros((0, 2)), np.zeros(0)
+    c = np.asarray(discs[0], float).reshape(-1, 2)
+    r = np.asarray(discs[1], float).reshape(-1)
+    if len(c) != len(r):
+        raise ValueError(f"discs: {len(c)} centres but {len(r)} radii")
+    return c, r
+
+
 def _step_inputs(people: list[Person], segments, rng: np.random.Generator):
     """Count, positions (n, 2), zero output, wall ends (W, 2) x 2 and the jitter draw."""
     n = len(people)
@@ -79,7 +91,7 @@ def _step_inputs(people: list[Person], segments, rng: np.random.Generator):
 
 
 def crowd_velocities_reference(people: list[Person], segments, rng: np.random.Generator,
-                               dt: float) -> np.ndarray:
+                               dt: float, discs=None) -> np.ndarray:
     """Velocities (n, 2) for all people for the next step (loop over people; the reference).
 
     Parameters
@@ -88,8 +100,11 @@ def crowd_velocities_reference(people: list[Person], segments, rng: np.random.Ge
     segments : :class:`repro.world.build.SegmentSet` of walls to avoid (physical kinds only).
     rng : seeded generator for the symmetry-breaking jitter.
     dt : time step (unused by the force model, kept for models that integrate forces).
+    discs : optional (centres (D, 2), radii (D,)) of other bodies the people see and avoid
+        like a person of that radius (same strength, decay and cut-off), e.g. a robot.
     """
     n, pos, out, wa, wb, jitter = _step_inputs(people, segments, rng)
+    dc, dr = _discs(discs)
     for i, p in enumerate(people):
         if p.override is not None:
             out[i] = p.override
@@ -121,6 +136,14 @@ def crowd_velocities_reference(people: list[Person], segments, rng: np.random.Ge
                 gap = r[near] - p.radius
                 v += (WALL_STRENGTH * np.exp(-gap / WALL_RANGE)[:, None]
                       * d[near] / np.maximum(r[near], 1e-9)[:, None]).sum(0)
+        if len(dc):
+            d = pos[i] - dc
+            r = np.linalg.norm(d, axis=1)
+            near = r < PEOPLE_CUTOFF
+            if near.any():
+                gap = r[near] - p.radius - dr[near]
+                v += (PEOPLE_STRENGTH * np.exp(-gap / PEOPLE_RANGE)[:, None]
+                      * d[near] / np.maximum(r[near], 1e-9)[:, None]).sum(0)
         v += jitter[i]
         s = np.linalg.norm(v)
         cap = 1.3 * p.speed
@@ -149,7 +172,7 @@ def _add_rows(v: np.ndarray, idx: np.ndarray, f: np.ndarray) -> None:
 
 
 def crowd_velocities(people: list[Person], segments, rng: np.random.Generator,
-                     dt: float) -> np.ndarray:
+                     dt: float, discs=None) -> np.ndarray:
     """Velocities (n, 2) for all people for the next step, computed with arrays.
 
     The same model and floating-point operations as :func:`crowd_velocities_reference`
@@ -161,6 +184,7 @@ def crowd_velocities(people: list[Person], segments, rng: np.random.Generator,
     (n, 2) normals, as there.
     """
     n, pos, out, wa, wb, jitter = _step_inputs(people, segments, rng)
+    dc, dr = _discs(discs)
     active = []
     for i, p in enumerate(people):
         if p.override is not None:
@@ -215,6 +239,16 @@ def crowd_velocities(people: list[Person], segments, rng: np.random.Generator,
         rk = near // nw
         gap = r[near] - radius[rk]
         f = (WALL_STRENGTH * np.exp(-gap / WALL_RANGE)[:, None] * d[near]
+             / np.maximum(r[near], 1e-9)[:, None])
+        _add_rows(v, rk, f)
+    if len(dc):  # other discs (a robot): like people, summed per person in disc order
+        nd = len(dc)
+        d = np.repeat(pos[act], nd, axis=0) - np.tile(dc, (len(act), 1))
+        r = np.linalg.norm(d, axis=1)
+        near = np.flatnonzero(r < PEOPLE_CUTOFF)
+        rk = near // nd
+        gap = r[near] - radius[rk] - np.tile(dr, len(act))[near]
+        f = (PEOPLE_STRENGTH * np.exp(-gap / PEOPLE_RANGE)[:, None] * d[near]
              / np.maximum(r[near], 1e-9)[:, None])
         _add_rows(v, rk, f)
     v += jitter[act]

@@ -45,6 +45,8 @@ CHANGES = {
     "record_points": True,
     "vo": VOParams(v_max=0.3),
     "guide_indicate_radius": 0.01,
+    "crowd_sees_robot": True,
+    "keep_guide_in_view": False,
 }
 #: fields that act only after the guide's track is lost (re-acquisition) or when someone
 #: touches the wheelchair (its radius): a longer run in a dense crowd in which the guide's

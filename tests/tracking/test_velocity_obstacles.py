@@ -80,3 +80,21 @@ def test_blocked_everywhere_brakes():
     v, info = choose_velocity([0.3, 0.0], [1.0, 0.0], [0, 0], ring, np.zeros_like(ring), P)
     assert info["rav_empty"]
     assert np.linalg.norm(v) <= 0.3
+
+
+def test_without_velocity_obstacles_the_choice_is_the_reachable_velocity_nearest_v_g():
+    """The negative control of T-A2: ``avoid=False`` ignores CV, so it drives into an obstacle
+    the velocity-obstacle controller avoids."""
+    from dataclasses import replace
+
+    pts = np.array([[1.0, 0.0], [1.0, 0.1], [1.0, -0.1]])  # a person 1 m ahead
+    vel = np.zeros_like(pts)
+    vc, vg = np.array([0.6, 0.0]), np.array([1.0, 0.0])
+    v_vo, info_vo = choose_velocity(vc, vg, np.zeros(2), pts, vel, P)
+    v_no, info_no = choose_velocity(vc, vg, np.zeros(2), pts, vel, replace(P, avoid=False))
+    rv = info_no["rv"]
+    assert not info_no["cv"].any() and not info_no["rav_empty"]
+    np.testing.assert_array_equal(v_no, rv[np.argmin(np.linalg.norm(rv - vg, axis=1))])
+    assert brute_collides(v_no, np.zeros(2), pts, vel, P.robot_radius, P.horizon)
+    assert not brute_collides(v_vo, np.zeros(2), pts, vel, P.robot_radius, P.horizon)
+    assert info_vo["cv"].any()

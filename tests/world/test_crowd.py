@@ -64,3 +64,36 @@ def test_crowd_world_rejects_bad_sizes():
         crowd_world(0)
     with pytest.raises(ValueError, match="area_per_person"):
         crowd_world(5, area_per_person=0.0)
+
+
+@pytest.mark.parametrize("n, seed", [(1, 0), (30, 2), (120, 3)])
+def test_discs_the_crowd_sees_array_equals_reference_bit_for_bit(n, seed):
+    """Other discs (a robot the pedestrians see): the array version sums their repulsion in
+    the reference's order, so both give the same numbers."""
+    rng = np.random.default_rng(seed)
+    world = crowd_world(n, seed=seed, area_per_person=2.0)
+    pos = np.array([p.body.position for p in world.people])
+    discs = (pos[rng.integers(0, n, 3)] + rng.normal(0, 0.8, (3, 2)), np.array([0.35, 0.5, 0.2]))
+
+    def with_discs(fn):
+        return lambda people, segs, r, dt: fn(people, segs, r, dt, discs=discs)
+
+    ref = _run(crowd_world(n, seed=seed, area_per_person=2.0),
+               with_discs(crowd_velocities_reference), 20)
+    vec = _run(crowd_world(n, seed=seed, area_per_person=2.0), with_discs(crowd_velocities), 20)
+    plain = _run(crowd_world(n, seed=seed, area_per_person=2.0), crowd_velocities, 20)
+    for (v0, x0, _), (v1, x1, _) in zip(ref, vec, strict=True):
+        assert np.array_equal(v0, v1) and np.array_equal(x0, x1)
+    assert not np.array_equal(vec[0][0], plain[0][0])  # the discs act
+
+
+def test_discs_none_or_empty_change_nothing():
+    w = crowd_world(20, seed=5)
+    base = crowd_velocities(w.people, w.segments(), np.random.default_rng(1), w.dt)
+    for discs in (None, (np.zeros((0, 2)), np.zeros(0))):
+        for fn in (crowd_velocities, crowd_velocities_reference):
+            got = fn(w.people, w.segments(), np.random.default_rng(1), w.dt, discs=discs)
+            assert np.array_equal(got, base)
+    with pytest.raises(ValueError, match="discs"):
+        crowd_velocities(w.people, w.segments(), np.random.default_rng(1), w.dt,
+                         discs=(np.zeros((2, 2)), np.zeros(3)))

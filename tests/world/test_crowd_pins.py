@@ -102,3 +102,16 @@ def test_positions_advance_by_the_velocity():
     v, _ = _step_velocities(w)
     np.testing.assert_allclose(w.person("a").position, v[0] * w.dt, atol=1e-9)
     assert w.dt == pytest.approx(0.05)
+
+
+def test_a_disc_the_crowd_avoids_repels_like_a_person_of_its_radius():
+    # a kinematic disc of radius 0.35 m registered in World.crowd_avoids, 0.9 m east of a
+    import pymunk
+
+    w = _world([{"name": "a", "start": [0.0, 0.0], "goals": [[0.0, 15.0]], "speed": 1.0}])
+    body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+    body.position = (0.9, 0.0)
+    w.crowd_avoids.append((body, 0.35))
+    v, jit = _step_velocities(w)
+    f = 1.5 * np.exp(-(0.9 - 0.25 - 0.35) / 0.5)
+    np.testing.assert_allclose(v, np.array([[-f, 1.0]]) + jit, rtol=0, atol=1e-9)

@@ -18,11 +18,13 @@ import pandas as pd
 from repro.geometry import wrap_angle
 
 __all__ = [
+    "moved_into",
     "contact_events",
     "following_stats",
     "guide_on_track",
     "pedestrian_coverage",
     "person_tracks",
+    "correspondence_errors",
     "paired_differences",
     "tc1_summary",
     "config_dict",
@@ -36,13 +38,31 @@ def config_dict(cfg) -> dict:
     return json.loads(json.dumps(d, default=str))
 
 
+#: m/s: an approach slower than this does not count as moving into the other (T-A2)
+INTO_SPEED = 0.1
+
+
+def moved_into(robot_toward: float, obj_toward: float, speed: float = INTO_SPEED) -> str:
+    """Who moved into whom at the onset of a contact: ``"wheelchair"`` if the wheelchair
+    approached the object faster than ``speed`` and at least as fast as the object approached
+    it, ``"object"`` if the object approached faster than ``speed`` and faster than the
+    wheelchair, else ``"neither"`` (a graze, both slower than ``speed``)."""
+    if robot_toward > speed and robot_toward >= obj_toward:
+        return "wheelchair"
+    if obj_toward > speed:
+        return "object"
+    return "neither"
+
+
 def contact_events(contacts: list[dict], dt: float) -> list[dict]:
     """Merge the per-step contact records of a scene into events: one event per object and
     run of consecutive world steps (gap <= 1.5 dt) in contact.
 
     Returns a list of dicts: ``name``, ``kind``, ``t_start``, ``t_end``, ``steps``,
-    ``min_clearance`` (m, negative = overlap) and ``max_toward`` (the largest component of the
-    robot's velocity toward the object during the event, m/s).
+    ``min_clearance`` (m, negative = overlap), ``max_toward`` (the largest component of the
+    robot's velocity toward the object during the event, m/s) and, from the event's first
+    step, ``onset_robot_toward`` and ``onset_obj_toward`` (each one's approach speed, m/s)
+    with ``into`` (:func:`moved_into`: who moved into whom).
     """
     events: list[dict] = []
     open_ev: dict[str, dict] = {}
@@ -54,8 +74,11 @@ def contact_events(contacts: list[dict], dt: float) -> list[dict]:
             ev["min_clearance"] = min(ev["min_clearance"], c["clearance"])
             ev["max_toward"] = max(ev["max_toward"], c["toward"])
             continue
+        obj = c.get("obj_toward", 0.0)
         ev = {"name": c["name"], "kind": c["kind"], "t_start": c["t"], "t_end": c["t"],
-              "steps": 1, "min_clearance": c["clearance"], "max_toward": c["toward"]}
+              "steps": 1, "min_clearance": c["clearance"], "max_toward": c["toward"],
+              "onset_robot_toward": c["toward"], "onset_obj_toward": obj,
+              "into": moved_into(c["toward"], obj)}
         events.append(ev)
         open_ev[c["name"]] = ev
     return events
@@ -81,7 +104,9 @@ def following_stats(sc, toward_speed: float = 0.1) -> dict:
 
     Contacts: every event of :func:`contact_events` (people, the guide, pillars, walls),
     counted in full; ``contact_events_robot_toward`` is the subset in which the robot moved
-    toward the object at more than ``toward_speed`` m/s.  Guide: fraction of cycles with a
+    toward the object at more than ``toward_speed`` m/s at some step of the event;
+    ``contact_events_by_wheelchair`` / ``_by_object`` / ``_by_neither`` split them by who
+    moved into whom at the onset (:func:`moved_into`).  Guide: fraction of cycles with a
     guide track and with the track on the true guide, true robot-guide distance, losses and
     re-acquisitions (correct = the re-acquired track lies on the true guide).
     """
@@ -108,6 +133,9 @@ def following_stats(sc, toward_speed: float = 0.1) -> dict:
         "contact_events_robot_toward": len(toward),
         "contact_events_toward_rav_empty": sum(1 for w in why if w == "rav_empty"),
         "contact_events_toward_out_of_view": sum(1 for w in why if w == "out_of_view"),
+        "contact_events_by_wheelchair": sum(1 for e in ev if e["into"] == "wheelchair"),
+        "contact_events_by_object": sum(1 for e in ev if e["into"] == "object"),
+        "contact_events_by_neither": sum(1 for e in ev if e["into"] == "neither"),
         "contact_steps": sum(e["steps"] for e in ev),
         "min_clearance_m": min((e["min_clearance"] for e in ev), default=0.0),
         "guide_tracked_frac": float(np.mean([c.guide_track >= 0 for c in sc.log])) if sc.log
@@ -237,7 +265,64 @@ def pedestrian_coverage(sc, method: str = "flow", min_cycles: int = 5) -> dict:
             "pedestrian_classes": per_ped, "pillar_drift_m": drift}
 
 
-def paired_differences(df: pd.DataFrame, metrics=("mota", "num_switches", "num_fragmentations"),
+def _unambiguous_objects(c, names: list[str], cfg) -> dict[str, int]:
+    """The object of each visible circle of ``names`` in one cycle's log, where it is
+    unambiguous: the person-sized object nearest to it within ``cfg.mot_max_dist`` whose
+    nearest visible circle (person or pillar) is it."""
+    small = c.extent <= cfg.hyp_max_extent
+    vis = np.flatnonzero(c.gt_visible)
+    if not len(vis) or not small.any():
+        return {}
+    d = np.linalg.norm(c.gt_pos[vis][:, None, :] - c.cog[None, :, :], axis=2)
+    d[:, ~small] = np.inf
+    out = {}
+    for a, i in enumerate(vis):
+        name = c.gt_names[i]
+        if name not in names:
+            continue
+        j = int(np.argmin(d[a]))
+        if d[a, j] <= cfg.mot_max_dist and int(np.argmin(d[:, j])) == a:
+            out[name] = j
+    return out
+
+
+def correspondence_errors(sc, method: str = "flow") -> dict:
+    """T-C1: the correspondence errors of ``method`` between consecutive scans.
+
+    For every person (pedestrians and the guide) visible in two consecutive scans whose
+    object is unambiguous in both (:func:`_unambiguous_objects`), the tracker should carry
+    the object's track id from the first scan to the second (``corr_due`` such links).  An
+    error is a different id in the second scan: ``corr_wrong`` if it is the id of another
+    object of the first scan (a swap: the correspondence went to someone else),
+    ``corr_broken`` if it is a new track although the person stayed in view.  A person
+    hidden in one of the two scans is not counted: its re-birth after an occlusion is the
+    same for every association rule (no coasting, T-C3).
+    """
+    names = [p.name for p in sc.world.people]
+    due = wrong = broken = 0
+    prev = None
+    for c in sc.log:
+        cur = _unambiguous_objects(c, names, sc.cfg)
+        if prev is not None:
+            pc, pm = prev
+            ids_prev = set(pc.ids[method].tolist())
+            for name, j in cur.items():
+                if name not in pm:
+                    continue
+                due += 1
+                a, b = int(pc.ids[method][pm[name]]), int(c.ids[method][j])
+                if a != b:
+                    if b in ids_prev:
+                        wrong += 1
+                    else:
+                        broken += 1
+        prev = (c, cur)
+    return {"corr_due": due, "corr_errors": wrong + broken, "corr_wrong": wrong,
+            "corr_broken": broken}
+
+
+def paired_differences(df: pd.DataFrame, metrics=("mota", "num_switches", "num_fragmentations",
+                                                  "corr_errors"),
                        a: str = "flow", b: str = "greedy") -> pd.DataFrame:
     """Per scan rate and seed: ``metric(a) - metric(b)`` for each metric (same scans, so the
     comparison is paired).  Columns ``scan_hz``, ``seed``, one per metric, and ``<metric>_b``
@@ -247,18 +332,22 @@ def paired_differences(df: pd.DataFrame, metrics=("mota", "num_switches", "num_f
         by = g.set_index("method")
         r = {"scan_hz": float(hz), "seed": int(seed)}
         for m in metrics:
+            if m not in by.columns:
+                continue
             r[m] = float(by.loc[a, m] - by.loc[b, m])
             r[f"{m}_b"] = float(by.loc[b, m])
         rows.append(r)
     return pd.DataFrame(rows)
 
 
-def tc1_summary(df: pd.DataFrame) -> dict:
+def tc1_summary(df: pd.DataFrame, under_test: str = "flow") -> dict:
     """T-C1 numbers for the record, per scan rate ``<h>hz``: seeds, mean metrics of flow,
-    greedy and global greedy, and the paired per-seed differences flow - greedy (lists, in
-    seed order) with their medians and the seeds in which the flow is better."""
-    out: dict = {}
-    d = paired_differences(df)
+    greedy and global greedy, and the paired per-seed differences of the method under test
+    (the flow; keys say ``flow``) minus greedy (lists, in seed order) with their medians and
+    the seeds in which it is better; and its correspondence errors against greedy's
+    (:func:`_correspondence_summary`)."""
+    out: dict = {"method_under_test": under_test}
+    d = paired_differences(df, a=under_test)
     for hz, g in d.groupby("scan_hz"):
         s = f"{hz:g}hz"
         sub = df[df.scan_hz == hz]
@@ -281,4 +370,38 @@ def tc1_summary(df: pd.DataFrame) -> dict:
         per_seed = sub[sub.method == sub.method.iloc[0]]["objects_per_scan"]  # same scans
         out[f"objects_per_scan_{s}"] = float(sub["objects_per_scan"].mean())
         out[f"objects_per_scan_per_seed_{s}"] = [float(x) for x in per_seed]
+        if "corr_errors" in sub.columns:
+            out.update(_correspondence_summary(sub, g, s, under_test))
+    return out
+
+
+def _correspondence_summary(sub: pd.DataFrame, g: pd.DataFrame, s: str,
+                            under_test: str) -> dict:
+    """T-C1's correspondence errors at one scan rate (suffix ``s``): per method the mean per
+    seed and the rate per due link; for the method under test against greedy (keys say
+    ``flow``), paired per seed: the differences, the seeds with fewer and with more errors,
+    the two-sided sign test over the seeds that differ, and the reduction of the total."""
+    from scipy.stats import binomtest
+
+    out: dict = {}
+    for meth in ("flow", "greedy", "greedy_global"):
+        m = sub[sub.method == meth]
+        if len(m):
+            out[f"corr_errors_{meth}_{s}"] = float(m.corr_errors.mean())
+            out[f"corr_wrong_{meth}_{s}"] = float(m.corr_wrong.mean())
+            out[f"corr_error_rate_{meth}_{s}"] = float(m.corr_errors.sum() / m.corr_due.sum())
+    a, b = sub[sub.method == under_test], sub[sub.method == "greedy"]
+    out[f"corr_due_{s}"] = float(b.corr_due.mean())
+    diff = g["corr_errors"]
+    fewer, more = int((diff < 0).sum()), int((diff > 0).sum())
+    out[f"d_corr_errors_{s}"] = [float(x) for x in diff]
+    out[f"median_d_corr_errors_{s}"] = float(diff.median())
+    out[f"seeds_flow_fewer_corr_{s}"] = fewer
+    out[f"seeds_flow_more_corr_{s}"] = more
+    out[f"corr_sign_p_{s}"] = float(binomtest(fewer, fewer + more, 0.5).pvalue
+                                    if fewer + more else 1.0)
+    tot_a, tot_b = float(a.corr_errors.sum()), float(b.corr_errors.sum())
+    out[f"corr_errors_total_flow_{s}"] = tot_a
+    out[f"corr_errors_total_greedy_{s}"] = tot_b
+    out[f"corr_error_reduction_{s}"] = 1.0 - tot_a / tot_b if tot_b > 0 else float("nan")
     return out

@@ -41,6 +41,7 @@ class KlugeConfig:
     tc1_root_seed_3hz: int = 1
     tc1_root_seed_1hz: int = 3
     tc1_root_seed_15hz: int = 2
+    tc1_method_under_test: str = "flow"  # scored against greedy ("greedy": the control)
     # T-C2: growth of the association's cost and the station at scale
     c2_sizes: tuple = (10, 20, 50, 100, 200, 500, 1000)
     c2_scan_objects: int = 20  # objects of the synthetic scan timed as one cycle
@@ -50,10 +51,15 @@ class KlugeConfig:
     # T-F4 and T-A2: the station scene of Fig. 4
     station_cycles: int = 247
     f4_seed: int = 0
+    f4_method: str = "flow"  # the tracker whose tracks are scored ("greedy": the control)
     a2_root_seed: int = 5
-    # T-F3: the guide on the parking place
+    a2_crowd_sees_robot: bool = True  # T-A2's pedestrians see the wheelchair (False: blind)
+    a2_blind_too: bool = True  # T-A2 also records the same runs with a blind crowd (blind_*)
+    # T-F3: the guide on the parking place, each run until the guide's track is lost
     parking_people: int = 6
-    guide_max_cycles: int = 1100
+    guide_max_cycles: int = 10000  # a safety cap, ten times the paper's run (censored runs
+    #                                count their cycles as exposure)
+    f3_root_seed: int = 0
     # T-A1: obstruction scenarios
     a1_cycles: int = 150
     obstruction: ObstructionParams = field(default_factory=ObstructionParams)

@@ -7,6 +7,8 @@ as ``results/<ITEM>.json``; the runs behind it come from :mod:`repro.experiments
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pandas as pd
 
@@ -23,7 +25,7 @@ from repro.experiments.kluge.runs import (
     tc1_sweeps,
 )
 from repro.experiments.kluge.trials import scale_summary
-from repro.registry import Item, Paper
+from repro.registry import Control, Item, Paper
 from repro.tracking.association import (
     DENSE_LIMIT,
     assignment_cost,
@@ -33,6 +35,7 @@ from repro.tracking.association import (
     flow_assign_networkx,
     greedy_assign,
 )
+from repro.tracking.obstruction import ObstructionParams
 
 PAPER = Paper(
     letter="T",
@@ -75,9 +78,11 @@ def t_m1(cfg: KlugeConfig, n_seeds: int) -> dict:
 # ------------------------------------------------------------------------------ T-C1, T-C2
 
 def t_c1(cfg: KlugeConfig, n_seeds: int) -> dict:
-    """T-C1: flow against greedy on the same scans, paired per seed
-    (:func:`~repro.experiments.kluge.analysis.tc1_summary` of :func:`tc1_sweeps`)."""
-    return tc1_summary(tc1_sweeps(cfg, n_seeds))
+    """T-C1: the method under test (``cfg.tc1_method_under_test``, the flow) against greedy on
+    the same scans, paired per seed: CLEAR-MOT and the correspondence errors between
+    consecutive scans (:func:`~repro.experiments.kluge.analysis.tc1_summary` of
+    :func:`tc1_sweeps`)."""
+    return tc1_summary(tc1_sweeps(cfg, n_seeds), under_test=cfg.tc1_method_under_test)
 
 
 def t_c2(cfg: KlugeConfig, n_seeds: int) -> dict:
@@ -119,11 +124,12 @@ def scale_results(cfg: KlugeConfig) -> dict:
 
 def t_f4(cfg: KlugeConfig, n_seeds: int) -> dict:
     """T-F4: the station run's cycles, end point, person-sized tracks and the pedestrians'
-    coverage (:func:`~repro.experiments.kluge.analysis.pedestrian_coverage`); one seeded run
+    coverage (:func:`~repro.experiments.kluge.analysis.pedestrian_coverage`) by the tracks of
+    ``cfg.f4_method`` (the flow; greedy on the same scans is the control); one seeded run
     (``n_seeds`` is not used)."""
     sc = station_run(cfg)
-    return {**t_f4_setup(cfg, n_seeds), "person_tracks": person_tracks(sc),
-            **pedestrian_coverage(sc)}
+    return {**t_f4_setup(cfg, n_seeds), "person_tracks": person_tracks(sc, cfg.f4_method),
+            **pedestrian_coverage(sc, cfg.f4_method)}
 
 
 def t_f4_setup(cfg: KlugeConfig, n_seeds: int) -> dict:
@@ -137,20 +143,24 @@ def t_f4_setup(cfg: KlugeConfig, n_seeds: int) -> dict:
 
 #: per-run columns of T-A2 kept for the spread tolerances
 A2_PER_RUN = ("followed", "median_guide_dist_m", "contact_events", "contact_events_robot_toward",
-              "reacquisitions", "reacquisitions_wrong")
+              "contact_events_by_wheelchair", "reacquisitions", "reacquisitions_wrong")
 A2_TOTALS = ("contact_events", "contact_events_people", "contact_events_guide",
              "contact_events_static", "contact_events_robot_toward",
              "contact_events_toward_rav_empty", "contact_events_toward_out_of_view",
-             "guide_losses", "reacquisitions", "reacquisitions_correct", "reacquisitions_wrong",
-             "guide_given_up", "rav_empty_cycles")
+             "contact_events_by_wheelchair", "contact_events_by_object",
+             "contact_events_by_neither", "guide_losses", "reacquisitions",
+             "reacquisitions_correct", "reacquisitions_wrong", "guide_given_up",
+             "rav_empty_cycles")
 
 
 def t_a2(cfg: KlugeConfig, n_seeds: int) -> dict:
     """T-A2: ``n_seeds`` guide-following runs in the station (:func:`following_runs`): runs
-    followed, the guide track on the true guide, distances, every contact, losses and
-    re-acquisitions, totals and per run."""
+    followed, the guide track on the true guide, distances, every contact (and who moved
+    into whom), losses and re-acquisitions, totals and per run."""
     df = following_runs(cfg, n_seeds)
     out = {"n_seeds": len(df), "n_cycles_run": cfg.station_cycles,
+           "crowd_sees_robot": bool(cfg.a2_crowd_sees_robot),
+           "avoids_obstacles": bool(cfg.scene.vo.avoid),
            "runs_followed": int(df.followed.sum()),
            "median_guide_on_true_frac": float(df.guide_on_true_frac.median()),
            "median_guide_dist_m": float(df.median_guide_dist_m.median()),
@@ -161,24 +171,66 @@ def t_a2(cfg: KlugeConfig, n_seeds: int) -> dict:
     for k in A2_TOTALS:
         out[f"{k}_total"] = int(df[k].sum())
     out["per_run"] = {k: df[k].astype(float).tolist() for k in A2_PER_RUN}
+    if cfg.a2_blind_too and cfg.a2_crowd_sees_robot:  # the deciding comparison, same seeds
+        blind = replace(cfg, a2_crowd_sees_robot=False, a2_blind_too=False)
+        out.update({f"blind_{k}": v for k, v in t_a2(blind, n_seeds).items()})
     return out
 
 
 # ------------------------------------------------------------------------------ T-F3
 
+#: the paper's run: the guide tracked for 1073 cycles until occluded (Fig. 3)
+PAPER_CYCLES = 1073
+LOSS_CAUSES = ("occluded", "left field of view", "merged with another object",
+               "association error")
+
+
+def loss_hazard(cycles, lost, level: float = 0.95) -> dict:
+    """The per-cycle hazard of losing the guide, for runs that each end at the first loss
+    (``lost``) or are stopped (censored) after ``cycles``.
+
+    A constant hazard h (memoryless losses) has the maximum-likelihood estimate h = k / N
+    (k losses in N tracked cycles, censored runs counting their cycles).  Its interval at
+    ``level``: when every run ended by a loss, N is a sum of k exponential lifetimes and
+    ``2 h N ~ chi2(2k)`` gives the exact ``chi2(a/2, 2k) / 2N .. chi2(1 - a/2, 2k) / 2N``;
+    with censored runs, the Poisson (Garwood) interval, whose upper end has 2k + 2 degrees of
+    freedom.  The mean time to loss is 1/h (interval inverted).  ``paper_run_survival``: the
+    probability under h that a run lasts the paper's 1073 cycles."""
+    from scipy.stats import chi2
+
+    k, n = int(np.sum(lost)), float(np.sum(cycles))
+    a = 1.0 - level
+    censored = k < len(np.atleast_1d(lost))
+    lo = float(chi2.ppf(a / 2, 2 * k) / (2 * n)) if k else 0.0
+    hi = float(chi2.ppf(1 - a / 2, 2 * k + 2 * censored) / (2 * n))
+    h = k / n
+    return {"n_losses": k, "exposure_cycles": int(n), "hazard": h, "hazard_ci_low": lo,
+            "hazard_ci_high": hi, "mean_cycles_to_loss": 1 / h if k else float("inf"),
+            "mean_ci_low": 1 / hi, "mean_ci_high": 1 / lo if lo > 0 else float("inf"),
+            "paper_hazard": 1 / PAPER_CYCLES,
+            "paper_run_survival": float(np.exp(-PAPER_CYCLES * h))}
+
+
 def t_f3(cfg: KlugeConfig, n_seeds: int) -> dict:
-    """T-F3: ``n_seeds`` guide runs on the parking place (:func:`guide_runs`): cycles tracked
-    per run and why each ended."""
-    runs = guide_runs(cfg, n_seeds)
-    cycles = [int(r["cycles_tracked"]) for r in runs]
-    causes = [r["cause"] for r in runs]
-    ended = [c for c in causes if c != "not lost"]
-    return {"n_runs": len(runs), "max_cycles": cfg.guide_max_cycles, "cycles_tracked": cycles,
-            "causes": causes,
-            "runs_text": ", ".join(f"{n} ({c})" for n, c in zip(cycles, causes, strict=True)),
-            "max_cycles_tracked": max(cycles), "median_cycles_tracked": float(np.median(cycles)),
-            "n_occluded": sum(c == "occluded" for c in ended),
-            "n_lost_other": sum(c != "occluded" for c in ended)}
+    """T-F3: ``n_seeds`` guide runs on the parking place (:func:`guide_runs`), each until the
+    guide's track is lost: cycles tracked per run, why each ended, and the loss hazard per
+    cycle with its interval (:func:`loss_hazard`) against the paper's one run of 1073
+    cycles."""
+    df = guide_runs(cfg, n_seeds)
+    cycles = [int(c) for c in df.cycles_tracked]
+    causes = list(df.cause)
+    lost = [c != "not lost" for c in causes]
+    out = {"n_runs": len(df), "max_cycles": cfg.guide_max_cycles, "seeds": [int(x) for x in
+                                                                               df.seed],
+           "cycles_tracked": cycles, "causes": causes,
+           "max_cycles_tracked": max(cycles), "median_cycles_tracked": float(np.median(cycles)),
+           "n_censored": len(cycles) - sum(lost), **loss_hazard(cycles, lost),
+           "keeps_guide_in_view": bool(cfg.scene.keep_guide_in_view)}
+    for c in LOSS_CAUSES:
+        out[f"n_{c.split()[0]}"] = sum(x == c for x in causes)
+    out["n_lost_other"] = sum(lost) - out["n_occluded"]
+    out["frac_losses_occluded"] = out["n_occluded"] / sum(lost) if any(lost) else 0.0
+    return out
 
 
 # ------------------------------------------------------------------------------ T-A1
@@ -230,16 +282,36 @@ def t_c3(cfg: KlugeConfig, n_seeds: int) -> dict:
             "merge_hint_cycles": [r["cycle"] for r in merge["rows"] if r["merge_hint"]]}
 
 
+# ------------------------------------------------------------------------------ controls
+
+def _no_guide_turn(c: KlugeConfig) -> KlugeConfig:
+    """T-F3's control: the wheelchair's heading follows its velocity only."""
+    return replace(c, scene=replace(c.scene, keep_guide_in_view=False))
+
+
+def _no_velocity_obstacles(c: KlugeConfig) -> KlugeConfig:
+    """T-A2's control: the reachable velocity closest to v_g, CV ignored (its crowd sees the
+    wheelchair, as in the judged runs; no blind-crowd comparison)."""
+    return replace(c, scene=replace(c.scene, vo=replace(c.scene.vo, avoid=False)),
+                   a2_blind_too=False)
+
+
+#: T-A1's control: every blocking object is an obstruction at once (all thresholds 0)
+NO_COUNTERS = ObstructionParams(max_entries=0, max_current=0.0, max_overall=0.0)
+
+
 # ------------------------------------------------------------------------------ the registry
 
 ITEMS = (
     Item(
-        "T-F3", compute=t_f3, config=KlugeConfig, n_seeds=5, seconds=15,
+        "T-F3", compute=t_f3, config=KlugeConfig, n_seeds=20, seconds=80,
+        control=Control(config=_no_guide_turn),
         figure="T-F3_guide_trajectory",
         caption="Kluge, Fig. 3: outdoor trajectory of a guide tracked for 1073 cycles",
     ),
     Item(
         "T-F4", compute=t_f4, config=KlugeConfig, n_seeds=1, seconds=3,
+        control=Control(config=lambda c: replace(c, f4_method="greedy")),
         figure="T-F4_station_tracks",
         caption="Kluge, Fig. 4: trajectories of objects tracked in the railway station of Ulm",
         animation="T-F4_station.gif",
@@ -247,17 +319,20 @@ ITEMS = (
     Item("T-F4/setup", compute=t_f4_setup, config=KlugeConfig, n_seeds=1, seconds=3),
     Item(
         "T-A1", compute=t_a1, config=KlugeConfig, n_seeds=5, seconds=5,
+        control=Control(config=lambda c: replace(c, obstruction=NO_COUNTERS)),
         figure="T-A1_obstruction",
         caption="Kluge, section 4: obstruction detection with counters and an escalating response",
     ),
     Item(
         "T-A2", compute=t_a2, config=KlugeConfig, n_seeds=10, seconds=20,
+        control=Control(config=_no_velocity_obstacles),
         figure="T-A2_velocity_obstacles",
         caption="Kluge, section 4: motion coordination with a guide by velocity obstacles",
     ),
     Item("T-M1", compute=t_m1, config=KlugeConfig, n_seeds=300, seconds=1),
     Item(
         "T-C1", compute=t_c1, config=KlugeConfig, n_seeds=20, seconds=50,
+        control=Control(config=lambda c: replace(c, tc1_method_under_test="greedy")),
         figure="T-C1_clear_mot",
         caption=("Kluge, text: flow-based correspondence is considerably more robust than greedy "
                  "nearest neighbour"),

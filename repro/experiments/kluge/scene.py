@@ -64,6 +64,8 @@ class SceneConfig:
     randomize_people: bool = True  # draw pedestrians from the seed (else the spec's people)
     record_points: bool = False  # keep scan points (for the animation)
     vo: VOParams = field(default_factory=VOParams)
+    crowd_sees_robot: bool = False  # pedestrians steer around the wheelchair (T-A2)
+    keep_guide_in_view: bool = True  # turn toward the guide when it is > 60 deg off the heading
 
     @property
     def gate(self) -> float:
@@ -112,6 +114,8 @@ class Scene:
         self.body = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
         self.body.position = (float(self.pose[0]), float(self.pose[1]))
         self.world.space.add(self.body, pymunk.Circle(self.body, cfg.robot_radius))
+        if cfg.crowd_sees_robot:  # the pedestrians see the wheelchair and steer around it
+            self.world.crowd_avoids.append((self.body, cfg.robot_radius))
         steps = 1.0 / (cfg.scan_hz * self.world.dt)
         if abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
             raise ValueError(f"scan_hz={cfg.scan_hz} is not a whole number of world steps "
@@ -132,6 +136,7 @@ class Scene:
         seg = self.world.segments()
         self._walls = (seg.a.copy(), seg.b.copy(), list(seg.name))
         self.contacts: list[dict] = []  # every world step in which the robot touches something
+        self._prev_centres: np.ndarray | None = None  # circle centres one world step ago
         self.log: list[CycleLog] = []
         self.cycle = 0
         self.monitor: ObstructionMonitor | None = None
@@ -242,7 +247,7 @@ class Scene:
         target = self.pose[2]
         if sp > 0.15:
             target = np.arctan2(self.vel[1], self.vel[0])
-        if self.guide is not None and self.guide_track >= 0:
+        if self.cfg.keep_guide_in_view and self.guide is not None and self.guide_track >= 0:
             tr = self.trackers[self.lead_method].tracks.get(self.guide_track)
             if tr is not None:
                 g = tr.position - self.pose[:2]
@@ -266,21 +271,32 @@ class Scene:
             self.guide.standing = True
 
     def _record_contacts(self):
-        """Ground truth: every person, pillar, wall or box the wheelchair's disc overlaps."""
+        """Ground truth: every person, pillar, wall or box the wheelchair's disc overlaps.
+
+        Each record has the wheelchair's velocity component toward the object (``toward``)
+        and the object's toward the wheelchair (``obj_toward``, from its displacement over
+        this world step, i.e. before pymunk's contact response; 0 for walls), so that a
+        contact can be told by who moved into whom."""
         pos = self.pose[:2]
         c = self.world.circles()
+        prev = self._prev_centres
+        if prev is None or prev.shape != c.center.shape:
+            prev = c.center
+        self._prev_centres = c.center.copy()
         d = np.linalg.norm(c.center - pos, axis=1) - c.radius - self.cfg.robot_radius
         a, b, names = self._walls
         dw = _point_segment_dist(pos, a, b) - self.cfg.robot_radius
         sp = float(np.linalg.norm(self.vel))
         for k in np.flatnonzero(d < 0):
             u = (c.center[k] - pos) / max(np.linalg.norm(c.center[k] - pos), 1e-9)
+            v_obj = (c.center[k] - prev[k]) / self.world.dt
             self.contacts.append({"t": self.world.time, "name": c.name[k], "kind": c.kind[k],
                                   "clearance": float(d[k]), "toward": float(u @ self.vel),
-                                  "speed": sp})
+                                  "speed": sp, "obj_toward": float(-(u @ v_obj))})
         for k in np.flatnonzero(dw < 0):
             self.contacts.append({"t": self.world.time, "name": names[k], "kind": "wall",
-                                  "clearance": float(dw[k]), "toward": sp, "speed": sp})
+                                  "clearance": float(dw[k]), "toward": sp, "speed": sp,
+                                  "obj_toward": 0.0})
 
     # -- one cycle
     def step_cycle(self, drive: bool = True):

@@ -11,7 +11,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from repro.experiments.kluge.analysis import following_stats, person_tracks
+from repro.experiments.kluge.analysis import (
+    correspondence_errors,
+    following_stats,
+    person_tracks,
+)
 from repro.experiments.kluge.scene import CycleLog, Scene, SceneConfig
 from repro.experiments.kluge.worlds import PARKING_ROUTE, parking_spec, station_spec
 from repro.geometry import wrap_angle
@@ -43,12 +47,14 @@ def run_station(cfg: SceneConfig, seed: int, progress=None) -> Scene:
 
 
 def trial_tc1(cfg: SceneConfig, seed: int) -> list[dict]:
-    """T-C1 trial: the same scans tracked by every method, scored with CLEAR-MOT."""
+    """T-C1 trial: the same scans tracked by every method, scored with CLEAR-MOT and by the
+    correspondence errors between consecutive scans
+    (:func:`~repro.experiments.kluge.analysis.correspondence_errors`)."""
     sc = run_station(cfg, seed)
     n_obj = [len(c.cog) for c in sc.log]
     out = []
     for m in cfg.methods:
-        r = {"method": m, "scan_hz": cfg.scan_hz, **sc.mot(m)}
+        r = {"method": m, "scan_hz": cfg.scan_hz, **sc.mot(m), **correspondence_errors(sc, m)}
         r["objects_per_scan"] = float(np.mean(n_obj))
         out.append(r)
     return out

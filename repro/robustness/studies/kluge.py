@@ -14,14 +14,18 @@ from repro.robustness.core import Choice, Studied, Study
 def _config():
     from repro.experiments.kluge import KlugeConfig
 
-    # T-C1 at the paper's 3 Hz only, flow against the sequential greedy (the rule's two)
-    return replace(KlugeConfig(), tc1_rates=(3.0,), tc1_methods=("flow", "greedy"))
+    # T-C1 at the paper's 3 Hz only, flow against the sequential greedy (the rule's two);
+    # T-A2 with the crowd that sees the wheelchair only (its rule's runs)
+    return replace(KlugeConfig(), tc1_rates=(3.0,), tc1_methods=("flow", "greedy"),
+                   a2_blind_too=False)
 
 
 def _t_study() -> Study:
     return Study(
         "T", ("T-F3", "T-F4", "T-A2", "T-C1"), _config,
-        studied=(Studied("T-F3", 2, ignores=("scene.n_people",)),
+        # T-F3: the notebook's 20 runs (and its control) at our setting, kept in the record
+        # for the notebook, which has no time for them; 2 runs at every other setting
+        studied=(Studied("T-F3", 2, ignores=("scene.n_people",), ours_seeds=20, keep=True),
                  Studied("T-F4", 1),
                  Studied("T-A2", 3),
                  Studied("T-C1", 6)),
@@ -36,7 +40,9 @@ def _t_study() -> Study:
         ), n_joint=1, joint_seed=1,
         notes={"deviation": "to fit the time budget, T-C1: the 3 Hz runs with 6 seeds "
                             "instead of 20, flow vs greedy (greedy_global is not in the rule); "
-                            "T-A2: 3 runs instead of 10; T-F3: 2 guide runs instead of 5; "
+                            "T-A2: 3 runs instead of 10, without the blind-crowd comparison; "
+                            "T-F3: 20 guide runs at our setting (stored in 'results' for the "
+                            "notebook, with its control in 'controls'), 2 at the others; "
                             "T-F4: its one run (seed 0)"})
 
 
