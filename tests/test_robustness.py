@@ -175,7 +175,8 @@ def test_studied_items_keep_results_at_our_setting_with_their_own_seed_count(mon
     monkeypatch.setattr(R.core, "with_changes", lambda base, ch: {**base, **ch})
     monkeypatch.setattr(R.core, "get_field", lambda cfg, name: cfg[name])
     s = R.Study("Z", ("Z-A1", "Z-B1"), lambda: {"x": 1},
-                studied=(R.core.Studied("Z-A1", 2, ours_seeds=5, keep=True), R.core.Studied("Z-B1", 3)),
+                studied=(R.core.Studied("Z-A1", 2, ours_seeds=5, keep=True),
+                         R.core.Studied("Z-B1", 3)),
                 choices=(R.Choice("x", (1, 2)),), n_joint=0)
     rec = R.run_study(s, progress=False, write=False)
     assert calls == [("Z-A1", 1, 5), ("Z-B1", 1, 3), ("Z-A1", 2, 2), ("Z-B1", 2, 3)]

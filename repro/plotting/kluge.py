@@ -25,6 +25,8 @@ __all__ = [
     "plot_obstruction",
     "plot_vo",
     "plot_failures",
+    "plot_contacts",
+    "plot_loss_times",
     "station_gif",
 ]
 
@@ -33,9 +35,10 @@ STYLE = {"font.size": 11, "axes.titlesize": 11, "axes.labelsize": 11, "legend.fo
          "xtick.labelsize": 10, "ytick.labelsize": 10, "figure.titlesize": 12}
 
 METRIC_LABEL = {"num_switches": "ID switches", "num_fragmentations": "fragmentations",
-                "mota": "MOTA", "motp": "MOTP [m]"}
+                "mota": "MOTA", "motp": "MOTP [m]", "corr_errors": "correspondence errors"}
 #: +1 where a larger value is better, -1 where smaller is better
-METRIC_SENSE = {"num_switches": -1, "num_fragmentations": -1, "mota": 1, "motp": -1}
+METRIC_SENSE = {"num_switches": -1, "num_fragmentations": -1, "mota": 1, "motp": -1,
+                "corr_errors": -1}
 
 
 def _styled(fn):
@@ -265,6 +268,63 @@ def plot_failures(occ: dict, shift: dict, merge: dict):
     ax.set_ylim(0, 3.2)
     ax.legend(loc="upper right", fontsize=8.5)
     ax.set_title("3. merged objects: two people, one object")
+    fig.tight_layout()
+    return fig
+
+
+@_styled
+def plot_contacts(groups: dict):
+    """T-A2: contacts per setting, split by who moved into whom at the onset (stacked bars):
+    ``groups`` maps a label to a results dict with ``contact_events_by_wheelchair_total``,
+    ``_by_object_total`` and ``_by_neither_total``."""
+    fig, ax = plt.subplots(figsize=(6.5, 3.8))
+    parts = (("by_wheelchair", "wheelchair moved into it", "C3"),
+             ("by_object", "the other moved into the wheelchair", "C0"),
+             ("by_neither", "graze (both < 0.1 m/s)", "0.6"))
+    labels = list(groups)
+    bottom = np.zeros(len(labels))
+    for key, lab, col in parts:
+        v = np.array([groups[g][f"contact_events_{key}_total"] for g in labels], dtype=float)
+        ax.bar(labels, v, bottom=bottom, color=col, label=lab)
+        bottom += v
+    for x, total in enumerate(bottom):
+        ax.text(x, total, f"{total:.0f}", ha="center", va="bottom")
+    ax.set_ylabel("contacts in all runs")
+    ax.set_ylim(0, max(1.0, bottom.max()) * 1.18)
+    ax.set_title("T-A2: who moved into whom")
+    ax.legend(loc="upper left", framealpha=0.9)
+    fig.tight_layout()
+    return fig
+
+
+@_styled
+def plot_loss_times(res: dict, control: dict | None = None, paper_cycles: int = 1073):
+    """T-F3: the share of guide runs still tracking after t cycles (Kaplan-Meier, runs stopped
+    at the cap are censored) against the constant-hazard fit exp(-h t) with its 95 % band, for
+    ours and the control; the paper's one run marked."""
+    fig, ax = plt.subplots(figsize=(6.8, 4.0))
+    for r, col, name in ((res, "C0", "ours"), (control, "C1", "control")):
+        if r is None:
+            continue
+        t = np.asarray(r["cycles_tracked"], dtype=float)
+        lost = np.asarray([c != "not lost" for c in r["causes"]])
+        order = np.argsort(t, kind="stable")
+        t, lost = t[order], lost[order]
+        at_risk = len(t) - np.arange(len(t))
+        surv = np.cumprod(np.where(lost, 1 - 1 / at_risk, 1.0))
+        ax.step(np.r_[0, t], np.r_[1, surv], where="post", color=col,
+                label=f"{name}: runs still tracking ({int(lost.sum())} losses)")
+        grid = np.linspace(0, max(t.max(), paper_cycles) * 1.05, 200)
+        ax.plot(grid, np.exp(-r["hazard"] * grid), "--", color=col, lw=1.2,
+                label=f"{name}: exp(-h t), mean {r['mean_cycles_to_loss']:.0f} cycles")
+        ax.fill_between(grid, np.exp(-r["hazard_ci_high"] * grid),
+                        np.exp(-r["hazard_ci_low"] * grid), color=col, alpha=0.15)
+    ax.axvline(paper_cycles, color="k", ls=":", lw=1.5, label=f"paper: one run, {paper_cycles}")
+    ax.set_xlabel("cycles tracked (3 per second)")
+    ax.set_ylabel("share of runs still tracking")
+    ax.set_ylim(0, 1.02)
+    ax.legend(loc="upper right", fontsize=8.5, framealpha=0.9)
+    ax.set_title("T-F3: losing the guide (band: 95 % interval of h)")
     fig.tight_layout()
     return fig
 

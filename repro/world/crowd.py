@@ -4,8 +4,8 @@ A light social-force model (Helbing and Molnar 1995, simplified): each person's 
 velocity points at its current goal at its preferred speed; exponential repulsion from
 nearby people and from wall segments is added (and, if given, from other discs the crowd sees,
 such as a robot: ``discs``, avoided like a person of their radius); the result is capped at
-1.3 x the preferred speed. pymunk then resolves any remaining contact. A tiny seeded jitter breaks symmetric
-deadlocks, so the same seed gives the same crowd.
+1.3 x the preferred speed. pymunk then resolves any remaining contact. A tiny seeded jitter
+breaks symmetric deadlocks, so the same seed gives the same crowd.
 
 Two implementations of one step compute the same velocities:
 

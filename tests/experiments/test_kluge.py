@@ -359,3 +359,84 @@ def test_placement_fails_with_one_line_when_the_world_is_full():
     rng = np.random.default_rng(0)
     with pytest.raises(RuntimeError, match="world too crowded"):
         _free_point(rng, [0, 0], [1, 1], [((0.5, 0.5), 2.0)])
+
+
+# ----------------------------------------------------------------------------- issue 27 metrics
+def test_moved_into_takes_the_faster_approach_above_the_threshold():
+    assert K.analysis.moved_into(0.5, 0.2) == "wheelchair"
+    assert K.analysis.moved_into(0.5, 0.5) == "wheelchair"  # a tie: the wheelchair's
+    assert K.analysis.moved_into(0.2, 0.5) == "object"
+    assert K.analysis.moved_into(-0.3, 0.15) == "object"
+    assert K.analysis.moved_into(0.05, 0.09) == "neither"
+    assert K.analysis.moved_into(0.5, 0.2, speed=0.6) == "neither"
+
+
+def test_contact_events_classify_the_onset():
+    recs = [{"t": 0.0, "name": "p", "kind": "person", "clearance": -0.01, "toward": 0.05,
+             "speed": 0.05, "obj_toward": 1.1},
+            {"t": 1 / 15, "name": "p", "kind": "person", "clearance": -0.05, "toward": 0.6,
+             "speed": 0.6, "obj_toward": 0.0},
+            {"t": 2.0, "name": "w", "kind": "wall", "clearance": -0.02, "toward": 0.4,
+             "speed": 0.4, "obj_toward": 0.0}]
+    ev = K.contact_events(recs, 1 / 15)
+    assert [(e["name"], e["into"], e["steps"]) for e in ev] == [("p", "object", 2),
+                                                                ("w", "wheelchair", 1)]
+    assert ev[0]["max_toward"] == 0.6 and ev[0]["onset_obj_toward"] == 1.1
+
+
+def _fake_scene(frames, people=("a", "b")):
+    from types import SimpleNamespace
+
+    log = []
+    for names, pos, vis, cog, ids in frames:
+        log.append(SimpleNamespace(gt_names=list(names), gt_pos=np.asarray(pos, float),
+                                   gt_visible=np.asarray(vis, bool),
+                                   cog=np.asarray(cog, float).reshape(-1, 2),
+                                   extent=np.full(len(cog), 0.4),
+                                   ids={"flow": np.asarray(ids, int)}))
+    world = SimpleNamespace(people=[SimpleNamespace(name=n) for n in people])
+    return SimpleNamespace(log=log, world=world, cfg=K.SceneConfig())
+
+
+def test_correspondence_errors_count_swaps_and_broken_links_of_people_in_view():
+    names = ("a", "b", "pillar")
+    f0 = (names, [[0, 0], [2, 0], [5, 5]], [1, 1, 1], [[0, 0], [2, 0], [5, 5]], [0, 1, 2])
+    f1 = (names, [[0.3, 0], [2.3, 0], [5, 5]], [1, 1, 1], [[0.3, 0], [2.3, 0], [5, 5]],
+          [1, 0, 2])  # a and b swapped their ids: two swaps (the pillar is not a person)
+    f2 = (names, [[0.6, 0], [2.6, 0], [5, 5]], [1, 1, 1], [[0.6, 0], [2.6, 0], [5, 5]],
+          [1, 7, 2])  # b gets a new track although it stayed in view: a broken link
+    f3 = (names, [[0.9, 0], [2.9, 0], [5, 5]], [1, 0, 1], [[0.9, 0], [5, 5]], [1, 2])
+    f4 = (names, [[1.2, 0], [3.2, 0], [5, 5]], [1, 1, 1], [[1.2, 0], [3.2, 0], [5, 5]],
+          [1, 9, 2])  # b is back after being hidden: a re-birth, not counted
+    r = K.analysis.correspondence_errors(_fake_scene([f0, f1, f2, f3, f4]))
+    assert r == {"corr_due": 2 + 2 + 1 + 1, "corr_errors": 3, "corr_wrong": 2,
+                 "corr_broken": 1}
+
+
+def test_correspondence_errors_skip_ambiguous_objects():
+    names = ("a", "b")
+    # both people nearest to one merged object: b's nearest object is not b's alone
+    f0 = (names, [[0, 0], [0.3, 0]], [1, 1], [[0.1, 0]], [4])
+    f1 = (names, [[0, 0.1], [0.3, 0.1]], [1, 1], [[0.1, 0.1]], [5])
+    r = K.analysis.correspondence_errors(_fake_scene([f0, f1]))
+    assert r["corr_due"] == 1 and r["corr_errors"] == 1 and r["corr_broken"] == 1
+
+
+def test_loss_hazard_interval_covers_the_true_hazard():
+    from repro.experiments.kluge.items import loss_hazard
+
+    rng = np.random.default_rng(0)
+    h, covered, n_sets = 1 / 800, 0, 400
+    for _ in range(n_sets):
+        t = np.ceil(rng.exponential(1 / h, 20))
+        r = loss_hazard(t, np.ones(20, bool))
+        covered += r["hazard_ci_low"] <= h <= r["hazard_ci_high"]
+        assert r["mean_ci_low"] <= r["mean_cycles_to_loss"] <= r["mean_ci_high"]
+    assert 0.92 <= covered / n_sets <= 0.98
+    # the issue's numbers: 3 losses in 3141 cycles
+    r = loss_hazard([1047, 1047, 1047], [True, True, True])
+    assert round(r["mean_cycles_to_loss"]) == 1047
+    assert (round(r["mean_ci_low"]), round(r["mean_ci_high"], -1)) == (435, 5080)
+    # censored runs count their cycles; the interval then widens to 2k + 2 upper dof
+    c = loss_hazard([1047, 1047, 1047, 500], [True, True, True, False])
+    assert c["n_losses"] == 3 and c["exposure_cycles"] == 3641 and c["mean_ci_high"] > 5080

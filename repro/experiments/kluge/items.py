@@ -141,9 +141,7 @@ def t_f4_setup(cfg: KlugeConfig, n_seeds: int) -> dict:
             "end_dist_to_30_m10": float(np.hypot(end[0] - 30, end[1] + 10))}
 
 
-#: per-run columns of T-A2 kept for the spread tolerances
-A2_PER_RUN = ("followed", "median_guide_dist_m", "contact_events", "contact_events_robot_toward",
-              "contact_events_by_wheelchair", "reacquisitions", "reacquisitions_wrong")
+#: per-run counts of T-A2 whose totals are recorded
 A2_TOTALS = ("contact_events", "contact_events_people", "contact_events_guide",
              "contact_events_static", "contact_events_robot_toward",
              "contact_events_toward_rav_empty", "contact_events_toward_out_of_view",
@@ -151,6 +149,8 @@ A2_TOTALS = ("contact_events", "contact_events_people", "contact_events_guide",
              "contact_events_by_neither", "guide_losses", "reacquisitions",
              "reacquisitions_correct", "reacquisitions_wrong", "guide_given_up",
              "rav_empty_cycles")
+#: per-run columns of T-A2 kept for the spread tolerances
+A2_PER_RUN = ("followed", "median_guide_dist_m", "guide_on_true_frac", *A2_TOTALS)
 
 
 def t_a2(cfg: KlugeConfig, n_seeds: int) -> dict:
