@@ -154,11 +154,12 @@ DPI = 150  # every figure is saved at 150 dpi
 #   into something at most once in all.  Control: the same wheelchair without velocity
 #   obstacles.  The same runs with a crowd blind to the wheelchair are the deciding
 #   comparison.
-# * **T-F4** (result): ≥ 80 % of the pedestrians seen in ≥ 5 scans keep one track for ≥ 5
-#   consecutive scans, crossing and parallel paths both occur, and the static pillars' tracks
-#   drift (median > 5 cm); *partly* if ≥ 50 % are tracked.  Control: the greedy tracker's
-#   tracks of the same run.  **T-F4/setup** (configuration sanity check, n/a): the 247
-#   cycles and the end point near (30, -10) are our settings.
+# * **T-F4** (stated as a result): ≥ 80 % of the pedestrians seen in ≥ 5 scans keep one
+#   track for ≥ 5 consecutive scans, crossing and parallel paths both occur, and the static
+#   pillars' tracks drift (median > 5 cm); *partly* if ≥ 50 % are tracked.  Control: the
+#   greedy tracker's tracks of the same run.  The control passed it too, so the row is now a
+#   method check (its `rule_changed` note says so).  **T-F4/setup** (configuration sanity
+#   check, n/a): the 247 cycles and the end point near (30, -10) are our settings.
 # * **T-F3**: 20 guide runs, each until the guide's track is lost; losses taken as a
 #   memoryless process with a constant hazard per cycle.  *Reproduced* if the paper's 1/1073
 #   lies inside the 95 % interval of our hazard and at least half of our losses are
@@ -348,7 +349,8 @@ for m in ("flow", "greedy"):
     # errors per link due: each seed's errors over the mean number of links due
     check_spread(f"T-C1/corr_error_rate_{m}_3hz", s3.corr_errors / s3.corr_due.mean())
 for m in CFG.tc1_methods:
-    check_spread(f"T-C1/corr_errors_{m}_3hz", per_seed[(3.0, m)].corr_errors)
+    for hz, rate in (("3hz", 3.0), ("1hz", 1.0)):
+        check_spread(f"T-C1/corr_errors_{m}_{hz}", per_seed[(rate, m)].corr_errors)
 check_spread("T-C1/corr_due_3hz", per_seed[(3.0, "greedy")].corr_due)
 d_corr = np.array(tc1_res["d_corr_errors_3hz"])  # flow - greedy per seed
 check_spread("T-C1/seeds_flow_fewer_corr_3hz", d_corr < 0)  # as a share of the seeds
@@ -635,6 +637,8 @@ for pre in ("", "blind_"):
         check_spread(f"T-A2/{pre}{k}_total", per[k])
 check("T-A2/n_cycles_run", ta2["n_cycles_run"])
 check("T-A2/n_cycles_total", ta2["n_cycles_total"])
+check("T-A2/max_end_guide_dist_m", ta2["max_end_guide_dist_m"])  # of the seeded runs: exact
+check("T-A2/max_rav_empty_cycles_run", ta2["max_rav_empty_cycles_run"])
 record("T-A2", ta2)
 SUMMARY["T-A2 runs followed"] = ta2["runs_followed"]
 SUMMARY["T-A2 contacts (all)"] = ta2["contact_events_total"]
@@ -688,17 +692,13 @@ KP.station_gif(sc_f4, gif)
 tf4 = registry.compute("T-F4")  # KI.t_f4: coverage of the pedestrians in this run
 tf4_setup = registry.compute("T-F4/setup")  # its cycles and end point (our settings)
 print({k: round(v, 3) if isinstance(v, float) else v for k, v in tf4.items()
-       if not isinstance(v, list)})
+       if not isinstance(v, list)})  # greedy_*: greedy's tracks of the same run
 
 # %% [markdown]
-# The negative control of the row is the greedy tracker's tracks of the same scans (the
-# paper's predecessor): if it passes the rule too, the figure cannot tell the flow from it.
-
-# %%
-f4_control = registry.compute_control("T-F4")  # the same run, greedy's tracks
-record_control("T-F4", f4_control)
-print({k: f4_control[k] for k in ("pedestrians_tracked", "pedestrians_seen",
-                                  "tracked_crossing", "tracked_parallel", "person_tracks")})
+# The greedy tracker's tracks of the same scans (the paper's predecessor, `greedy_*` above)
+# meet the same criterion: the figure cannot tell the flow from it, so the row is a method
+# check (the tracker shows the figure's phenomena), not a result; T-C1 is where the two are
+# told apart.
 
 # %% [markdown]
 # The animation (every second cycle), `figures/T-F4_station.gif`:
@@ -717,6 +717,13 @@ check_spread("T-F4/pillar_drift_median_m", tf4["pillar_drift_m"])
 check("T-F4/person_tracks", tf4["person_tracks"])
 check("T-F4/pedestrians_seen", tf4["pedestrians_seen"])
 check("T-F4/pillar_tracks", tf4["pillar_tracks"])
+g_classes = np.array(tf4["greedy_pedestrian_classes"])  # greedy's tracks of the same run
+check("T-F4/greedy_pedestrians_seen", tf4["greedy_pedestrians_seen"])
+for name in ("frac_pedestrians_tracked", "pedestrians_tracked"):
+    check_spread(f"T-F4/greedy_{name}", g_classes != "untracked")
+for kind in ("crossing", "parallel"):
+    check_spread(f"T-F4/greedy_tracked_{kind}", g_classes == kind)
+check_spread("T-F4/greedy_pillar_drift_median_m", tf4["greedy_pillar_drift_m"])
 check("T-F4/cycles", tf4_setup["cycles"])
 check("T-F4/end_dist_to_30_m10", tf4_setup["end_dist_to_30_m10"])
 check("T-F4/setup/end_x", tf4_setup["end_x"])
@@ -771,7 +778,8 @@ med = KR.guide_replay(CFG, tf3["seeds"][k_med])  # the median run again, with it
 fig = KP.plot_tracks(med["scene"], title=f"parking place, median run: guide tracked "
                      f"{med['cycles_tracked']} cycles ({med['cause']})")
 savefig(fig, "T-F3_guide_trajectory", dpi=DPI)
-fig = KP.plot_loss_times(tf3, f3_control, paper_cycles=KI.PAPER_CYCLES)
+fig = KP.plot_loss_times(tf3, f3_control, paper_cycles=KI.PAPER_CYCLES,
+                         control_name="control (no turn to the guide)")
 savefig(fig, "T-F3_loss_times", dpi=DPI)
 print({k: v for k, v in tf3.items() if not isinstance(v, list)})
 
@@ -788,6 +796,7 @@ check_spread("T-F3/exposure_cycles", cycles)  # the total, as the mean per run
 check_spread("T-F3/frac_losses_occluded", causes[lost] == "occluded")
 check_spread("T-F3/frac_lost_other", ~np.isin(causes, ["occluded", "not lost"]))
 check_spread("T-F3/n_losses", lost)  # counts over the runs, as shares of the runs
+check_spread("T-F3/n_occluded", causes == "occluded")
 check_spread("T-F3/n_censored", ~lost)
 for c in KI.LOSS_CAUSES[1:]:
     check_spread(f"T-F3/n_{c.split()[0]}", causes == c)
@@ -918,38 +927,43 @@ SUMMARY["T-C3 shift wrong (flow, r=0.5)"] = tc3["shift_wrong_flow_tight_gate"]
 # ## Exercises
 #
 # Each one changes one setting of `K.KlugeConfig` and asks what happens to a number of this
-# chapter; run the item with `registry.compute(ID, config)` (or `python -m repro item ID
-# --set field=value`) to see.
+# chapter; run the item with `registry.compute(ID, config)` (`from dataclasses import
+# replace`), or `python -m repro item ID --set field=value`, to see.
 #
-# 1. **Scan rate.**  Compare the flow and greedy at 1 Hz only, with 20 seeds:
-#    `registry.compute("T-C1", replace(CFG, tc1_rates=(1.0,)), 40)` (the 1 Hz count is half
-#    the 3 Hz one).  Do the flow's fewer correspondence errors become a larger or a smaller
-#    share of greedy's?
-#
-# <details><summary>Answer</summary>
-#
-# Larger.  At 1 Hz a pedestrian moves about 1.2 m between scans and the local search radius
-# grows to 2.3 m, so several old objects compete for each new one; the sequential greedy
-# search gives an early object the nearest candidate even when that leaves a later object
-# with a wrong one, which the flow (most pairs, then least total distance) avoids.  At 15 Hz
-# the radius shrinks to 0.43 m, there is rarely a second candidate, and both rules make
-# almost no error: the flow's advantage is about ambiguity, which the displacement per scan
-# sets.
-#
-# </details>
-#
+# 1. **Scan rate.**  Before you look at the 1 Hz numbers of T-C1 above: when the laser
+#    scans three times more slowly, do greedy's correspondence errors per seed grow or
+#    shrink, and does the flow's saving grow in absolute terms, and as a share of greedy's
+#    errors?  Try more seeds with `registry.compute("T-C1", replace(CFG, tc1_rates=(1.0,)),
+#    40)` (the 1 Hz count is half the 3 Hz one).
+
+# %% tags=["remove-input"]
+say("<details><summary>Answer</summary>\n\nBoth grow.  At 1 Hz a pedestrian moves about 1.2 m "
+    "between scans and the local search radius grows to 2.3 m, so several old objects compete "
+    "for each new one: greedy makes {corr_errors_greedy_1hz:.1f} errors per seed at 1 Hz "
+    "against {corr_errors_greedy_3hz:.1f} at 3 Hz, and the flow saves "
+    "{corr_errors_greedy_1hz - corr_errors_flow_1hz:.1f} per seed instead of "
+    "{corr_errors_greedy_3hz - corr_errors_flow_3hz:.1f}.  As a share of greedy's errors the "
+    "saving stays about the same ({corr_error_reduction_1hz:.0%} at 1 Hz, "
+    "{corr_error_reduction_3hz:.0%} at 3 Hz).  At 3 Hz the globally greedy rule is as good as "
+    "the flow ({corr_errors_greedy_global_3hz:.1f} errors per seed); at 1 Hz it is not "
+    "({corr_errors_greedy_global_1hz:.1f}): when candidates crowd the search radius, taking "
+    "the closest pairs first is no longer enough, and the flow's global optimum pays.\n\n"
+    "</details>", "T-C1")
+
+# %% [markdown]
 # 2. **Passers-by.**  Put twelve passers-by on the parking place instead of six:
-#    `registry.compute("T-F3", replace(CFG, parking_people=12))` (20 runs, about a minute and
-#    a half).  What happens to the mean time to loss, and to the share of losses that are
-#    occlusions?
+#    `registry.compute("T-F3", replace(CFG, parking_people=12))` (20 runs, a few minutes).
+#    What happens to the median run, to the mean time to loss, and to the causes?
 #
 # <details><summary>Answer</summary>
 #
-# The mean time to loss falls, roughly in proportion to the number of people who can cross
-# the line of sight between the laser and the guide, and occlusions stay the main cause:
-# our hazard is set by the density of the invented parking place, which is why the row's
-# cause says the paper's one run cannot tell which side is off.  A run of 1073 cycles then
-# becomes an unusually long draw of ours.
+# The median run becomes much shorter and occlusion stays the cause of the losses, but the
+# mean time to loss falls far less than the doubling of the passers-by suggests: a few runs,
+# in which the passers-by happen to walk away from the guide's tour, last very long (one of
+# them reaches the safety cap), and they carry most of the tracked cycles.  The losses are
+# not quite memoryless: the constant hazard is a summary of a process whose rate depends on
+# where the passers-by are, which our invented parking place sets.  A single paper run says
+# nothing about that, which is why the row judges only whether it is a typical draw of ours.
 #
 # </details>
 #
@@ -960,12 +974,12 @@ SUMMARY["T-C3 shift wrong (flow, r=0.5)"] = tc3["shift_wrong_flow_tight_gate"]
 #
 # <details><summary>Answer</summary>
 #
-# The blocker is detected sooner (its current blocking passes 2 s before 4 s), and the
-# escalation to "give up" comes sooner.  Passers-by who cross at their own pace stay in the
-# supervised area for well under two seconds and are still not reported; what breaks first
-# is a person who lingers in front of the wheelchair, such as the walkers ahead of it when
-# it catches up.  The negative control above, with every threshold at zero, is the limit of
-# this change: every blocking passer-by becomes an obstruction.
+# Sooner: the counter of the current blocking now fires before the counter of entrances in
+# most runs, and the robot gives up about a quarter earlier.  The passers-by still raise no
+# false alarm: they cross the supervised area in well under two seconds, and the one person
+# standing in the robot's way is avoided, not blocking.  The negative control above, with
+# every threshold at zero, is the limit of this change: there every blocking passer-by is
+# an obstruction.
 #
 # </details>
 

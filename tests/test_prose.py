@@ -10,10 +10,18 @@ from repro.paths import REPO_RESULTS, ROOT
 from repro.rules import load_rules
 
 #: notebooks whose prose has been moved to rendered numbers (every paper notebook, in the end)
-CHECKED: tuple[str, ...] = ()
+CHECKED: tuple[str, ...] = ("T",)
 #: per paper, numbers of its configuration that its results also record (seed counts, grid
 #: spacings, thresholds): typing them is stating the set-up, not quoting a result
-CONFIG_NUMBERS: dict[str, set[str]] = {}
+CONFIG_NUMBERS: dict[str, set[str]] = {
+    # T: beam spacing 0.5 deg; split 0.3 m; p < 0.05, 90 % and 95 % of the rules; the 46 x 26 m
+    # station, 40 and 500 pedestrians, 15 Hz world steps, 1.2 m track width, 0.5 m CLEAR-MOT
+    # distance, 0.2 m arc offset; 150 objects of the dense solver; 0.7 / 1.5 m placement and 90
+    # cycles at scale; 0.45 / 0.35 m radii, 0.6 m/s guide, 0.8 1/s gain, 0.1 m/s approach;
+    # 1.5 x 1.2 m area, 0.3 m/s, 0.9 m blocker; the shift scene's 0.85 m spacing, 0.97 m radius
+    "T": {"0.5", "0.3", "0.05", "90", "95", "46", "26", "40", "15", "1.2", "0.2", "150", "500",
+          "0.7", "1.5", "0.45", "0.6", "0.8", "0.35", "0.1", "0.9", "0.85", "0.97"},
+}
 
 
 def markdown_cells(py: str) -> list[str]:

@@ -290,20 +290,21 @@ def plot_contacts(groups: dict):
     for x, total in enumerate(bottom):
         ax.text(x, total, f"{total:.0f}", ha="center", va="bottom")
     ax.set_ylabel("contacts in all runs")
-    ax.set_ylim(0, max(1.0, bottom.max()) * 1.18)
-    ax.set_title("T-A2: who moved into whom")
-    ax.legend(loc="upper left", framealpha=0.9)
+    ax.set_ylim(0, max(1.0, bottom.max()) * 1.6)
+    ax.set_title("T-A2: who moved into whom (the same seeds)")
+    ax.legend(loc="upper right", framealpha=0.9)
     fig.tight_layout()
     return fig
 
 
 @_styled
-def plot_loss_times(res: dict, control: dict | None = None, paper_cycles: int = 1073):
+def plot_loss_times(res: dict, control: dict | None = None, paper_cycles: int = 1073,
+                    control_name: str = "control"):
     """T-F3: the share of guide runs still tracking after t cycles (Kaplan-Meier, runs stopped
     at the cap are censored) against the constant-hazard fit exp(-h t) with its 95 % band, for
     ours and the control; the paper's one run marked."""
     fig, ax = plt.subplots(figsize=(6.8, 4.0))
-    for r, col, name in ((res, "C0", "ours"), (control, "C1", "control")):
+    for r, col, name in ((res, "C0", "ours"), (control, "C1", control_name)):
         if r is None:
             continue
         t = np.asarray(r["cycles_tracked"], dtype=float)

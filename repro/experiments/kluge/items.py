@@ -125,11 +125,17 @@ def scale_results(cfg: KlugeConfig) -> dict:
 def t_f4(cfg: KlugeConfig, n_seeds: int) -> dict:
     """T-F4: the station run's cycles, end point, person-sized tracks and the pedestrians'
     coverage (:func:`~repro.experiments.kluge.analysis.pedestrian_coverage`) by the tracks of
-    ``cfg.f4_method`` (the flow; greedy on the same scans is the control); one seeded run
+    ``cfg.f4_method``, and for the flow also greedy's tracks of the same scans (``greedy_*``,
+    the comparison that shows the figure does not tell the two apart); one seeded run
     (``n_seeds`` is not used)."""
     sc = station_run(cfg)
-    return {**t_f4_setup(cfg, n_seeds), "person_tracks": person_tracks(sc, cfg.f4_method),
-            **pedestrian_coverage(sc, cfg.f4_method)}
+    out = {**t_f4_setup(cfg, n_seeds), "person_tracks": person_tracks(sc, cfg.f4_method),
+           **pedestrian_coverage(sc, cfg.f4_method)}
+    if cfg.f4_method == "flow":
+        out.update({f"greedy_{k}": v for k, v in
+                    t_f4(replace(cfg, f4_method="greedy"), n_seeds).items()
+                    if k not in ("cycles", "end_x", "end_y", "end_dist_to_30_m10")})
+    return out
 
 
 def t_f4_setup(cfg: KlugeConfig, n_seeds: int) -> dict:
@@ -150,7 +156,8 @@ A2_TOTALS = ("contact_events", "contact_events_people", "contact_events_guide",
              "reacquisitions_correct", "reacquisitions_wrong", "guide_given_up",
              "rav_empty_cycles")
 #: per-run columns of T-A2 kept for the spread tolerances
-A2_PER_RUN = ("followed", "median_guide_dist_m", "guide_on_true_frac", *A2_TOTALS)
+A2_PER_RUN = ("followed", "median_guide_dist_m", "guide_on_true_frac", "end_guide_dist_m",
+              *A2_TOTALS)
 
 
 def t_a2(cfg: KlugeConfig, n_seeds: int) -> dict:
@@ -167,7 +174,9 @@ def t_a2(cfg: KlugeConfig, n_seeds: int) -> dict:
            "runs_with_contact": int((df.contact_events > 0).sum()),
            "contacts_per_run": df.contact_events.astype(int).tolist(),
            "min_clearance_m": float(df.min_clearance_m.min()),
-           "n_cycles_total": int(df.n_cycles.sum())}
+           "n_cycles_total": int(df.n_cycles.sum()),
+           "max_end_guide_dist_m": float(df.end_guide_dist_m.max()),
+           "max_rav_empty_cycles_run": int(df.rav_empty_cycles.max())}
     for k in A2_TOTALS:
         out[f"{k}_total"] = int(df[k].sum())
     out["per_run"] = {k: df[k].astype(float).tolist() for k in A2_PER_RUN}
@@ -311,7 +320,6 @@ ITEMS = (
     ),
     Item(
         "T-F4", compute=t_f4, config=KlugeConfig, n_seeds=1, seconds=3,
-        control=Control(config=lambda c: replace(c, f4_method="greedy")),
         figure="T-F4_station_tracks",
         caption="Kluge, Fig. 4: trajectories of objects tracked in the railway station of Ulm",
         animation="T-F4_station.gif",

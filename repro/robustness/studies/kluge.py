@@ -22,11 +22,10 @@ def _config():
 
 def _t_study() -> Study:
     return Study(
-        "T", ("T-F3", "T-F4", "T-A2", "T-C1"), _config,
+        "T", ("T-F3", "T-A2", "T-C1"), _config,
         # T-F3: the notebook's 20 runs (and its control) at our setting, kept in the record
         # for the notebook, which has no time for them; 2 runs at every other setting
         studied=(Studied("T-F3", 2, ignores=("scene.n_people",), ours_seeds=20, keep=True),
-                 Studied("T-F4", 1),
                  Studied("T-A2", 3),
                  Studied("T-C1", 6)),
         choices=(
@@ -43,7 +42,8 @@ def _t_study() -> Study:
                             "T-A2: 3 runs instead of 10, without the blind-crowd comparison; "
                             "T-F3: 20 guide runs at our setting (stored in 'results' for the "
                             "notebook, with its control in 'controls'), 2 at the others; "
-                            "T-F4: its one run (seed 0)"})
+                            "T-F4 is a method check since its control passed (no verdict to "
+                            "vary)"})
 
 
 STUDY = _t_study
