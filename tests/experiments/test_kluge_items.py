@@ -56,7 +56,7 @@ def test_repro_item_writes_what_the_item_function_computes(item, tmp_path, capsy
     assert f"{item}: " in out and "wrote" in out
     name = item.replace("/", "_") + ".json"
     cli = _results(tmp_path / "cli" / name)
-    KR.station_run.cache_clear()  # every shared run: recompute, do not reuse the CLI's runs
+    KR._station_run.cache_clear()  # every shared run: recompute, do not reuse the CLI's runs
     record(item, registry.compute(item, _config(sets), 2), directory=tmp_path / "fn")
     fn = _results(tmp_path / "fn" / name)
     for k in TIMES.get(item, ()):
