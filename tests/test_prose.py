@@ -10,10 +10,13 @@ from repro.paths import REPO_RESULTS, ROOT
 from repro.rules import load_rules
 
 #: notebooks whose prose has been moved to rendered numbers (every paper notebook, in the end)
-CHECKED: tuple[str, ...] = ("T",)
+CHECKED: tuple[str, ...] = ("K", "T")
 #: per paper, numbers of its configuration that its results also record (seed counts, grid
 #: spacings, thresholds): typing them is stating the set-up, not quoting a result
 CONFIG_NUMBERS: dict[str, set[str]] = {
+    # K: grid spacing 0.5 m (and its square), clearance 0.35 m, test step 0.4 m, Markov cell
+    # 0.1 m, K = 30 components, q up to 10, the h rule's 1%, the rules' 10% and 80%
+    "K": {"0.5", "0.25", "0.35", "0.4", "0.1", "30", "10", "1%", "10%", "80%"},
     # T: beam spacing 0.5 deg; split 0.3 m; p < 0.05, 90 % and 95 % of the rules; the 46 x 26 m
     # station, 40 and 500 pedestrians, 15 Hz world steps, 1.2 m track width, 0.5 m CLEAR-MOT
     # distance, 0.2 m arc offset; 150 objects of the dense solver; 0.7 / 1.5 m placement and 90

@@ -108,7 +108,8 @@ class Study:
     trials}`` and the setting's config and returns ``{item: results dict}`` as the notebook
     records it for each item of ``items``. ``ignores`` maps an item to the choices it does not
     read (in the ``studied`` form, :attr:`Studied.ignores`). ``serial``: every part runs in
-    one process (``main`` gives it a child process).
+    one process (``main`` gives it a child process). ``seed``: the seed of the random joint
+    settings in the ``studied`` form (with parts, the first part's root seed).
     """
 
     letter: str
@@ -122,7 +123,7 @@ class Study:
     notes: dict = field(default_factory=dict)
     studied: tuple[Studied, ...] = ()
     ignores: dict = field(default_factory=dict)
-    joint_seed: int | None = None  # seed of the joint draws (default: the first part's root)
+    seed: int = 0  # seeds the joint draws of a study in the studied form (parts: their root)
 
     def __post_init__(self):
         if bool(self.studied) == bool(self.parts):
@@ -178,8 +179,8 @@ def with_changes(config: Any, changes: dict) -> Any:
 
 def settings(study: Study, n_joint: int | None = None) -> list[dict]:
     """The settings of a study: ours, each other value of each choice alone, then ``n_joint``
-    random joint draws (seeded by ``joint_seed``, else by the first part's root seed, else 0;
-    repeats and ours are skipped)."""
+    random joint draws (seeded by the first part's root seed, or by ``seed`` for a study in
+    the studied form; repeats and ours are skipped)."""
     base = study.config()
     ours = {c.name: get_field(base, c.name) for c in study.choices}
     out = [{"kind": "ours", "changes": {}}]
@@ -188,8 +189,7 @@ def settings(study: Study, n_joint: int | None = None) -> list[dict]:
             raise ValueError(f"choice {c.name!r}: its values {c.values} do not include ours "
                              f"({ours[c.name]!r})")
         out += [{"kind": "one", "changes": {c.name: v}} for v in c.values if v != ours[c.name]]
-    rng = np.random.default_rng(study.joint_seed if study.joint_seed is not None
-                                else study.parts[0].root_seed if study.parts else 0)
+    rng = np.random.default_rng(study.parts[0].root_seed if study.parts else study.seed)
     seen = [s["changes"] for s in out]
     n = study.n_joint if n_joint is None else n_joint
     for _ in range(20 * n):

@@ -36,7 +36,7 @@ def _t_study() -> Study:
                    "nb 04, Reconstruction: object extraction", unit="m"),
             Choice("scene.gate_margin", (0.15, 0.3, 0.5),
                    "nb 04: the local-search radius's margin (our choice)", unit="m"),
-        ), n_joint=1, joint_seed=1,
+        ), n_joint=1, seed=1,
         notes={"deviation": "to fit the time budget, T-C1: the 3 Hz runs with 6 seeds "
                             "instead of 20, flow vs greedy (greedy_global is not in the rule); "
                             "T-A2: 3 runs instead of 10, without the blind-crowd comparison; "
