@@ -103,3 +103,11 @@ def test_tc1_seed_counts_follow_the_3hz_count():
 def test_unknown_tc1_rate_is_one_line(refuses):
     cfg = replace(K.KlugeConfig(), tc1_rates=(2.0,))
     refuses(lambda: KR.tc1_sweeps(cfg, 1), ValueError, "tc1_rates")
+
+
+def test_the_guide_item_runs_what_the_command_line_runs():
+    """T-F3's runs are ``repro run kluge --trial guide --seeds 20 --set max_cycles=10000``:
+    the trial's default config with the item's cap, root seed 0."""
+    cfg = K.KlugeConfig()
+    assert KR.guide_config(cfg) == replace(K.GuideConfig(), max_cycles=cfg.guide_max_cycles)
+    assert cfg.f3_root_seed == 0

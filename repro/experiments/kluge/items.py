@@ -313,7 +313,7 @@ NO_COUNTERS = ObstructionParams(max_entries=0, max_current=0.0, max_overall=0.0)
 
 ITEMS = (
     Item(
-        "T-F3", compute=t_f3, config=KlugeConfig, n_seeds=20, seconds=80,
+        "T-F3", compute=t_f3, config=KlugeConfig, n_seeds=20, seconds=85,
         control=Control(config=_no_guide_turn),
         figure="T-F3_guide_trajectory",
         caption="Kluge, Fig. 3: outdoor trajectory of a guide tracked for 1073 cycles",
@@ -332,7 +332,7 @@ ITEMS = (
         caption="Kluge, section 4: obstruction detection with counters and an escalating response",
     ),
     Item(
-        "T-A2", compute=t_a2, config=KlugeConfig, n_seeds=10, seconds=20,
+        "T-A2", compute=t_a2, config=KlugeConfig, n_seeds=10, seconds=40,
         control=Control(config=_no_velocity_obstacles),
         figure="T-A2_velocity_obstacles",
         caption="Kluge, section 4: motion coordination with a guide by velocity obstacles",

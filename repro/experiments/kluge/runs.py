@@ -224,8 +224,8 @@ def _cost_runs(cfg: KlugeConfig) -> dict:
 
 
 def median_run(cycles, items=None):
-    """The index (or the element of ``items``) of the run of median length: the lower middle
-    one for an even count, ties in their order."""
+    """The index (or the element of ``items``) of the run of median length: the upper of the
+    two middle ones for an even count, ties in their order."""
     order = np.argsort(np.asarray(cycles), kind="stable")
     k = int(order[len(order) // 2])
     return k if items is None else items[k]
