@@ -21,9 +21,10 @@ CONFIG_NUMBERS: dict[str, set[str]] = {
     # station, 40 and 500 pedestrians, 15 Hz world steps, 1.2 m track width, 0.5 m CLEAR-MOT
     # distance, 0.2 m arc offset; 150 objects of the dense solver; 0.7 / 1.5 m placement and 90
     # cycles at scale; 0.45 / 0.35 m radii, 0.6 m/s guide, 0.8 1/s gain, 0.1 m/s approach;
-    # 1.5 x 1.2 m area, 0.3 m/s, 0.9 m blocker; the shift scene's 0.85 m spacing, 0.97 m radius
-    "T": {"0.5", "0.3", "0.05", "90", "95", "46", "26", "40", "15", "1.2", "0.2", "150", "500",
-          "0.7", "1.5", "0.45", "0.6", "0.8", "0.35", "0.1", "0.9", "0.85", "0.97"},
+    # 1.5 x 1.2 m area, 0.3 m/s, 0.9 m blocker; the shift scene's 0.85 m spacing, 0.97 m radius;
+    # the rules' 80 %
+    "T": {"0.5", "0.3", "0.05", "80", "90", "95", "46", "26", "40", "15", "1.2", "0.2", "150",
+          "500", "0.7", "1.5", "0.45", "0.6", "0.8", "0.35", "0.1", "0.9", "0.85", "0.97"},
 }
 
 
