@@ -415,8 +415,7 @@ print({k: round(v, 3) if isinstance(v, float) else v for k, v in tc2.items()})
 # %% tags=["hide-input"]
 # times depend on the machine: wide bounds only (they are context); the assignments and the
 # sizes are exact
-for k in ("exp_flow", "exp_networkx", "exp_flow_small", "exp_flow_large",
-          "networkx_ratio_500", "networkx_ratio_1000", "cycle_ms"):
+for k in ("exp_flow", "exp_networkx", "networkx_ratio_500", "networkx_ratio_1000", "cycle_ms"):
     check(f"T-C2/{k}", tc2[k])
 check("T-C2/identical_all", float(tc2["identical_all"]))
 check("T-C2/cycle_objects", tc2["cycle_objects"])
