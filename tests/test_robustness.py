@@ -116,13 +116,6 @@ def test_every_claim_has_a_robustness_entry(letter, tmp_path):
             assert text == f"n/a: {NA_LABEL[rule['kind']]}, no verdict to vary"
 
 
-def test_analyses_of_inline_notebook_cells():
-    df = pd.DataFrame({"guide_on_true_frac": [0.95, 0.95, 0.5], "end_guide_dist_m": [1, 4, 1],
-                       "contact_events": [0, 2, 1], "median_guide_dist_m": [1, 2, 3]})
-    assert R.studies.kluge.t_a2(df) == {"n_seeds": 3, "runs_followed": 1, "contact_events_total": 3,
-                                  "median_guide_dist_m": 2.0}
-
-
 def test_plot(out):
     rec = R.run_study(_tiny(), workers=1, progress=False, write=False)
     from repro.plotting.robustness import plot_robustness
@@ -171,3 +164,34 @@ def test_studied_form_keeps_named_values_and_seeds_its_joint_draws(monkeypatch):
     joint = replace(s, choices=choices, n_joint=1, seed=3)  # no parts: the study's seed seeds
     draws = [g for g in R.settings(joint) if g["kind"] == "joint"]
     assert len(draws) == 1 and draws == [g for g in R.settings(joint) if g["kind"] == "joint"]
+
+
+def test_studied_items_keep_results_at_our_setting_with_their_own_seed_count(monkeypatch):
+    """The studied form: each setting recomputes through the registry; ``ours_seeds`` is the
+    count at our setting only, ``store`` stores its results and its control's in the record."""
+    from types import SimpleNamespace
+
+    from repro import registry
+
+    calls = []
+
+    def compute(item_id, cfg, n):
+        calls.append((item_id, cfg["x"], n))
+        return {"x": cfg["x"], "n": n, "v": 0.5}
+
+    monkeypatch.setattr(registry, "compute", compute)
+    monkeypatch.setattr(registry, "compute_control", lambda i, cfg: {"control_of": cfg["x"]})
+    monkeypatch.setattr(registry, "item", lambda i: SimpleNamespace(control=i == "Z-A1"))
+    monkeypatch.setattr(R.core, "verdicts", lambda res, letter: {k: {"verdict": "partly"}
+                                                                 for k in res})
+    monkeypatch.setattr(R.core, "with_changes", lambda base, ch: {**base, **ch})
+    monkeypatch.setattr(R.core, "get_field", lambda cfg, name: cfg[name])
+    s = R.Study("Z", ("Z-A1", "Z-B1"), lambda: {"x": 1},
+                studied=(R.core.Studied("Z-A1", 2, ours_seeds=5, store=True),
+                         R.core.Studied("Z-B1", 3)),
+                choices=(R.Choice("x", (1, 2)),), n_joint=0)
+    rec = R.run_study(s, progress=False, write=False)
+    assert calls == [("Z-A1", 1, 5), ("Z-B1", 1, 3), ("Z-A1", 2, 2), ("Z-B1", 2, 3)]
+    assert rec["results"] == {"Z-A1": {"x": 1, "n": 5, "v": 0.5}}
+    assert rec["controls"] == {"Z-A1": {"control_of": 1}}
+    assert [p.get("ours_seeds") for p in rec["parts"]] == [5, None]

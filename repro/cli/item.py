@@ -87,11 +87,15 @@ def _item(args) -> int:
         try:
             row = render_row(it.id, rule, [out, *results_search_path()])
         except ClaimRuleError as exc:
-            raise CLIError(str(exc)) from None
-        print(f"{row['item']}: {row['verdict']} - {row['claim']}")
-        for c in ("paper", "ours", "criterion", "control", "cause"):
-            if row[c]:
-                print(f"  {c}: {row[c]}")
+            # a short run (few seeds, a low cap) may leave a name the rule reads undefined,
+            # e.g. no loss at all: the results are written, the rule just cannot judge them
+            row = None
+            print(f"{it.id}: no verdict for these settings ({exc})")
+        if row is not None:
+            print(f"{row['item']}: {row['verdict']} - {row['claim']}")
+            for c in ("paper", "ours", "criterion", "control", "cause"):
+                if row[c]:
+                    print(f"  {c}: {row[c]}")
     print(f"{it.id}: {seconds:.1f} s; wrote {', '.join(str(p) for p in wrote)}")
     return 0
 
