@@ -52,10 +52,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from repro import registry
 from repro.bench import table as bench_table
 from repro.benchmarks import humanoid as bench_humanoid
 from repro.claims import render_rows, write_claims  # rows from rules + results, via update_claims
 from repro.experiments import humanoid as H
+from repro.experiments.humanoid import items_perception as H1
+from repro.experiments.humanoid import items_walking as H2
 from repro.humanoid.directions import promising_directions, walking_plane
 from repro.humanoid.evaluate import SIDES
 from repro.humanoid.localization import LOST_MIN_POINTS, PIXEL_SIGMA, observe
@@ -147,7 +150,8 @@ print(f"scenario 1: {len(pts1)} map points, scenario 2: {len(pts2)}; visible fro
 
 # %%
 n_pnp = scaled(100)
-pnp = H.pnp_noise_sweep(cfg, n_pnp, root_seed=0)
+m1 = registry.compute("H-M1", cfg)
+pnp = H1.pnp_sweep(cfg, n_pnp)  # the same draws (memoised), for the table and the figure
 summary_pnp = pnp.groupby("sigma_px")[["pos_err_m", "head_err_deg", "height_err_m",
                                        "n_inliers", "lost"]].median()
 print(f"lost threshold: {LOST_MIN_POINTS} points; pixel noise in the experiments: "
@@ -158,13 +162,6 @@ savefig(fig, "H-M1_pnp_errors", dpi=80)
 plt.show()
 
 # %% tags=["hide-input"]
-m1 = {"pos_err_noisefree_m": float(pnp.loc[pnp.sigma_px == 0, "pos_err_m"].max()),
-      "median_pos_err_1px_m": float(summary_pnp.loc[1.0, "pos_err_m"]),
-      "median_head_err_1px_deg": float(summary_pnp.loc[1.0, "head_err_deg"]),
-      "median_pos_err_4px_m": float(summary_pnp.loc[4.0, "pos_err_m"]),
-      "lost_fraction_4px": float(pnp.loc[pnp.sigma_px == 4, "lost"].mean()),
-      "n_visible_start": int(pnp["n_visible"].iloc[0]), "n_trials": n_pnp,
-      "sigma_px": PIXEL_SIGMA, "min_points": LOST_MIN_POINTS}
 check("H-M1/pos_err_noisefree_m", m1["pos_err_noisefree_m"])
 check_spread("H-M1/median_pos_err_1px_m", pnp.loc[pnp.sigma_px == 1, "pos_err_m"])
 check_spread("H-M1/median_pos_err_4px_m", pnp.loc[pnp.sigma_px == 4, "pos_err_m"])
@@ -291,6 +288,7 @@ print("directions_by_hand == promising_directions (to 1e-12 rad)")
 # if one of the two holds.
 
 # %%
+f2 = registry.compute("H-F2", cfg)
 dirs = H.directions_in_scenarios(cfg)
 print(dirs.round(1).to_string(index=False))
 panels = []
@@ -304,16 +302,6 @@ savefig(fig, "H-F2_directions", dpi=80)
 plt.show()
 
 # %% tags=["hide-input"]
-f2 = {}
-for sit in ("start", "walked"):
-    for sc in (1, 2):
-        row = dirs[(dirs.situation == sit) & (dirs.scenario == sc)].iloc[0]
-        for k in ("l", "m", "r"):
-            f2[f"s{sc}_{sit}_{k}"] = float(row[f"theta_{k}_deg"])
-s1 = dirs[dirs.scenario == 1]
-f2["clusters_hit"] = int(s1["l_in_left"].sum() + s1["r_in_right"].sum())
-f2["right_shift"] = int(sum(f2[f"s2_{s}_m"] < f2[f"s1_{s}_m"] and f2[f"s2_{s}_r"] < f2[f"s1_{s}_r"]
-                            for s in ("start", "walked")))
 print(f2)
 for key in ("s1_start_l", "s1_start_m", "s1_start_r", "s2_start_m", "s2_start_r"):
     check(f"H-F2/{key}", f2[key])
@@ -401,8 +389,8 @@ record("H-F2", f2)
 # partly if the first or the other two hold.
 
 # %%
+f3 = registry.compute("H-F3", cfg)
 app, cloud, app_views = H.approach(cfg)
-f3 = H.approach_summary(app)
 obj_poses = np.column_stack([np.full(len(app), cloud[:, 0].mean()),
                              cloud[:, 1].mean() - app["distance_m"], np.full(len(app), 0)])
 fig = HP.plot_weights(app, f3, cloud, app_views, obj_poses, cam.image_size, cam.eye_height)
@@ -479,19 +467,7 @@ print("single printed inputs that, changed alone, would make scenario 2 follow:"
 # for reading and the reproduction-table row is rendered from the recorded values.
 
 # %% tags=["hide-input"]
-tr = {f"t1_s{r.scenario}_{r.direction[0]}": float(r.f_recomputed) for r in t1.itertuples()}
-bad = t1[~t1["follows_within_rounding"]]
-tr.update({
-    "n_recomputed": len(t1), "n_follow": int(t1["follows_within_rounding"].sum()),
-    "n_follow_rounded": int(t1["follows_rounded"].sum()),
-    "not_following": "; ".join(f"S{r.scenario} {r.direction} printed {r.f_printed:.2f}, "
-                               f"recomputed {r.f_recomputed:.3f} (range {r.f_min:.3f}-"
-                               f"{r.f_max:.3f})" for r in bad.itertuples()),
-    "winners_same": bool((t1["winner_printed"] == t1["winner_recomputed"]).all()),
-    "t1_s1_winner": t1[t1.scenario == 1]["winner_recomputed"].iloc[0],
-    "t1_s2_winner": t1[t1.scenario == 2]["winner_recomputed"].iloc[0],
-    "n_single_entry_fixes_s2": len(H.single_entry_fixes(2, cfg.weights)),
-})
+tr = registry.compute("H-T1", cfg)
 for key in ("t1_s1_l", "t1_s1_m", "t1_s1_r", "t1_s2_l", "t1_s2_m", "t1_s2_r"):
     check(f"H-T1/{key}", tr[key])
 check("H-T1/n_follow", tr["n_follow"])
@@ -523,12 +499,7 @@ savefig(fig, "H-T1_goodness", dpi=80)
 plt.show()
 
 # %% tags=["hide-input"]
-t1s = {"s1_best": SIDES[evals[1].best], "s2_best": SIDES[evals[2].best]}
-for sc, ev in evals.items():
-    for k, side in enumerate(SIDES):
-        for j, crit in enumerate("edp"):
-            t1s[f"s{sc}_{crit}_{side[0]}"] = float(ev.C[k, j])
-        t1s[f"s{sc}_f_{side[0]}"] = float(ev.f[k])
+t1s = registry.compute("H-T1-sim", cfg)
 for key in ("s1_f_l", "s1_f_m", "s1_f_r", "s2_f_l", "s2_f_m", "s2_f_r"):
     check(f"H-T1-sim/{key}", t1s[key])
 record("H-T1-sim", t1s)
@@ -556,9 +527,7 @@ fig = HP.plot_predicted_views({f"scenario {sc}": ev for sc, ev in evals.items()}
                               cam.image_size)
 savefig(fig, "H-F4_predicted_views", dpi=80)
 plt.show()
-d_all = np.concatenate([ev.C[:, 1] for ev in evals.values()])
-f4 = {"n_views": int(np.isfinite(d_all).sum()), "n_views_d_gt1": int((d_all > 1).sum()),
-      "d_min": float(np.nanmin(d_all)), "d_max": float(np.nanmax(d_all))}
+f4 = registry.compute("H-F4", cfg)
 print(f4)
 
 # %% tags=["hide-input"]
@@ -607,7 +576,6 @@ print(bench_table(bench_rows))
 # %%
 from repro.experiments.humanoid import walking as HW
 from repro.humanoid.cart_table import PRINTED_A33, CartTable
-from repro.runner import run_trials
 
 wpg = HW.WalkConfig().wpg
 ct = CartTable(wpg.T, wpg.h)
@@ -651,22 +619,13 @@ print(f"printed A[2,2]: {PRINTED_A33}; used: {ct.A[2, 2]:g}")
 # tolerance) and the preview ZMP settles on the reference within 1 mm.
 
 # %%
+wcfg = HW.WalkConfig()
+wpg_res = registry.compute("H-WPG", wcfg)
 demo = HW.wpg_demo(n_samples=48, v=(0.1, 0.0), yaw_rate=0.0)
 prev = HW.preview_demo()
 fig = HP.plot_wpg(demo, prev)
 savefig(fig, "H-WPG_zmp_com", dpi=80)
 plt.show()
-err = np.abs(np.concatenate([prev["x"]["zmp"] - prev["ref"][:, 0],
-                             prev["y"]["zmp"] - prev["ref"][:, 1]]))
-settled = int(0.5 / prev["T"])
-wpg_res = {"min_zmp_margin_m": float(demo["margins"].min()), "n_qps": len(demo["margins"]),
-           "N": wpg.N, "T": wpg.T, "n_steps": len(demo["footprints"]) - 2,
-           "walk_m": float(demo["com"][-1, 0] - demo["com"][0, 0]), "v_ref": 0.1,
-           "preview_max_err_m": float(err.max()),
-           "preview_settled_err_m": float(max(
-               np.abs(prev["x"]["zmp"] - prev["ref"][:, 0])[-settled:].max(),
-               np.abs(prev["y"]["zmp"] - prev["ref"][:, 1])[-settled:].max())),
-           "a33": float(ct.A[2, 2])}
 print({k: (round(v, 5) if isinstance(v, float) else v) for k, v in wpg_res.items()})
 
 # %% tags=["hide-input"]
@@ -720,9 +679,9 @@ record("H-WPG", wpg_res)
 
 # %%
 f1_cfg = HW.walk_config()
-n_f1 = 8 * scaled(3)
-df_f1 = run_trials(HW.open_loop_trial, f1_cfg, n_seeds=n_f1, root_seed=1)
-f1 = HW.summarise_f1(df_f1)
+n_f1 = scaled(24)
+f1 = registry.compute("H-F1", f1_cfg)
+df_f1 = H2.f1_walks(f1_cfg, n_f1)  # the same walks (memoised), for the figure and the checks
 print({k: (round(v, 3) if isinstance(v, float) else v) for k, v in f1.items()})
 
 # %%
@@ -773,13 +732,8 @@ record("H-F1", f1)
 # each.
 
 # %%
-seed_f7 = int(np.random.SeedSequence(2).spawn(1)[0].generate_state(1)[0])
-keys_f7 = [(task, ctl, init) for ctl in ("persistent", "centroid")
-           for task in ("reach", "circle") for init in ("left", "right")]
-runs_f7, pts_all = {}, H.room().map_points
-for key in keys_f7:
-    cfg_k = HW.walk_config(task=key[0], controller=key[1], init=key[2])
-    runs_f7[key] = HW.closed_loop_example(cfg_k, seed_f7)[0]
+f7 = registry.compute("H-F7", wcfg)
+runs_f7, pts_all = H2.f7_runs(wcfg), H.room().map_points
 fig = HP.plot_fig7(runs_f7, pts_all, {"reach": HW.REACH_TARGET,
                                        "circle": (HW.CIRCLE["centre"], HW.CIRCLE["radius"])},
                    pts_all[:, :2].mean(axis=0))
@@ -787,17 +741,6 @@ savefig(fig, "H-F7_trajectories", dpi=80)
 plt.show()
 
 # %%
-cp = HW.WalkConfig().control
-ok = {k: r.outcome in ("reached", "completed") for k, r in runs_f7.items()}
-f7 = {"pers_success": sum(v for k, v in ok.items() if k[1] == "persistent"),
-      "cent_lost": sum(r.outcome == "lost" for k, r in runs_f7.items() if k[1] == "centroid"),
-      "pers_outcomes": ", ".join(f"{k[0]} {k[2]} {r.outcome}" for k, r in runs_f7.items()
-                                 if k[1] == "persistent"),
-      "cent_outcomes": ", ".join(f"{k[0]} {k[2]} {r.outcome}" for k, r in runs_f7.items()
-                                 if k[1] == "centroid"),
-      "target": str(HW.REACH_TARGET), "circle_centre": str(HW.CIRCLE["centre"]),
-      "circle_radius": HW.CIRCLE["radius"], "lam": cp.lam, "lam_theta": cp.lam_theta,
-      "v_max": cp.v_max, "circle_max_time": HW.CIRCLE_MAX_TIME, "seed": seed_f7}
 f7
 
 # %% tags=["hide-input"]
@@ -818,29 +761,11 @@ record("H-F7", f7)
 
 # %%
 n_c1 = scaled(20)
-frames = []
-for task in ("reach", "circle"):
-    for ctl in ("persistent", "centroid"):
-        d = run_trials(HW.closed_loop_trial,
-                       HW.walk_config(task=task, controller=ctl, init="alternate"),
-                       n_seeds=n_c1, root_seed=3)
-        frames.append(d.assign(task=task, controller=ctl))
-df_c1 = pd.concat(frames, ignore_index=True)
+c1 = registry.compute("H-C1", wcfg)
+df_c1 = H2.c1_runs(wcfg, n_c1)  # the same runs (memoised), for the checks
 df_c1.groupby(["task", "controller"])[["success", "lost"]].mean()
 
 # %% tags=["hide-input"]
-g = df_c1.groupby(["task", "controller"])
-c1 = {"n_seeds": n_c1,
-      "pers_reach": float(g["success"].mean()["reach", "persistent"]),
-      "pers_circle": float(g["success"].mean()["circle", "persistent"]),
-      "pers_lost_reach": float(g["lost"].mean()["reach", "persistent"]),
-      "pers_lost_circle": float(g["lost"].mean()["circle", "persistent"]),
-      "cent_lost_reach": float(g["lost"].mean()["reach", "centroid"]),
-      "cent_lost_circle": float(g["lost"].mean()["circle", "centroid"]),
-      "cent_lost_dist_m": float(df_c1[(df_c1["controller"] == "centroid") & df_c1["lost"]]
-                                ["net_m"].median()),
-      "pers_switch_frac": float(df_c1[(df_c1["controller"] == "persistent") & df_c1["lost"]]
-                                ["switch_before_loss"].mean())}
 check("H-C1/n_seeds", c1["n_seeds"])
 for (task, ctl), d in df_c1.groupby(["task", "controller"]):
     pre = "pers" if ctl == "persistent" else "cent"

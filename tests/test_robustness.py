@@ -19,9 +19,10 @@ def out(tmp_path, monkeypatch):
 
 
 def _tiny():
-    """H's study with its open-loop walks (H-F1) only, one choice with two values."""
-    s = R.STUDIES["H"]()
-    return replace(s, items=("H-F1",), parts=(replace(s.parts[0], n_seeds=2),),
+    """A study of H's open-loop walks (H-F1) only, in the parts form, one choice with two
+    values."""
+    return R.Study("H", ("H-F1",), HW.walk_config,
+                   parts=(R.Part("open_loop", 2, 1, trial=HW.open_loop_trial),),
                    summarise=lambda data, cfg: {"H-F1": HW.summarise_f1(data["open_loop"])},
                    choices=(R.Choice("slippage.mu_side", (-0.003, -0.03)),), n_joint=0)
 

@@ -114,6 +114,7 @@ class Study:
     notes: dict = field(default_factory=dict)
     studied: tuple[Studied, ...] = ()
     ignores: dict = field(default_factory=dict)
+    joint_seed: int | None = None  # seeds the joint draws (default: the first part's root seed)
 
     def __post_init__(self):
         if bool(self.studied) == bool(self.parts):
@@ -169,7 +170,8 @@ def with_changes(config: Any, changes: dict) -> Any:
 
 def settings(study: Study, n_joint: int | None = None) -> list[dict]:
     """The settings of a study: ours, each other value of each choice alone, then ``n_joint``
-    random joint draws (seeded by the first part's root seed; repeats and ours are skipped)."""
+    random joint draws (seeded by ``joint_seed``, else the first part's root seed, else 0;
+    repeats and ours are skipped)."""
     base = study.config()
     ours = {c.name: get_field(base, c.name) for c in study.choices}
     out = [{"kind": "ours", "changes": {}}]
@@ -178,7 +180,9 @@ def settings(study: Study, n_joint: int | None = None) -> list[dict]:
             raise ValueError(f"choice {c.name!r}: its values {c.values} do not include ours "
                              f"({ours[c.name]!r})")
         out += [{"kind": "one", "changes": {c.name: v}} for v in c.values if v != ours[c.name]]
-    rng = np.random.default_rng(study.parts[0].root_seed)
+    seed = study.joint_seed if study.joint_seed is not None else (
+        study.parts[0].root_seed if study.parts else 0)
+    rng = np.random.default_rng(seed)
     seen = [s["changes"] for s in out]
     n = study.n_joint if n_joint is None else n_joint
     for _ in range(20 * n):

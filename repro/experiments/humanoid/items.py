@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+from repro.experiments.humanoid import items_perception as P1
+from repro.experiments.humanoid import items_walking as P2
+from repro.experiments.humanoid.perception import HumanoidConfig
+from repro.experiments.humanoid.walking import WalkConfig
 from repro.registry import Item, Paper
 
 PAPER = Paper(
@@ -17,40 +21,40 @@ PAPER = Paper(
 
 ITEMS = (
     Item(
-        "H-T1",
+        "H-T1", compute=P1.h_t1, config=HumanoidConfig, n_seeds=1, seconds=1,
         figure="H-T1_goodness",
         caption=("humanoid, Table 1: eccentricity, dispersion, population and goodness of three "
                  "views"),
     ),
-    Item("H-T1-sim"),
+    Item("H-T1-sim", compute=P1.h_t1_sim, config=HumanoidConfig, n_seeds=1, seconds=1),
     Item(
-        "H-F1",
+        "H-F1", compute=P2.h_f1, config=WalkConfig, n_seeds=24, seconds=10,
         figure="H-F1_open_loop_walks",
         caption="humanoid, Fig. 1: open-loop straight walks with foot slippage lose localization",
     ),
     Item(
-        "H-F2",
+        "H-F2", compute=P1.h_f2, config=HumanoidConfig, n_seeds=1, seconds=1,
         figure="H-F2_directions",
         caption="humanoid, Fig. 2: promising directions in two scenarios",
     ),
     Item(
-        "H-F3",
+        "H-F3", compute=P1.h_f3, config=HumanoidConfig, n_seeds=1, seconds=1,
         figure="H-F3_weights",
         caption=("humanoid, Fig. 3: choosing the weights, criteria against the distance to a point"
                  " cloud"),
     ),
     Item(
-        "H-F4",
+        "H-F4", compute=P1.h_f4, config=HumanoidConfig, n_seeds=1, seconds=1,
         figure="H-F4_predicted_views",
         caption="humanoid, Fig. 4: predicted views with eccentricity line and dispersion ellipse",
     ),
     Item(
-        "H-F7",
+        "H-F7", compute=P2.h_f7, config=WalkConfig, n_seeds=1, seconds=10,
         figure="H-F7_trajectories",
         caption=("humanoid, Fig. 7: target reaching and circle tracking, persistent vs centroid "
                  "controller"),
     ),
-    Item("H-M1"),
-    Item("H-C1"),
-    Item("H-WPG"),
+    Item("H-M1", compute=P1.h_m1, config=HumanoidConfig, n_seeds=100, seconds=2),
+    Item("H-C1", compute=P2.h_c1, config=WalkConfig, n_seeds=20, seconds=60),
+    Item("H-WPG", compute=P2.h_wpg, config=WalkConfig, n_seeds=1, seconds=2),
 )
