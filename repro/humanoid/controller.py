@@ -14,7 +14,15 @@ and, while it is not lost and the target is not reached (line 2):
   i.e. the yaw rate ``omega = -lambda_theta theta_d``, clipped to ``omega_max``.
 
 The **centroid** controller (sec. 7) is the same loop with the direction replaced by the
-bearing of the centroid of the map points projected on the floor.
+bearing of the centroid of the map points projected on the floor; the **target** controller
+(a negative control that ignores the points) by the bearing of the current target.
+
+Open details of line 9 (options of :class:`ControlParams`, the printed rule by default):
+``commitment`` keeps the candidate nearest the previous heading unless the winner's goodness
+exceeds its goodness by that fraction of it (0: ``max(f_l, f_m, f_r)`` at every step, as
+printed);
+``iso_hold`` keeps the previous heading while the eigenvalue ratio of eq 1 is at least that
+value (1: never, as printed); ``weights`` are eq 7's.
 
 Both controllers act only on what the robot estimates; the true pose is logged for the plots.
 Between steps the reference velocity and yaw rate are held (the WPG runs at its period T).
@@ -29,12 +37,13 @@ import numpy as np
 
 from repro.geometry import wrap_angle
 from repro.humanoid.camera import HumanoidCamera
+from repro.humanoid.criteria import WEIGHTS
 from repro.humanoid.evaluate import evaluate_pose
 from repro.humanoid.localization import LOST_MIN_POINTS, PIXEL_SIGMA, localize
 from repro.humanoid.qp import WPGParams, rot
 from repro.humanoid.walk import Slippage, Walker, compose, inverse
 
-CONTROLLERS = ("persistent", "centroid", "open-loop")
+CONTROLLERS = ("persistent", "centroid", "target", "open-loop")
 
 
 @dataclass(frozen=True)
@@ -49,6 +58,10 @@ class ControlParams:
     reach_tol : the target counts as reached within this distance (m).
     max_time : simulated time limit (s).
     sigma_px, min_points : pixel noise and the lost threshold (part 1).
+    commitment : keep the direction nearest the previous heading unless the best goodness
+        exceeds its goodness by this fraction (0: the printed rule).
+    iso_hold : keep the previous heading while lambda_2 / lambda_1 of eq 1 >= this (1: never).
+    weights : (w_e, w_d, w_p) of eq 7.
     """
 
     lam: float = 2.0
@@ -60,12 +73,19 @@ class ControlParams:
     max_time: float = 150.0
     sigma_px: float = PIXEL_SIGMA
     min_points: int = LOST_MIN_POINTS
+    commitment: float = 0.0
+    iso_hold: float = 1.0
+    weights: tuple = WEIGHTS
 
     def __post_init__(self):
         for name in ("lam", "v_max", "lam_theta", "omega_max", "horizon_time", "reach_tol",
                      "max_time"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name}: must be > 0, got {getattr(self, name)!r}")
+        if not self.commitment >= 0:
+            raise ValueError(f"commitment: must be >= 0, got {self.commitment!r}")
+        if not 0 < self.iso_hold <= 1:
+            raise ValueError(f"iso_hold: must be in (0, 1], got {self.iso_hold!r}")
 
 
 def reference_velocity(est_xy, target, cp: ControlParams) -> np.ndarray:
@@ -81,10 +101,29 @@ def yaw_rate(desired_heading: float, est_heading: float, cp: ControlParams) -> f
     return float(np.clip(-cp.lam_theta * theta_d, -cp.omega_max, cp.omega_max))
 
 
-def persistent_heading(points, est_pose, camera: HumanoidCamera, horizon: float):
+def persistent_heading(points, est_pose, camera: HumanoidCamera, horizon: float,
+                       weights=WEIGHTS):
     """Lines 5-8: the world heading of the best promising direction (and the evaluation)."""
-    ev = evaluate_pose(points, est_pose, camera, horizon)
+    ev = evaluate_pose(points, est_pose, camera, horizon, weights)
     return ev.best_heading, ev
+
+
+def committed_heading(ev, previous: float | None, cp: ControlParams) -> tuple[float, int]:
+    """Line 9's choice with the open details of :class:`ControlParams` applied: the heading
+    and the index (l, m, r) of the direction taken, -1 when ``iso_hold`` kept ``previous``."""
+    if previous is None:
+        return ev.best_heading, int(ev.best)
+    lam = ev.directions.eigenvalues
+    if cp.iso_hold < 1 and lam[0] > 0 and lam[1] / lam[0] >= cp.iso_hold:
+        return previous, -1
+    if cp.commitment > 0:
+        ok = np.isfinite(ev.headings)
+        gap = np.where(ok, np.abs(wrap_angle(np.where(ok, ev.headings, 0.0) - previous)),
+                       np.inf)
+        cur = int(np.argmin(gap))
+        if not ev.f[ev.best] > ev.f[cur] + cp.commitment * abs(ev.f[cur]):
+            return float(ev.headings[cur]), cur
+    return ev.best_heading, int(ev.best)
 
 
 def centroid_heading(points, est_pose) -> float:
@@ -159,6 +198,7 @@ def run(task: Task, controller: str, world, points, start_pose, camera: Humanoid
     v_odo, omega = np.zeros(2), 0.0
     outcome, reason = "timeout", ""
     progress, prev_angle = 0.0, None
+    chosen = None
     landed = True
     while walker.t < cp.max_time:
         if landed:
@@ -201,8 +241,14 @@ def run(task: Task, controller: str, world, points, start_pose, camera: Humanoid
                 v_world = reference_velocity(est[:2], target, cp)
                 horizon = float(np.hypot(*v_world)) * cp.horizon_time
                 if controller == "persistent":
-                    heading, ev = persistent_heading(points, est, camera, horizon)
-                    rec["best"] = int(ev.best)
+                    _, ev = persistent_heading(points, est, camera, horizon, cp.weights)
+                    heading, taken = committed_heading(ev, chosen, cp)
+                    chosen = heading
+                    lam = ev.directions.eigenvalues
+                    rec.update(best=int(ev.best), taken=taken,
+                               eig_ratio=float(lam[1] / lam[0]) if lam[0] > 0 else 1.0)
+                elif controller == "target":
+                    heading = float(np.arctan2(target[1] - est[1], target[0] - est[0]))
                 else:
                     heading = centroid_heading(points, est)
                 omega = yaw_rate(heading, est[2], cp)

@@ -62,11 +62,13 @@ class Studied:
     """An item a study recomputes through its registry function
     (:func:`repro.registry.compute`) with ``n_seeds`` seeds; ``ignores``: the choices its
     computation does not read (a setting that changes only those is not an effective test of
-    the claim: it is counted apart and not re-run)."""
+    the claim: it is counted apart and not re-run); ``keep``: names of its results dict stored
+    with each setting's verdict (``"values"``), for a figure of the numbers per setting."""
 
     id: str
     n_seeds: int
     ignores: tuple[str, ...] = ()
+    keep: tuple[str, ...] = ()  # result values stored with each setting's verdict (for plots)
 
 
 @dataclass(frozen=True)
@@ -291,6 +293,8 @@ def run_study(study: Study, scale: float | None = None, n_joint: int | None = No
                 part_seconds[it.id] += time.perf_counter() - tp
                 v.update(verdicts({it.id: res}, study.letter))
                 v[it.id]["effective"] = True
+                if it.keep:
+                    v[it.id]["values"] = {k: plain(res[k]) for k in it.keep}
         else:
             data = {}
             for p in study.parts:
@@ -304,7 +308,8 @@ def run_study(study: Study, scale: float | None = None, n_joint: int | None = No
             for item in v:
                 v[item]["effective"] = study.effective(item, s["changes"])
         if s["kind"] == "ours":
-            ours_v = {i: {"verdict": x["verdict"]} for i, x in v.items()}
+            ours_v = {i: {k: x[k] for k in ("verdict", "values") if k in x}
+                      for i, x in v.items()}
         rows.append({"kind": s["kind"], "changes": {a: plain(b) for a, b in s["changes"].items()},
                      "shown": {a: _choice(study, a).show(b) for a, b in s["changes"].items()},
                      "verdicts": v, "seconds": round(time.perf_counter() - t, 1)})

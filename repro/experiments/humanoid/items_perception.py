@@ -8,10 +8,13 @@ notebook's second call returns the same trials without running them again.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from repro import registry
 from repro.experiments.humanoid.perception import (
+    S2_BOXES,
     HumanoidConfig,
     approach,
     approach_summary,
@@ -21,7 +24,15 @@ from repro.experiments.humanoid.perception import (
     recompute_table1,
     single_entry_fixes,
 )
+from repro.humanoid.criteria import goodness
 from repro.humanoid.evaluate import SIDES
+
+#: Table 1's dispersion ranking per scenario, largest first (S1: 2.67, 1.71, 0.84; S2: 2.93,
+#: 2.69, 1.44), the paper's data used only for comparison
+PAPER_D_RANK = {1: "mlr", 2: "rlm"}
+#: H-T1-sim's deciding experiment: synthetic-view horizons (m) tried with each S2_BOXES
+HORIZONS = (0.5, 1.0, 2.0)
+NO_ECCENTRICITY = (0.0, 0.4, 0.1)
 
 __all__ = ["pnp_sweep", "h_m1", "h_f2", "h_f3", "h_t1", "h_t1_sim", "h_f4"]
 
@@ -50,25 +61,40 @@ def h_m1(cfg: HumanoidConfig, n_seeds: int) -> dict:
 
 
 def h_f2(cfg: HumanoidConfig, n_seeds: int = 1) -> dict:
-    """H-F2: the three directions (deg) per scenario and situation, and the cluster tests."""
+    """H-F2: the three directions (deg from the camera's x axis, 90 = ahead along the y axis)
+    per scenario and situation; ``s1_left``: scenario-1 directions left of the y axis (of 6);
+    ``right_shift``: situations where scenario 2 turns theta_m and theta_r right;
+    ``s2_right``: situations with a scenario-2 direction right of the y axis."""
     dirs = directions_in_scenarios(cfg)
-    f2 = {}
+    f2 = {"scenario_map": cfg.scenario_map, "directions": cfg.directions}
     for sit in ("start", "walked"):
         for sc in (1, 2):
             row = dirs[(dirs.situation == sit) & (dirs.scenario == sc)].iloc[0]
             for k in ("l", "m", "r"):
                 f2[f"s{sc}_{sit}_{k}"] = float(row[f"theta_{k}_deg"])
-    s1 = dirs[dirs.scenario == 1]
-    f2["clusters_hit"] = int(s1["l_in_left"].sum() + s1["r_in_right"].sum())
+    sits = ("start", "walked")
+    f2["s1_left"] = int(sum(f2[f"s1_{s}_{k}"] > 90 for s in sits for k in "lmr"))
+    f2["s2_right"] = int(sum(min(f2[f"s2_{s}_{k}"] for k in "lmr") < 90 for s in sits))
     f2["right_shift"] = int(sum(f2[f"s2_{s}_m"] < f2[f"s1_{s}_m"]
-                                and f2[f"s2_{s}_r"] < f2[f"s1_{s}_r"]
-                                for s in ("start", "walked")))
+                                and f2[f"s2_{s}_r"] < f2[f"s1_{s}_r"] for s in sits))
     return f2
 
 
+F3_KEYS = ("dist_e_peak", "dist_d_peak", "dist_p_falls", "p_at_d_peak_frac",
+           "p_last_over_d_peak")
+
+
 def h_f3(cfg: HumanoidConfig, n_seeds: int = 1) -> dict:
-    """H-F3: the approach of Fig. 3 summarised (peaks, crossing, when the population falls)."""
-    return approach_summary(approach(cfg)[0])
+    """H-F3: the approach of Fig. 3 summarised (peaks, crossing, when the population falls),
+    at ``cfg.object_height`` and, as the deciding experiment, at the other set-up
+    (``other_*``: the cloud on the floor, or at eye height)."""
+    out = approach_summary(approach(cfg)[0])
+    other = "floor" if cfg.object_height == "eye" else "eye"
+    alt = approach_summary(approach(replace(cfg, object_height=other))[0])
+    out.update({f"other_{k}": alt[k] for k in F3_KEYS})
+    out.update(object_height=cfg.object_height, other_height=other,
+               image_bounds=cfg.image_bounds)
+    return out
 
 
 def h_t1(cfg: HumanoidConfig, n_seeds: int = 1) -> dict:
@@ -90,22 +116,70 @@ def h_t1(cfg: HumanoidConfig, n_seeds: int = 1) -> dict:
     return tr
 
 
+def _ranked(values) -> list[str]:
+    """SIDES ordered by ``values``, largest first (NaN last)."""
+    v = np.nan_to_num(np.asarray(values, float), nan=-np.inf)
+    return [SIDES[i] for i in np.argsort(-v, kind="stable")]
+
+
+def _winners(evals) -> dict:
+    """Winner, runner-up and the winner without the eccentricity term, per scenario."""
+    out = {}
+    for sc, ev in evals.items():
+        order = _ranked(ev.f)
+        out[f"s{sc}_best"], out[f"s{sc}_second"] = order[0], order[1]
+        out[f"s{sc}_best_no_e"] = _ranked(goodness(ev.C, NO_ECCENTRICITY))[0]
+    return out
+
+
+def _paper_reason(w: dict) -> bool:
+    """Scenario 1 picks the middle; scenario 2 the left, which loses to the right without
+    the eccentricity term (sec. 5.2's reading of Table 1)."""
+    return w["s1_best"] == "middle" and w["s2_best"] == "left" and w["s2_best_no_e"] == "right"
+
+
 def h_t1_sim(cfg: HumanoidConfig, n_seeds: int = 1) -> dict:
-    """H-T1-sim: Table 1 on our two scenarios (criteria, goodness and winner of each view)."""
+    """H-T1-sim: Table 1 on our two scenarios (criteria, goodness, winner and runner-up of
+    each scenario, and its winner without eccentricity), with the deciding experiment: the
+    winners at each horizon of HORIZONS with scenario 2's points in each box of S2_BOXES
+    (``n_variants_paper``: variants where both scenarios pick as the paper does, for its
+    reason)."""
     evals = evaluate_scenarios(cfg, "start")
-    t1s = {"s1_best": SIDES[evals[1].best], "s2_best": SIDES[evals[2].best]}
+    t1s = {**_winners(evals), "horizon": cfg.horizon, "weights": list(cfg.weights)}
     for sc, ev in evals.items():
         for k, side in enumerate(SIDES):
             for j, crit in enumerate("edp"):
                 t1s[f"s{sc}_{crit}_{side[0]}"] = float(ev.C[k, j])
             t1s[f"s{sc}_f_{side[0]}"] = float(ev.f[k])
+    variants = []
+    for box in S2_BOXES:
+        for h in HORIZONS:
+            w = _winners(evaluate_scenarios(replace(cfg, s2_box=box, horizon=h), "start"))
+            variants.append((box, h, w))
+    t1s["n_variants"] = len(variants)
+    t1s["n_variants_paper"] = sum(_paper_reason(w) for _, _, w in variants)
+    t1s["variants"] = "; ".join(f"{box} {h:g} m: S1 {w['s1_best']}, S2 {w['s2_best']}"
+                                f" (no e: {w['s2_best_no_e']})" for box, h, w in variants)
     return t1s
+
+
+def f4_summary(d: dict) -> dict:
+    """H-F4's values from the dispersion of the three views of each scenario (``{1: (d_l,
+    d_m, d_r), 2: ...}``): views with d > 1, the range of d, and in how many scenarios the
+    ranking of d over (l, m, r) is Table 1's (PAPER_D_RANK)."""
+    d_all = np.concatenate([np.asarray(v, float) for v in d.values()])
+    ranks = {sc: "".join(s[0] for s in _ranked(v)) for sc, v in d.items()}
+    return {"n_views": int(np.isfinite(d_all).sum()), "n_views_d_gt1": int((d_all > 1).sum()),
+            "d_min": float(np.nanmin(d_all)), "d_max": float(np.nanmax(d_all)),
+            **{f"d_rank_s{sc}": r for sc, r in ranks.items()},
+            "d_rank_match": int(sum(ranks[sc] == PAPER_D_RANK[sc] for sc in ranks))}
 
 
 def h_f4(cfg: HumanoidConfig, n_seeds: int = 1) -> dict:
     """H-F4: how many of the six predicted views have a dispersion ellipse bigger than the
-    image (d > 1), and the range of d."""
+    image (d > 1), the range of d and whether its ranking over the views is Table 1's
+    (``dispersion='covariance'``: d of U^T U / n, i.e. d / p, a control)."""
     evals = evaluate_scenarios(cfg, "start")
-    d_all = np.concatenate([ev.C[:, 1] for ev in evals.values()])
-    return {"n_views": int(np.isfinite(d_all).sum()), "n_views_d_gt1": int((d_all > 1).sum()),
-            "d_min": float(np.nanmin(d_all)), "d_max": float(np.nanmax(d_all))}
+    d = {sc: ev.C[:, 1] / (np.maximum(ev.C[:, 2], 1) if cfg.dispersion == "covariance" else 1)
+         for sc, ev in evals.items()}
+    return {**f4_summary(d), "dispersion": cfg.dispersion}

@@ -13,27 +13,36 @@ import numpy as np
 import pandas as pd
 
 from repro import registry
+from repro.experiments.humanoid.perception import room
 from repro.experiments.humanoid.walking import (
     CIRCLE,
     CIRCLE_MAX_TIME,
-    REACH_TARGET,
+    ISOTROPIC,
     WalkConfig,
     closed_loop_example,
     closed_loop_trial,
     open_loop_trial,
     preview_demo,
     summarise_f1,
+    target_of,
     wpg_demo,
 )
 
-__all__ = ["TASKS", "CONTROLLERS", "F7_KEYS", "f7_seed", "f1_walks", "f7_runs", "c1_runs",
-           "h_wpg", "h_f1", "h_f7", "h_c1"]
+__all__ = ["TASKS", "INITS", "F1_SLIPS_DEG", "f7_keys", "f7_seed", "f1_walks", "f1_slip_sweep",
+           "f7_runs", "c1_runs", "controller_runs", "h_wpg", "h_f1", "h_f7", "h_c1"]
 
 TASKS = ("reach", "circle")
-CONTROLLERS = ("persistent", "centroid")
-#: the six panels of Fig. 7 and the two not drawn there: (task, controller, initialisation)
-F7_KEYS = tuple((task, ctl, init) for ctl in CONTROLLERS for task in TASKS
-                for init in ("left", "right"))
+INITS = ("left", "right")
+#: H-F1's deciding sweep: mean yaw slip per step (deg; ours is -1), for both maps
+F1_SLIPS_DEG = (-0.5, -1.0, -2.0, -3.0, -4.0)
+PAPER_LOST_M = 0.77  # sec. 3: the lost walks' mean distance
+LOSSES = {"winner change": "winner", "angle flip": "flip", "points leaving": "leaving"}
+
+
+def f7_keys(cfg: WalkConfig) -> tuple:
+    """Fig. 7's panels (and the circle/reach ones it does not draw): (task, controller,
+    initialisation) for the two controllers of ``cfg.compare``."""
+    return tuple((task, ctl, init) for ctl in cfg.compare for task in TASKS for init in INITS)
 
 
 def h_wpg(cfg: WalkConfig, n_seeds: int = 1) -> dict:
@@ -66,9 +75,54 @@ def f1_walks(cfg: WalkConfig, n_seeds: int) -> pd.DataFrame:
     return run_trials(open_loop_trial, cfg, n_seeds=n_seeds, root_seed=1, progress=False)
 
 
+@registry.shared
+def f1_slip_sweep(cfg: WalkConfig, n_seeds: int) -> pd.DataFrame:
+    """H-F1's deciding sweep: the first ``n_seeds`` walks of :func:`f1_walks` for both maps
+    (the left cluster and PTAM's first map) at each mean yaw slip of :data:`F1_SLIPS_DEG`."""
+    rows = []
+    for m in ("left", "ptam"):
+        for mu in F1_SLIPS_DEG:
+            c = replace(cfg, f1_map=m, slippage=replace(cfg.slippage,
+                                                        mu_theta=float(np.radians(mu))))
+            d = f1_walks(c, n_seeds)
+            lost = d.loc[~d["localized"], "lost_distance_m"]
+            rows.append({"map": m, "mu_theta_deg": mu, "n": len(d),
+                         "localized": int(d["localized"].sum()),
+                         "lost_mean_m": float(lost.mean()) if len(lost) else float("nan"),
+                         "yaw_end_mean_deg": float(d["yaw_end_deg"].mean())})
+    return pd.DataFrame(rows)
+
+
+def _crossing(x, y, level: float) -> float:
+    """The first x where the piecewise-linear y(x) reaches ``level`` (NaN if it never does)."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    for k in range(len(x) - 1):
+        a, b = y[k], y[k + 1]
+        if np.isfinite(a) and np.isfinite(b) and (a - level) * (b - level) <= 0 and a != b:
+            return float(x[k] + (level - a) / (b - a) * (x[k + 1] - x[k]))
+    return float("nan")
+
+
 def h_f1(cfg: WalkConfig, n_seeds: int) -> dict:
-    """H-F1: the first eight open-loop walks and all ``n_seeds`` in groups of eight."""
-    return summarise_f1(f1_walks(cfg, n_seeds))
+    """H-F1: the first eight open-loop walks and all ``n_seeds`` in groups of eight, with
+    the deciding experiment: the same walks with PTAM's first map (``ptam_*``), and the mean
+    slip at which each map's lost walks are lost after the paper's 0.77 m on average
+    (``slip_077_<map>_deg``, from the first eight walks at each slip of F1_SLIPS_DEG)."""
+    out = summarise_f1(f1_walks(cfg, n_seeds))
+    other = "ptam" if cfg.f1_map == "left" else "left"
+    alt = summarise_f1(f1_walks(replace(cfg, f1_map=other), n_seeds))
+    out.update({f"{other}_{k}": alt[k] for k in ("localized_first", "frac_localized",
+                                                  "lost_mean_first_m", "lost_std_first_m",
+                                                  "lost_mean_m", "lost_std_m",
+                                                  "n_visible_start", "longest_is_leftmost")})
+    out["f1_map"] = cfg.f1_map
+    sweep = f1_slip_sweep(cfg, min(8, n_seeds))
+    for m, d in sweep.groupby("map"):
+        out[f"slip_077_{m}_deg"] = _crossing(d["mu_theta_deg"], d["lost_mean_m"], PAPER_LOST_M)
+        for r in d.itertuples():
+            out[f"lost_{m}_{abs(r.mu_theta_deg):g}deg_m".replace(".", "p")] = r.lost_mean_m
+    out["slip_deg"] = float(np.degrees(cfg.slippage.mu_theta))
+    return out
 
 
 def f7_seed() -> int:
@@ -81,55 +135,85 @@ def f7_runs(cfg: WalkConfig) -> dict:
     """The runs (with logs) of every (task, controller, initialisation) of :data:`F7_KEYS`."""
     seed = f7_seed()
     return {key: closed_loop_example(replace(cfg, task=key[0], controller=key[1],
-                                             init=key[2]), seed)[0] for key in F7_KEYS}
+                                             init=key[2]), seed)[0] for key in f7_keys(cfg)}
 
 
 def h_f7(cfg: WalkConfig, n_seeds: int = 1) -> dict:
     """H-F7: which persistent runs succeed and which centroid runs are lost (one seed)."""
     runs = f7_runs(cfg)
     cp = cfg.control
+    test, base = cfg.compare
     ok = {k: r.outcome in ("reached", "completed") for k, r in runs.items()}
 
     def outcomes(ctl):
         return ", ".join(f"{k[0]} {k[2]} {r.outcome}" for k, r in runs.items() if k[1] == ctl)
 
-    return {"pers_success": sum(v for k, v in ok.items() if k[1] == "persistent"),
-            "cent_lost": sum(r.outcome == "lost" for k, r in runs.items()
-                             if k[1] == "centroid"),
-            "pers_outcomes": outcomes("persistent"), "cent_outcomes": outcomes("centroid"),
-            "target": str(REACH_TARGET), "circle_centre": str(CIRCLE["centre"]),
+    return {"pers_success": sum(v for k, v in ok.items() if k[1] == test),
+            "cent_lost": sum(r.outcome == "lost" for k, r in runs.items() if k[1] == base),
+            "pers_outcomes": outcomes(test), "cent_outcomes": outcomes(base),
+            "tested": test, "baseline": base,
+            "target": str(target_of(cfg, room(cfg.world))),
+            "target_wall_m": cfg.target_wall_m, "circle_centre": str(CIRCLE["centre"]),
             "circle_radius": CIRCLE["radius"], "lam": cp.lam, "lam_theta": cp.lam_theta,
             "v_max": cp.v_max, "circle_max_time": CIRCLE_MAX_TIME, "seed": f7_seed()}
 
 
 @registry.shared
-def c1_runs(cfg: WalkConfig, n_seeds: int) -> pd.DataFrame:
-    """H-C1's closed-loop runs: each task and controller over ``n_seeds`` seeds (root seed 3),
+def controller_runs(cfg: WalkConfig, n_seeds: int) -> pd.DataFrame:
+    """``n_seeds`` closed-loop runs of ``cfg.task`` with ``cfg.controller`` (root seed 3),
     the initialisation alternating left/right with the seed's parity."""
     from repro.runner import run_trials
 
-    frames = [run_trials(closed_loop_trial,
-                         replace(cfg, task=task, controller=ctl, init="alternate"),
-                         n_seeds=n_seeds, root_seed=3, progress=False)
+    return run_trials(closed_loop_trial, cfg, n_seeds=n_seeds, root_seed=3, progress=False)
+
+
+def c1_runs(cfg: WalkConfig, n_seeds: int) -> pd.DataFrame:
+    """H-C1's closed-loop runs: each task and each controller of ``cfg.compare`` over
+    ``n_seeds`` seeds (:func:`controller_runs`; a run does not depend on the controller it
+    is compared with, so a control that replaces one controller reuses the other's runs)."""
+    base = replace(cfg, compare=WalkConfig.compare, init="alternate")
+    frames = [controller_runs(replace(base, task=task, controller=ctl), n_seeds)
               .assign(task=task, controller=ctl)
-              for task in TASKS for ctl in CONTROLLERS]
+              for task in TASKS for ctl in cfg.compare]
     return pd.concat(frames, ignore_index=True)
 
 
 def h_c1(cfg: WalkConfig, n_seeds: int) -> dict:
-    """H-C1: success and loss rates per task and controller, where the centroid runs are
-    lost, and how many persistent losses follow a jump of the chosen direction."""
+    """H-C1: success and loss rates per task and controller (``pers_*`` the tested one,
+    ``cent_*`` the baseline of ``cfg.compare``), per initialisation too (H-F7's panels over
+    seeds), where the baseline's runs are lost, and what preceded each loss of the tested
+    controller (:func:`repro.experiments.humanoid.walking.loss_attribution`)."""
     df = c1_runs(cfg, n_seeds)
+    test, base = cfg.compare
     g = df.groupby(["task", "controller"])
     ok, lost = g["success"].mean(), g["lost"].mean()
-    cent_lost = df[(df["controller"] == "centroid") & df["lost"]]
-    pers_lost = df[(df["controller"] == "persistent") & df["lost"]]
-    return {"n_seeds": n_seeds,
-            "pers_reach": float(ok["reach", "persistent"]),
-            "pers_circle": float(ok["circle", "persistent"]),
-            "pers_lost_reach": float(lost["reach", "persistent"]),
-            "pers_lost_circle": float(lost["circle", "persistent"]),
-            "cent_lost_reach": float(lost["reach", "centroid"]),
-            "cent_lost_circle": float(lost["circle", "centroid"]),
-            "cent_lost_dist_m": float(cent_lost["net_m"].median()),
-            "pers_switch_frac": float(pers_lost["switch_before_loss"].mean())}
+    cent_lost = df[(df["controller"] == base) & df["lost"]]
+    pers = df[df["controller"] == test]
+    pers_lost = pers[pers["lost"]]
+    out = {"n_seeds": n_seeds, "tested": test, "baseline": base,
+           "target_wall_m": cfg.target_wall_m,
+           "pers_reach": float(ok["reach", test]),
+           "pers_circle": float(ok["circle", test]),
+           "pers_lost_reach": float(lost["reach", test]),
+           "pers_lost_circle": float(lost["circle", test]),
+           "cent_lost_reach": float(lost["reach", base]),
+           "cent_lost_circle": float(lost["circle", base]),
+           "cent_lost_dist_m": float(cent_lost["net_m"].median()),
+           "pers_switch_frac": float(pers_lost["switch_before_loss"].mean()),
+           "n_pers_lost": len(pers_lost),
+           **{f"loss_{short}": int((pers_lost["loss"] == name).sum())
+              for name, short in LOSSES.items()},
+           "flip_iso": int(((pers_lost["loss"] == "angle flip")
+                            & (pers_lost["iso_at_jump"] >= ISOTROPIC)).sum()),
+           "iso_step_frac": float(pers["iso_frac"].mean()),
+           "isotropic": ISOTROPIC}
+    for (task, ctl, init), d in df.groupby(["task", "controller", "init"]):
+        if ctl == test:
+            out[f"pers_{task}_{init}"] = float(d["success"].mean())
+        if ctl == base:
+            out[f"cent_lost_{task}_{init}"] = float(d["lost"].mean())
+    for task in TASKS:
+        lt = pers_lost[pers_lost["task"] == task]
+        for name, short in LOSSES.items():
+            out[f"loss_{short}_{task}"] = int((lt["loss"] == name).sum())
+    return out

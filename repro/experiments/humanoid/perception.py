@@ -8,10 +8,12 @@ The notebook ``05_humanoid_persistent_localization`` and the tests call these.
 Scenes
 ------
 ``data/worlds/humanoid_room.json``: the Fig. 6 setting: a wall 4 m ahead of the robot with two
-clusters of mapped points (posters, a cabinet, a box). Scenario 1 is its map; scenario 2 adds
-100 random points towards the right (``meta.scenario2``, drawn from its own seed).
-``data/worlds/humanoid_object.json``: the Fig. 3 setting: a cloud of points on an object on the
-floor that the camera walks towards.
+clusters of mapped points (posters, a cabinet, a box). Scenario 1 is the Fig. 1 map, the
+room's left cluster (``scenario_map='fig1'``; ``'room'``: both clusters); scenario 2 adds 100
+random points towards the right (``meta.scenario2``, drawn from its own seed).
+``data/worlds/humanoid_object.json``: the Fig. 3 setting: a cloud of points on an object that
+the camera walks towards, lifted so that its centroid is at the camera's height
+(``object_height='eye'``: the optical axis through the centroid) or on the floor.
 """
 
 from __future__ import annotations
@@ -34,7 +36,8 @@ from repro.world import load_world
 __all__ = [
     "HumanoidConfig", "default_config", "room", "object_world", "start_pose", "scenario_points",
     "situations", "point_sources", "cluster_bearings", "directions_in_scenarios",
-    "evaluate_scenarios", "PAPER_TABLE1", "recompute_table1", "single_entry_fixes",
+    "evaluate_scenarios", "fig1_points", "S2_BOXES", "PAPER_TABLE1", "recompute_table1",
+    "single_entry_fixes",
     "approach", "approach_summary", "trial", "pnp_noise_sweep",
 ]
 
@@ -51,6 +54,13 @@ class HumanoidConfig:
     weights : (w_e, w_d, w_p) (paper, sec. 5.1: 0.5, 0.4, 0.1).
     walk_m : distance walked straight ahead for the second situation of Fig. 2 (paper: ~1 m).
     sigma_px : pixel noise of the observations; sigmas : the noise sweep of H-M1.
+    scenario_map : "fig1" (scenario 1 = the Fig. 1 map, the left cluster) or "room".
+    s2_box : where scenario 2's 100 points lie (a key of :data:`S2_BOXES`).
+    directions : "eq1" (eqs 1-3) or "random" (three random directions in front, a negative
+        control drawn from ``random_seed``).
+    object_height : "eye" (the cloud's centroid at eye height) or "floor" (H-F3).
+    image_bounds : count only points inside the image (sec. 5); False for a control.
+    dispersion : "scatter" (eq 6 as printed, U^T U) or "covariance" (U^T U / n, a control).
     """
 
     world: str = "humanoid_room.json"
@@ -61,6 +71,21 @@ class HumanoidConfig:
     walk_m: float = 1.0
     sigma_px: float = 1.0
     sigmas: tuple = field(default=(0.0, 0.5, 1.0, 2.0, 4.0))
+    scenario_map: str = "fig1"
+    s2_box: str = "ours"
+    directions: str = "eq1"
+    random_seed: int = 0
+    object_height: str = "eye"
+    image_bounds: bool = True
+    dispersion: str = "scatter"
+
+    def __post_init__(self):
+        for name, ok in (("scenario_map", ("fig1", "room")), ("s2_box", tuple(S2_BOXES)),
+                         ("directions", ("eq1", "random")),
+                         ("object_height", ("eye", "floor")),
+                         ("dispersion", ("scatter", "covariance"))):
+            if getattr(self, name) not in ok:
+                raise ValueError(f"{name}: expected one of {ok}, got {getattr(self, name)!r}")
 
 
 def default_config() -> HumanoidConfig:
@@ -83,16 +108,31 @@ def start_pose(world) -> np.ndarray:
     return np.array(world.spec["meta"]["start_pose"], float)
 
 
-def scenario_points(world, scenario: int) -> np.ndarray:
-    """Map points of scenario 1 (the world's map) or 2 (plus ``meta.scenario2`` random points)."""
+#: where scenario 2's points may lie (x, y ranges, m): ours (``meta.scenario2``) and the
+#: variants of H-T1-sim's deciding experiment, nearer the robot and nearer the wall
+S2_BOXES = {"ours": None, "near": ((5.0, 7.8), (2.5, 4.0)), "far": ((5.0, 7.8), (4.0, 5.8))}
+
+
+def fig1_points(world) -> np.ndarray:
+    """The Fig. 1 map: the map points of the room's left cluster."""
+    walls = world.spec["meta"]["clusters"]["left"]
+    return world.map_points[np.isin(point_sources(world), walls)]
+
+
+def scenario_points(world, scenario: int, base: str = "room", box: str = "ours") -> np.ndarray:
+    """Map points of scenario 1 (``base``: the room's map, or ``'fig1'`` its left cluster) or
+    2 (plus ``meta.scenario2``'s random points, in ``S2_BOXES[box]`` if given)."""
+    pts = fig1_points(world) if base == "fig1" else world.map_points
     if scenario == 1:
-        return world.map_points
+        return pts
     if scenario != 2:
         raise ValueError(f"scenario: expected 1 or 2, got {scenario!r}")
-    s = world.spec["meta"]["scenario2"]
+    s = dict(world.spec["meta"]["scenario2"])
+    if S2_BOXES[box] is not None:
+        s["x"], s["y"] = S2_BOXES[box]
     rng = np.random.default_rng(s["seed"])
     extra = np.column_stack([rng.uniform(*s[k], s["count"]) for k in ("x", "y", "z")])
-    return np.vstack([world.map_points, extra])
+    return np.vstack([pts, extra])
 
 
 def situations(cfg: HumanoidConfig, world) -> dict[str, np.ndarray]:
@@ -122,20 +162,24 @@ def cluster_bearings(world, pose, eye_height: float) -> dict[str, tuple[float, f
 
 
 def directions_in_scenarios(cfg: HumanoidConfig) -> pd.DataFrame:
-    """theta_l, theta_m, theta_r (deg) per scenario and situation, with the cluster tests."""
+    """theta_l, theta_m, theta_r (deg) per scenario and situation, with the cluster tests
+    (``directions='random'``: three random angles in (0, 180) deg instead, sorted)."""
     w = room(cfg.world)
+    rng = np.random.default_rng(cfg.random_seed)
     rows = []
     for sit, pose in situations(cfg, w).items():
         bear = cluster_bearings(w, pose, cfg.camera.eye_height)
         for sc in (1, 2):
-            X, _ = walking_plane(scenario_points(w, sc), pose, cfg.camera.eye_height)
-            d = promising_directions(X)
+            X, _ = walking_plane(scenario_points(w, sc, cfg.scenario_map, cfg.s2_box), pose,
+                                 cfg.camera.eye_height)
+            th = promising_directions(X).thetas if cfg.directions == "eq1" else \
+                np.sort(rng.uniform(0.0, np.pi, 3))[::-1]
             rows.append({
                 "situation": sit, "scenario": sc, "n_front": len(X),
-                **{f"theta_{k}_deg": float(np.degrees(getattr(d, f"theta_{k}")))
-                   for k in ("l", "m", "r")},
-                "l_in_left": bool(bear["left"][0] <= d.theta_l <= bear["left"][1]),
-                "r_in_right": bool(bear["right"][0] <= d.theta_r <= bear["right"][1]),
+                **{f"theta_{k}_deg": float(np.degrees(t)) for k, t in zip("lmr", th,
+                                                                          strict=True)},
+                "l_in_left": bool(bear["left"][0] <= th[0] <= bear["left"][1]),
+                "r_in_right": bool(bear["right"][0] <= th[2] <= bear["right"][1]),
             })
     return pd.DataFrame(rows)
 
@@ -144,8 +188,8 @@ def evaluate_scenarios(cfg: HumanoidConfig, situation: str = "start") -> dict:
     """:func:`repro.humanoid.evaluate.evaluate_pose` for both scenarios in one situation."""
     w = room(cfg.world)
     pose = situations(cfg, w)[situation]
-    return {sc: evaluate_pose(scenario_points(w, sc), pose, cfg.camera, cfg.horizon,
-                              cfg.weights) for sc in (1, 2)}
+    return {sc: evaluate_pose(scenario_points(w, sc, cfg.scenario_map, cfg.s2_box), pose,
+                              cfg.camera, cfg.horizon, cfg.weights) for sc in (1, 2)}
 
 
 # --------------------------------------------------------------------------- Table 1
@@ -242,7 +286,9 @@ def approach(cfg: HumanoidConfig) -> tuple[pd.DataFrame, np.ndarray, list]:
     """
     w = object_world(cfg.object_world)
     a = w.spec["meta"]["approach"]
-    pts = w.map_points
+    pts = w.map_points.copy()
+    if cfg.object_height == "eye":  # the optical axis through the cloud's centroid
+        pts[:, 2] += cfg.camera.eye_height - pts[:, 2].mean()
     centroid = pts.mean(axis=0)
     n = int(a["n_poses"])
     dist = a["start_m"] - a["step_m"] * np.arange(n)  # 2.00, 1.99, ..., 0.21: 180 poses
@@ -250,7 +296,8 @@ def approach(cfg: HumanoidConfig) -> tuple[pd.DataFrame, np.ndarray, list]:
                              np.full(n, np.pi / 2)])
     mats = np.concatenate([view_matrices(p, [p[2]], 0.0, cfg.camera.K, cfg.camera.eye_height)
                            for p in poses])
-    views = project_views(pts, mats, cfg.camera.image_size)
+    views = project_views(pts, mats, cfg.camera.image_size) if cfg.image_bounds else \
+        _project_in_front(pts, mats)
     C = np.array([view_criteria(uv, cfg.camera.image_size) for uv in views])
     norms = np.sqrt((C ** 2).sum(axis=0))
     Cn = C / np.where(norms > 0, norms, 1.0)
@@ -259,6 +306,18 @@ def approach(cfg: HumanoidConfig) -> tuple[pd.DataFrame, np.ndarray, list]:
     for k, name in enumerate(("e", "d", "p")):
         df[f"{name}_w"] = cfg.weights[k] * df[f"{name}_n"]
     return df, pts, views
+
+
+def _project_in_front(points, mats) -> list[np.ndarray]:
+    """Pixels of every point in front of each camera, inside the image or not (a control:
+    sec. 5 counts only the points inside the image)."""
+    X = np.column_stack([points, np.ones(len(points))])
+    out = []
+    for m in mats:
+        q = X @ m.T
+        front = q[:, 2] > 1e-6
+        out.append(q[front, :2] / q[front, 2:3])
+    return out
 
 
 def approach_summary(df: pd.DataFrame) -> dict:
