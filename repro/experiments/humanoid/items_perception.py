@@ -33,6 +33,9 @@ PAPER_D_RANK = {1: "mlr", 2: "rlm"}
 #: H-T1-sim's deciding experiment: synthetic-view horizons (m) tried with each S2_BOXES
 HORIZONS = (0.5, 1.0, 2.0)
 NO_ECCENTRICITY = (0.0, 0.4, 0.1)
+#: H-F3's deciding experiment: the cloud's centroid this far below the optical axis (m; the
+#: floor set-up puts it about 0.19 m below)
+F3_OFFSETS = (0.0, 0.05, 0.1, 0.15, 0.2)
 
 __all__ = ["pnp_sweep", "h_m1", "h_f2", "h_f3", "h_t1", "h_t1_sim", "h_f4"]
 
@@ -72,12 +75,30 @@ def h_f2(cfg: HumanoidConfig, n_seeds: int = 1) -> dict:
             row = dirs[(dirs.situation == sit) & (dirs.scenario == sc)].iloc[0]
             for k in ("l", "m", "r"):
                 f2[f"s{sc}_{sit}_{k}"] = float(row[f"theta_{k}_deg"])
-    sits = ("start", "walked")
-    f2["s1_left"] = int(sum(f2[f"s1_{s}_{k}"] > 90 for s in sits for k in "lmr"))
-    f2["s2_right"] = int(sum(min(f2[f"s2_{s}_{k}"] for k in "lmr") < 90 for s in sits))
-    f2["right_shift"] = int(sum(f2[f"s2_{s}_m"] < f2[f"s1_{s}_m"]
-                                and f2[f"s2_{s}_r"] < f2[f"s1_{s}_r"] for s in sits))
+    f2.update(_f2_tests(f2))
+    # deciding experiment: scenario 2's points in the other boxes of S2_BOXES
+    boxes = [b for b in S2_BOXES if b != cfg.s2_box]
+    alt = {b: _f2_tests(h_f2_angles(replace(cfg, s2_box=b))) for b in boxes}
+    f2["boxes_paper"] = sum(a["right_shift"] == 2 and a["s2_right"] == 2 for a in alt.values())
+    f2["boxes"] = "; ".join(f"{b}: right turn {a['right_shift']}/2, right-hand direction "
+                            f"{a['s2_right']}/2" for b, a in alt.items())
     return f2
+
+
+def h_f2_angles(cfg: HumanoidConfig) -> dict:
+    """The twelve angles of H-F2 (deg), keyed ``s<scenario>_<situation>_<l|m|r>``."""
+    dirs = directions_in_scenarios(cfg)
+    return {f"s{r.scenario}_{r.situation}_{k}": float(getattr(r, f"theta_{k}_deg"))
+            for r in dirs.itertuples() for k in "lmr"}
+
+
+def _f2_tests(f2: dict) -> dict:
+    sits = ("start", "walked")
+    return {"s1_left": int(sum(f2[f"s1_{s}_{k}"] > 90 for s in sits for k in "lmr")),
+            "s2_right": int(sum(np.nanmin([f2[f"s2_{s}_{k}"] for k in "lmr"]) < 90
+                                for s in sits)),
+            "right_shift": int(sum(f2[f"s2_{s}_m"] < f2[f"s1_{s}_m"]
+                                   and f2[f"s2_{s}_r"] < f2[f"s1_{s}_r"] for s in sits))}
 
 
 F3_KEYS = ("dist_e_peak", "dist_d_peak", "dist_p_falls", "p_at_d_peak_frac",
@@ -90,10 +111,22 @@ def h_f3(cfg: HumanoidConfig, n_seeds: int = 1) -> dict:
     (``other_*``: the cloud on the floor, or at eye height)."""
     out = approach_summary(approach(cfg)[0])
     other = "floor" if cfg.object_height == "eye" else "eye"
-    alt = approach_summary(approach(replace(cfg, object_height=other))[0])
+    alt = approach_summary(approach(replace(cfg, object_height=other, object_offset_m=0.0))[0])
     out.update({f"other_{k}": alt[k] for k in F3_KEYS})
-    out.update(object_height=cfg.object_height, other_height=other,
-               image_bounds=cfg.image_bounds)
+    out.update(object_height=cfg.object_height, object_offset_m=cfg.object_offset_m,
+               other_height=other, image_bounds=cfg.image_bounds)
+    # deciding experiment: the centroid at each offset below the optical axis
+    ok = []
+    for off in F3_OFFSETS:
+        a = approach_summary(approach(replace(cfg, object_height="eye",
+                                              object_offset_m=off))[0])
+        out[f"off_{round(100 * off)}cm_e_first"] = bool(a["dist_e_peak"] > a["dist_d_peak"])
+        out[f"off_{round(100 * off)}cm_p_frac"] = a["p_at_d_peak_frac"]
+        if (a["dist_e_peak"] > a["dist_d_peak"] and a["p_at_d_peak_frac"] >= 0.9
+                and a["p_last_over_d_peak"] <= 0.8):
+            ok.append(off)
+    out["n_offsets"], out["n_offsets_paper"] = len(F3_OFFSETS), len(ok)
+    out["offsets_paper"] = ", ".join(f"{100 * o:.0f} cm" for o in ok) or "none"
     return out
 
 
@@ -152,14 +185,20 @@ def h_t1_sim(cfg: HumanoidConfig, n_seeds: int = 1) -> dict:
                 t1s[f"s{sc}_{crit}_{side[0]}"] = float(ev.C[k, j])
             t1s[f"s{sc}_f_{side[0]}"] = float(ev.f[k])
     variants = []
-    for box in S2_BOXES:
-        for h in HORIZONS:
-            w = _winners(evaluate_scenarios(replace(cfg, s2_box=box, horizon=h), "start"))
-            variants.append((box, h, w))
+    for base in ("fig1", "room"):
+        for box in S2_BOXES:
+            for h in HORIZONS:
+                c = replace(cfg, scenario_map=base, s2_box=box, horizon=h)
+                variants.append((base, box, h, _winners(evaluate_scenarios(c, "start"))))
     t1s["n_variants"] = len(variants)
-    t1s["n_variants_paper"] = sum(_paper_reason(w) for _, _, w in variants)
-    t1s["variants"] = "; ".join(f"{box} {h:g} m: S1 {w['s1_best']}, S2 {w['s2_best']}"
-                                f" (no e: {w['s2_best_no_e']})" for box, h, w in variants)
+    t1s["n_variants_paper"] = sum(_paper_reason(w) for *_, w in variants)
+    t1s["n_variants_s1_middle"] = sum(w["s1_best"] == "middle" for *_, w in variants)
+    t1s["n_variants_s1_middle_fig1"] = sum(w["s1_best"] == "middle" for base, *_, w in variants
+                                           if base == "fig1")
+    t1s["n_variants_s2_left"] = sum(w["s2_best"] == "left" for *_, w in variants)
+    t1s["variants_s2_left"] = "; ".join(
+        f"{base} map, {box} box, {h:g} m (S1 {w['s1_best']}, without e S2 {w['s2_best_no_e']})"
+        for base, box, h, w in variants if w["s2_best"] == "left") or "none"
     return t1s
 
 

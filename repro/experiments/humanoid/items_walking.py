@@ -27,6 +27,7 @@ from repro.experiments.humanoid.walking import (
     target_of,
     wpg_demo,
 )
+from repro.humanoid.walk import NO_SLIP
 
 __all__ = ["TASKS", "INITS", "F1_SLIPS_DEG", "f7_keys", "f7_seed", "f1_walks", "f1_slip_sweep",
            "f7_runs", "c1_runs", "controller_runs", "h_wpg", "h_f1", "h_f7", "h_c1"]
@@ -107,7 +108,8 @@ def h_f1(cfg: WalkConfig, n_seeds: int) -> dict:
     """H-F1: the first eight open-loop walks and all ``n_seeds`` in groups of eight, with
     the deciding experiment: the same walks with PTAM's first map (``ptam_*``), and the mean
     slip at which each map's lost walks are lost after the paper's 0.77 m on average
-    (``slip_077_<map>_deg``, from the first eight walks at each slip of F1_SLIPS_DEG)."""
+    (``slip_077_<map>_deg``, from the first eight walks at each slip of F1_SLIPS_DEG), and
+    the same walks without slip (``noslip_*``: are the losses the slip's doing?)."""
     out = summarise_f1(f1_walks(cfg, n_seeds))
     other = "ptam" if cfg.f1_map == "left" else "left"
     alt = summarise_f1(f1_walks(replace(cfg, f1_map=other), n_seeds))
@@ -116,6 +118,9 @@ def h_f1(cfg: WalkConfig, n_seeds: int) -> dict:
                                                   "lost_mean_m", "lost_std_m",
                                                   "n_visible_start", "longest_is_leftmost")})
     out["f1_map"] = cfg.f1_map
+    still = summarise_f1(f1_walks(replace(cfg, slippage=NO_SLIP), n_seeds))
+    out["noslip_frac_localized"] = still["frac_localized"]
+    out["noslip_lost_mean_m"] = still["lost_mean_m"]
     sweep = f1_slip_sweep(cfg, min(8, n_seeds))
     for m, d in sweep.groupby("map"):
         out[f"slip_077_{m}_deg"] = _crossing(d["mu_theta_deg"], d["lost_mean_m"], PAPER_LOST_M)
@@ -208,6 +213,7 @@ def h_c1(cfg: WalkConfig, n_seeds: int) -> dict:
            "iso_step_frac": float(pers["iso_frac"].mean()),
            "isotropic": ISOTROPIC}
     for (task, ctl, init), d in df.groupby(["task", "controller", "init"]):
+        out[f"n_{task}_{init}"] = len(d)
         if ctl == test:
             out[f"pers_{task}_{init}"] = float(d["success"].mean())
         if ctl == base:

@@ -58,7 +58,8 @@ class HumanoidConfig:
     s2_box : where scenario 2's 100 points lie (a key of :data:`S2_BOXES`).
     directions : "eq1" (eqs 1-3) or "random" (three random directions in front, a negative
         control drawn from ``random_seed``).
-    object_height : "eye" (the cloud's centroid at eye height) or "floor" (H-F3).
+    object_height : "eye" (the cloud's centroid ``object_offset_m`` below the optical axis)
+        or "floor" (the object on the floor; H-F3).
     image_bounds : count only points inside the image (sec. 5); False for a control.
     dispersion : "scatter" (eq 6 as printed, U^T U) or "covariance" (U^T U / n, a control).
     """
@@ -76,6 +77,7 @@ class HumanoidConfig:
     directions: str = "eq1"
     random_seed: int = 0
     object_height: str = "eye"
+    object_offset_m: float = 0.0
     image_bounds: bool = True
     dispersion: str = "scatter"
 
@@ -287,8 +289,8 @@ def approach(cfg: HumanoidConfig) -> tuple[pd.DataFrame, np.ndarray, list]:
     w = object_world(cfg.object_world)
     a = w.spec["meta"]["approach"]
     pts = w.map_points.copy()
-    if cfg.object_height == "eye":  # the optical axis through the cloud's centroid
-        pts[:, 2] += cfg.camera.eye_height - pts[:, 2].mean()
+    if cfg.object_height == "eye":  # the optical axis through (or above) the centroid
+        pts[:, 2] += cfg.camera.eye_height - cfg.object_offset_m - pts[:, 2].mean()
     centroid = pts.mean(axis=0)
     n = int(a["n_poses"])
     dist = a["start_m"] - a["step_m"] * np.arange(n)  # 2.00, 1.99, ..., 0.21: 180 poses
