@@ -45,9 +45,16 @@
 # | H-F4 | the three predicted views per scenario (Fig. 4) |
 #
 # Part 2 (walking pattern generator, Algorithm 1, Figs. 1 and 7) follows below the items.
+#
+# The first code cell imports what the later cells use: `H` (the experiment: scenes, trials),
+# `H1` and `H2` (the item functions of parts 1 and 2), `registry` (runs an item as the table
+# and `repro item` do), `HP` and `HPW` (the figures of parts 1 and 2), `check`/`check_spread`
+# (the guards of `data/reference/H.json`) and `say` (prose rendered from recorded results).
 
-# %% tags=["hide-input"]
+# %%
 # %matplotlib inline
+from dataclasses import replace
+
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
@@ -59,16 +66,21 @@ from repro.claims import render_rows, write_claims  # rows from rules + results,
 from repro.experiments import humanoid as H
 from repro.experiments.humanoid import items_perception as H1
 from repro.experiments.humanoid import items_walking as H2
+from repro.experiments.humanoid.guards import check_recorded
 from repro.humanoid.directions import promising_directions, walking_plane
 from repro.humanoid.evaluate import SIDES
 from repro.humanoid.localization import LOST_MIN_POINTS, PIXEL_SIGMA, observe
+from repro.humanoid.walk import NO_SLIP
 from repro.plotting import humanoid as HP
+from repro.plotting import humanoid_walking as HPW
 from repro.plotting.common import savefig
-from repro.reference import check, check_spread, record
+from repro.prose import say
+from repro.reference import check_spread, record, record_control
 from repro.runner import scaled
 from repro.sensors import Camera
 
 plt.rcParams["figure.dpi"] = 80
+DPI = 150  # saved figures
 cfg = H.default_config()
 cam = cfg.camera
 cfg
@@ -102,6 +114,13 @@ print("K =\n", cam.K.round(2))
 # (`world.map_points`, generated on those surfaces from the world's seed) stand for the
 # features PTAM maps there: 60 on the left cluster, 45 on the right.
 #
+# **Scenario 1** of Figs. 2 and 4 and Table 1 "presents the same 3D map as that used in Fig. 1"
+# (sec. 4), whose directions "discard any orientations related to the right side of the
+# y-axis": a map concentrated on the left. **Reconstruction:** the Fig. 1 map is not available;
+# ours is the room's left cluster (the poster and the cabinet, blue circles below), the map of
+# the open-loop walks of H-F1 too. Until the review of issue 21 scenario 1 was the whole
+# two-cluster room; it changed because the paper's scenario 1 is the Fig. 1 map.
+#
 # **Scenario 2** (Fig. 2b) adds "100 random points synthetically generated towards the right
 # side of the map". **Reconstruction:** the paper does not say where; we draw them uniformly
 # in the box x in [5, 7.8] m, y in [2.5, 5.5] m, z in [0.05, 1.5] m, to the right of and
@@ -114,15 +133,16 @@ print("K =\n", cam.K.round(2))
 # %%
 world = H.room(cfg.world)
 pose0 = H.start_pose(world)
-pts1, pts2 = H.scenario_points(world, 1), H.scenario_points(world, 2)
+pts1 = H.scenario_points(world, 1, cfg.scenario_map)
+pts2 = H.scenario_points(world, 2, cfg.scenario_map)
 image = Camera(width=cam.width, height=cam.height, fov_deg=cam.hfov_deg).render(
     world, pose0, eye_height=cam.eye_height)
-idx0, uv0 = observe(world, pts1, pose0, cam, None, sigma_px=0.0)
-fig = HP.plot_setting(world, pose0, pts2[len(pts1):], image, uv0, 1.0)
-savefig(fig, "H-world_setting", dpi=80)
+idx0, uv0 = observe(world, world.map_points, pose0, cam, None, sigma_px=0.0)
+fig = HP.plot_setting(world, pose0, pts2[len(pts1):], image, uv0, 1.0, fig1=pts1)
+savefig(fig, "H-world_setting", dpi=DPI)
 plt.show()
-print(f"scenario 1: {len(pts1)} map points, scenario 2: {len(pts2)}; visible from the start: "
-      f"{len(idx0)}")
+print(f"room: {len(world.map_points)} map points, {len(idx0)} visible from the start; "
+      f"scenario 1 (Fig. 1 map): {len(pts1)}, scenario 2: {len(pts2)}")
 
 # %% [markdown]
 # ## H-M1 · Localization by PnP, and when the robot is lost
@@ -158,24 +178,26 @@ print(f"lost threshold: {LOST_MIN_POINTS} points; pixel noise in the experiments
       f"{PIXEL_SIGMA} px")
 print(summary_pnp.round(4).to_string())
 fig = HP.plot_pnp_errors(pnp)
-savefig(fig, "H-M1_pnp_errors", dpi=80)
+savefig(fig, "H-M1_pnp_errors", dpi=DPI)
 plt.show()
 
 # %% tags=["hide-input"]
-check("H-M1/pos_err_noisefree_m", m1["pos_err_noisefree_m"])
+check_recorded("H-M1", m1)
 check_spread("H-M1/median_pos_err_1px_m", pnp.loc[pnp.sigma_px == 1, "pos_err_m"])
 check_spread("H-M1/median_pos_err_4px_m", pnp.loc[pnp.sigma_px == 4, "pos_err_m"])
-check("H-M1/n_visible_start", m1["n_visible_start"])
+check_spread("H-M1/median_head_err_1px_deg", pnp.loc[pnp.sigma_px == 1, "head_err_deg"])
 record("H-M1", m1)
 
-# %% [markdown]
-# With the 58 points visible 4 m away, 1 px of noise moves the estimate by less than a
-# centimetre (median), mostly sideways together with a small heading error: through a
-# 61° field of view a small turn and a sideways shift look alike. The five noise levels
-# share one noise draw scaled by sigma, so the error grows linearly with it; the RANSAC
-# threshold (4 sigma, at least 4 px) keeps every correct match, and nothing is lost at these
-# noise levels. The tests (`tests/humanoid/test_localization.py`) add random poses, gross
-# outliers and the lost cases.
+# %% tags=["remove-input"]
+say("With the {n_visible_start} points visible 4 m away, 1 px of noise moves the estimate by "
+    "{median_pos_err_1px_m*100:.1f} cm (median), mostly sideways together with a heading error "
+    "of {median_head_err_1px_deg:.2f}°: through a 61° field of view a small turn and a "
+    "sideways shift look alike. The five noise levels share one noise draw scaled by sigma, so "
+    "the error grows linearly with it ({median_pos_err_4px_m*100:.1f} cm at 4 px); the RANSAC "
+    "threshold (4 sigma, at least 4 px) keeps every correct match, and "
+    "{lost_fraction_4px:.0%} of the draws are lost at 4 px. The tests "
+    "(`tests/humanoid/test_localization.py`) add random poses, gross outliers and the lost "
+    "cases.", "H-M1")
 
 # %% [markdown]
 # ## The method, part 1: promising directions (sec. 4)
@@ -274,23 +296,26 @@ print("directions_by_hand == promising_directions (to 1e-12 rad)")
 # ## H-F2 · Promising directions in two scenarios (Fig. 2)
 #
 # Fig. 2 shows the map in camera coordinates for two situations, "the robot at the beginning
-# of the march and the robot after having approximately walked 1 m", in scenario 1 (the map)
-# and scenario 2 (100 random points added to the right), with the three directions dashed.
-# The paper: in scenario 1 "the three promising directions lead to walking orientations
-# towards the most concentrated number of 3-D points"; in scenario 2 "the richness in 3-D
-# information determines new orientations". Our second situation is 1 m straight ahead of
-# the start.
+# of the march and the robot after having approximately walked 1 m", in scenario 1 (the
+# Fig. 1 map) and scenario 2 (100 random points added to the right), with the three
+# directions dashed. The paper: in scenario 1 "the three promising directions lead to walking
+# orientations towards the most concentrated number of 3-D points of the world map, i.e.,
+# discarding any orientations related to the right side of the y-axis"; in scenario 2 "the
+# richness in 3-D information determines new orientations". Our second situation is 1 m
+# straight ahead of the start; the robot faces along the y axis, so "right of the y axis" is
+# an angle below 90°.
 #
-# The rule (stated before the run, `data/reference/H.json`): reproduced if in scenario 1
-# $\theta_l$ points into the left cluster and $\theta_r$ into the right one (its angle within
-# the angular extent of the cluster's points) in both situations, and in scenario 2
-# $\theta_m$ and $\theta_r$ both turn to the right (smaller angle) in both situations; partly
-# if one of the two holds.
+# The rule (`data/reference/H.json`, changed for issue 21 before this run, with a
+# `rule_changed` note): reproduced if in scenario 1 all three directions point left of the y
+# axis in both situations, and in scenario 2 $\theta_m$ and $\theta_r$ turn right and at least
+# one direction points right of the y axis, in both situations; partly if one of the two.
+# **Negative control:** three random directions in front of the camera per scenario and
+# situation (seed 0), scored by the same rule.
 
 # %%
 f2 = registry.compute("H-F2", cfg)
 dirs = H.directions_in_scenarios(cfg)
-print(dirs.round(1).to_string(index=False))
+print(dirs.drop(columns=["l_in_left", "r_in_right"]).round(1).to_string(index=False))
 panels = []
 for sit, pose in H.situations(cfg, world).items():
     for sc, pts in ((1, pts1), (2, pts2)):
@@ -298,25 +323,25 @@ for sit, pose in H.situations(cfg, world).items():
         panels.append((f"scenario {sc}, {'start' if sit == 'start' else 'after 1 m'}", X,
                        promising_directions(X)))
 fig = HP.plot_directions(panels)
-savefig(fig, "H-F2_directions", dpi=80)
+savefig(fig, "H-F2_directions", dpi=DPI)
 plt.show()
 
 # %% tags=["hide-input"]
-print(f2)
-for key in ("s1_start_l", "s1_start_m", "s1_start_r", "s2_start_m", "s2_start_r"):
-    check(f"H-F2/{key}", f2[key])
-check("H-F2/clusters_hit", f2["clusters_hit"])
-check("H-F2/right_shift", f2["right_shift"])
+check_recorded("H-F2", f2)
 record("H-F2", f2)
+record_control("H-F2", registry.compute_control("H-F2", cfg))
+{k: f2[k] for k in ("s1_left", "right_shift", "s2_right", "boxes_paper")}
 
-# %% [markdown]
-# In scenario 1 the middle direction points between the clusters, at the blank wall, and
-# the two side directions at the clusters themselves: the principal direction alone is not
-# the place to go, which is the paper's reason for evaluating three candidates (sec. 4,
-# "the principal direction cannot simply be considered the most suitable"). Scenario 2's
-# points pull the middle and right directions to the right. The cluster test is partly by
-# construction (we built a two-cluster room); the rotation to the right is the method's
-# response to the added points.
+# %% tags=["remove-input"]
+say("In scenario 1 all three directions point into the left cluster ({s1_left} of 6 angles "
+    "left of the y axis): the map lies there, and eq 1 of the *uncentred* points gives a "
+    "direction through them (the centred covariance would point along the wall). Scenario 2's "
+    "points turn the middle and right directions right in {right_shift} of the two situations, "
+    "and a direction points right of the y axis in {s2_right}. After the walk of 1 m the "
+    "robot stands among our added points (they span y from 2.5 to 5.5 m), many are beside it, "
+    "and the principal axis of all points in front passes with every point on one side of it: "
+    "eq 2 then leaves the left half empty and $\\theta_r = \\theta_m$. The deciding "
+    "experiment moves the added points: {boxes}.", "H-F2")
 
 # %% [markdown]
 # ## The method, part 2: synthetic views and visibility criteria (sec. 5)
@@ -376,17 +401,25 @@ record("H-F2", f2)
 # cross.
 #
 # **Reconstruction:** the paper's object cloud (reconstructed by Martínez et al. 2014) is not
-# available. `data/worlds/humanoid_object.json` has an object on the floor, 0.5 m wide,
-# 0.3 m deep and 0.6 m tall, with 230 points on the faces a robot walking towards it sees
-# (front and sides). The camera is the robot's (eye height 0.50 m, horizontal axis: "the
-# robot's virtual camera", Fig. 3 caption) and walks straight at the cloud's centroid; the
-# distance is measured on the floor. 180 poses from 2.00 m to 0.21 m (2 m to 0.2 m in 1 cm
-# steps would be 181). "Normalised" is eq 7's normalisation: each criterion's column over
-# the 180 views scaled to unit length; (c) multiplies by the weights.
+# available. `data/worlds/humanoid_object.json` has an object 0.5 m wide, 0.3 m deep and 0.6 m
+# tall, with 230 points on the faces a robot walking towards it sees (front and sides). The
+# camera is the robot's (horizontal axis: "the robot's virtual camera", Fig. 3 caption) and
+# walks straight at the cloud's centroid; the distance is measured on the floor. 180 poses
+# from 2.00 m to 0.21 m (2 m to 0.2 m in 1 cm steps would be 181). "Normalised" is eq 7's
+# normalisation: each criterion's column over the 180 views scaled to unit length; (c)
+# multiplies by the weights.
 #
-# The rule: reproduced if $e$ peaks at a larger distance than $d$, $p$ at the $d$ peak is at
-# least 90% of its maximum, and $p$ at the last pose is at most 80% of $p$ at the $d$ peak;
-# partly if the first or the other two hold.
+# **Reconstruction (set-up, changed for issue 21):** the text moves the camera "in a forward
+# direction ... until the camera is at a distance of 20 cm from the object's centroid". Only a
+# camera whose optical axis passes through the centroid gets that close to it by moving
+# forward, so the cloud is lifted until its centroid is at the camera's height
+# (`object_height="eye"`). Until the review the object stood on the floor with the camera at
+# NAO's eye height, 0.19 m above the centroid; that set-up is kept as a deciding experiment,
+# with a sweep of the centroid's offset below the optical axis (0 to 20 cm).
+#
+# The rule (unchanged): reproduced if $e$ peaks at a larger distance than $d$, $p$ at the $d$
+# peak is at least 90% of its maximum, and $p$ at the last pose is at most 80% of $p$ at the
+# $d$ peak; partly if the first or the other two hold.
 
 # %%
 f3 = registry.compute("H-F3", cfg)
@@ -394,33 +427,35 @@ app, cloud, app_views = H.approach(cfg)
 obj_poses = np.column_stack([np.full(len(app), cloud[:, 0].mean()),
                              cloud[:, 1].mean() - app["distance_m"], np.full(len(app), 0)])
 fig = HP.plot_weights(app, f3, cloud, app_views, obj_poses, cam.image_size, cam.eye_height)
-savefig(fig, "H-F3_weights", dpi=80)
+savefig(fig, "H-F3_weights", dpi=DPI)
 plt.show()
-print({k: round(v, 3) for k, v in f3.items()})
+pd.DataFrame([{"offset below the axis (cm)": round(100 * o),
+               "e peaks first": f3[f"off_{round(100 * o)}cm_e_first"],
+               "p at the d peak / max": round(f3[f"off_{round(100 * o)}cm_p_frac"], 2)}
+              for o in H1.F3_OFFSETS])
 
 # %% tags=["hide-input"]
-check("H-F3/dist_e_peak", f3["dist_e_peak"])
-check("H-F3/dist_d_peak", f3["dist_d_peak"])
-check("H-F3/dist_crossing", f3["dist_crossing"])
-check("H-F3/p_at_d_peak_frac", f3["p_at_d_peak_frac"])
-check("H-F3/p_last_over_d_peak", f3["p_last_over_d_peak"])
+check_recorded("H-F3", f3)
 record("H-F3", f3)
 
-# %% [markdown]
-# As the camera approaches, the object grows in the image and sinks below its centre (the
-# cloud's centroid is about 0.2 m below the eye): eccentricity and dispersion both rise.
-# From about 1.1 m the bottom of the object leaves the image; eccentricity peaks soon after
-# and then falls, because the visible part is the upper, more central one, while dispersion
-# goes on growing with the object's width until the object fills the image, at under
-# half a metre. So eccentricity peaks first, as in the
-# paper, but our population does not wait for the dispersion peak: it falls as soon as the
-# object's bottom edge is cut, long before dispersion peaks. With the camera at the robot's
-# eye height and the object on the floor, the lower image border cuts the cloud first; a
-# cloud centred on the optical axis would be cut on all sides at once, later, nearer the
-# dispersion peak. We do not know the paper's geometry and did not tune ours to match it.
-# The three views still show the paper's argument: the view of maximum dispersion has lost
-# almost half of its points, population alone would prefer the far views, and eccentricity
-# and dispersion together favour a middle distance, hence the weights 0.5, 0.4, 0.1.
+# %% tags=["remove-input"]
+say("With the optical axis through the centroid the cloud stays centred: the eccentricity "
+    "is small all the way and its largest value comes at the last pose ({dist_e_peak:.2f} m), "
+    "not before the dispersion peak ({dist_d_peak:.2f} m), so the first half of the rule "
+    "fails. The population behaves as the paper says: it starts to fall at "
+    "{dist_p_falls:.2f} m, when the object fills the image, and at the dispersion peak it "
+    "still holds {p_at_d_peak_frac:.0%} of its points, just under the rule's 90%; at the last "
+    "pose {p_last_over_d_peak:.0%} of that remain. With the object on the floor it is the "
+    "other way round: the lower image border cuts the object early, so eccentricity peaks "
+    "first ({other_dist_e_peak:.2f} m, before the dispersion peak at {other_dist_d_peak:.2f} m) "
+    "but the population falls from {other_dist_p_falls:.2f} m and keeps only "
+    "{other_p_at_d_peak_frac:.0%} at the dispersion peak. No offset in between gives both "
+    "({n_offsets_paper} of {n_offsets}: {offsets_paper}): with our object an early "
+    "eccentricity peak needs the cloud off the axis, and off the axis the image border cuts "
+    "it before the dispersion peak. The three views still show the paper's argument: the "
+    "view of maximum dispersion is the one where points start to leave the image, population "
+    "alone would prefer the far views, and eccentricity and dispersion together favour a "
+    "middle distance, hence the weights 0.5, 0.4, 0.1.", "H-F3")
 
 # %% [markdown]
 # ## H-T1 · Table 1, recomputed from its own numbers
@@ -450,41 +485,42 @@ for sc in (1, 2):
 print("single printed inputs that, changed alone, would make scenario 2 follow:",
       H.single_entry_fixes(2, cfg.weights) or "none")
 
-# %% [markdown]
-# Number by number (printed vs recomputed from the printed $e$, $d$, $p$):
-#
-# * scenario 1: left 0.51 vs 0.507, middle 0.76 vs 0.763, right 0.38 vs 0.385: all three
-#   follow;
-# * scenario 2: right 0.62 vs 0.620 follows; **left 0.69 vs 0.661** and **middle 0.39 vs
-#   0.405** do not, not even with every input moved within its printing precision (left can
-#   reach at most 0.663, middle no less than 0.403);
-# * the winners do not change: middle in scenario 1, left in scenario 2 (0.661 against
-#   0.620 for the right);
-# * no single printed input of scenario 2, changed alone, makes all three of its printed
-#   goodness values follow, so the discrepancy is not one misprinted criterion.
-#
-# The cells above print these numbers from the computation; the sentences here repeat them
-# for reading and the reproduction-table row is rendered from the recorded values.
-
 # %% tags=["hide-input"]
 tr = registry.compute("H-T1", cfg)
-for key in ("t1_s1_l", "t1_s1_m", "t1_s1_r", "t1_s2_l", "t1_s2_m", "t1_s2_r"):
-    check(f"H-T1/{key}", tr[key])
-check("H-T1/n_follow", tr["n_follow"])
-check("H-T1/n_recomputed", tr["n_recomputed"])
+check_recorded("H-T1", tr)
 record("H-T1", tr)
+
+# %% tags=["remove-input"]
+say("Number by number (printed vs recomputed from the printed $e$, $d$, $p$): scenario 1 "
+    "left 0.51 vs {t1_s1_l:.3f}, middle 0.76 vs {t1_s1_m:.3f}, right 0.38 vs {t1_s1_r:.3f}; "
+    "scenario 2 left 0.69 vs {t1_s2_l:.3f}, middle 0.39 vs {t1_s2_m:.3f}, right 0.62 vs "
+    "{t1_s2_r:.3f}. {n_follow} of the 6 printed values follow within rounding; "
+    "{'none fails' if n_follow == 6 else 'not following: ' + not_following}. The winners "
+    "{'do not change' if winners_same else 'change'}: {t1_s1_winner} in scenario 1, "
+    "{t1_s2_winner} in scenario 2. {n_single_entry_fixes_s2} single printed inputs of "
+    "scenario 2, changed alone, make all three of its printed goodness values follow"
+    "{', so the discrepancy is not one misprinted criterion' if n_single_entry_fixes_s2 == 0 "
+    "else ''}.", "H-T1")
 
 # %% [markdown]
 # ### The same table on our scenarios
 #
-# Now eqs 4-7 on our two scenarios, from the start pose, horizon 1 m. The paper: "Scenario 1
-# has little trouble to determine the middle orientation as the best fit", while in
-# scenario 2 a side direction wins ("the left orientation is chosen as the best over a
-# (nearly as good) right orientation"). Which side wins depends on where the added points
-# lie, so the rule is: reproduced if scenario 1 picks the middle and scenario 2 does not;
-# partly if one of the two.
+# Now eqs 4-7 on our two scenarios (the Fig. 1 map, then with the 100 points), from the start
+# pose, horizon 1 m. The paper: "Scenario 1 has little trouble to determine the middle
+# orientation as the best fit", while in scenario 2 "the complexity ... shows the importance
+# of eccentricity in the goodness of fit, since the left orientation is chosen as the best
+# over a (nearly as good) right orientation" (Table 1: left e 233 px against the right's 175,
+# while the right has the larger dispersion and population).
+#
+# The rule (changed for issue 21 before this run, with a `rule_changed` note): reproduced if
+# scenario 1 picks the middle, scenario 2 the left, and scenario 2 would pick the right
+# without the eccentricity term, $\mathbf w = (0, 0.4, 0.1)$ (the paper's reason); partly if
+# scenario 1 picks the middle or scenario 2 the left. The deciding experiment varies what the
+# paper leaves open: the map of scenario 1 (the Fig. 1 map or the whole room), where the
+# 100 points lie (nearer the robot, ours, nearer the wall) and the horizon (0.5, 1, 2 m).
 
 # %%
+t1s = registry.compute("H-T1-sim", cfg)
 evals = H.evaluate_scenarios(cfg, "start")
 ours_rows = []
 for sc, ev in evals.items():
@@ -495,45 +531,67 @@ for sc, ev in evals.items():
 ours = pd.DataFrame(ours_rows)
 print(ours.round(2).to_string(index=False))
 fig = HP.plot_table1(t1, {sc: ev.f for sc, ev in evals.items()})
-savefig(fig, "H-T1_goodness", dpi=80)
+savefig(fig, "H-T1_goodness", dpi=DPI)
 plt.show()
 
 # %% tags=["hide-input"]
-t1s = registry.compute("H-T1-sim", cfg)
-for key in ("s1_f_l", "s1_f_m", "s1_f_r", "s2_f_l", "s2_f_m", "s2_f_r"):
-    check(f"H-T1-sim/{key}", t1s[key])
+check_recorded("H-T1-sim", t1s)
 record("H-T1-sim", t1s)
+{k: t1s[k] for k in ("s1_best", "s2_best", "s2_second", "s2_best_no_e", "n_variants_paper",
+                     "n_variants_s1_middle", "n_variants_s2_left")}
 
-# %% [markdown]
-# In scenario 1 the middle view sees the inner edge of the left cluster off to one side: few
-# points (33) but a large eccentricity (250 px), and because eq 7 rewards eccentricity the
-# middle direction wins, as in the paper, though for a reason one would not wish for. The
-# side views look straight at a cluster (small eccentricity, more points, the left one the
-# largest dispersion). In scenario 2 the right view has the added points spread over the
-# image: the largest dispersion and population, and it wins narrowly over the middle.
+# %% tags=["remove-input"]
+say("With the Fig. 1 map every view of scenario 1 holds the whole cluster ({s1_p_l:.0f}, "
+    "{s1_p_m:.0f} and {s1_p_r:.0f} points): the three directions differ by a few degrees "
+    "(H-F2) and so do the views, their dispersions are alike ({s1_d_l:.2f}, {s1_d_m:.2f}, "
+    "{s1_d_r:.2f}), and the eccentricity decides: eq 7 *rewards* it, so the view whose points "
+    "sit furthest from the image centre wins, here the {s1_best} ({s1_e_l:.0f}, {s1_e_m:.0f}, "
+    "{s1_e_r:.0f} px). In scenario 2 the middle view looks past the cluster into the gap and "
+    "sees only {s2_p_m:.0f} points near the image border (e {s2_e_m:.0f} px), which wins "
+    "({s2_best}) over the right view full of the added points (d {s2_d_r:.2f}, "
+    "{s2_p_r:.0f} points); without eccentricity the {s2_best_no_e} would win. Over the "
+    "{n_variants} variants of the deciding experiment scenario 1 picks the middle in "
+    "{n_variants_s1_middle} ({n_variants_s1_middle_fig1} with the Fig. 1 map: the paper's "
+    "scenario-1 views see 34 to 49 points, a map wider than our cluster), scenario 2 the left "
+    "in {n_variants_s2_left}, and both as the paper does, for its reason, in "
+    "{n_variants_paper}.", "H-T1-sim")
 
 # %% [markdown]
 # ## H-F4 · The predicted views (Fig. 4)
 #
 # The views behind the table: rows left, middle, right; columns scenario 1 and 2; the dashed
 # red line is the eccentricity (image centre to the mean point), the blue ellipse the
-# dispersion (semi-axes the square roots of the eigenvalues of $\mathbf U^T \mathbf U$,
-# clipped at the image border). The paper: "the ellipse only appears partially because, for
-# the cases shown in the figure, it is bigger than the image size". The rule: reproduced if
-# the ellipse's area exceeds the image's ($d > 1$) in all six views; partly in at least half.
+# dispersion (semi-axes the square roots of the eigenvalues of $\mathbf U^T \mathbf U$; the
+# grey frame is the image). The paper: "the ellipse only appears partially because, for the
+# cases shown in the figure, it is bigger than the image size".
+#
+# The rule (changed for issue 21 before this run, with a `rule_changed` note: the former "d > 1
+# in all six views" fails the paper's own Table 1, where the S1 right view has d = 0.84):
+# reproduced if $d > 1$ in most of the six views and the ranking of $d$ over the three views
+# is Table 1's in both scenarios (S1 middle > left > right, S2 right > left > middle);
+# partly if one of the two (in one scenario for the ranking). The paper's own values pass
+# (`tests/experiments/test_humanoid_rules.py`). **Negative control:** eq 6 with the
+# covariance $\mathbf U^T\mathbf U / n$ instead of the scatter matrix, a plausible misreading.
 
 # %%
+f4 = registry.compute("H-F4", cfg)
 fig = HP.plot_predicted_views({f"scenario {sc}": ev for sc, ev in evals.items()},
                               cam.image_size)
-savefig(fig, "H-F4_predicted_views", dpi=80)
+savefig(fig, "H-F4_predicted_views", dpi=DPI)
 plt.show()
-f4 = registry.compute("H-F4", cfg)
-print(f4)
+f4
 
 # %% tags=["hide-input"]
-check("H-F4/n_views_d_gt1", f4["n_views_d_gt1"])
-check("H-F4/n_views", f4["n_views"])
+check_recorded("H-F4", f4)
 record("H-F4", f4)
+record_control("H-F4", registry.compute_control("H-F4", cfg))
+
+# %% tags=["remove-input"]
+say("Our $d$ runs from {d_min:.2f} to {d_max:.2f} (the paper's from 0.84 to 2.93), above 1 in "
+    "{n_views_d_gt1} of the {n_views} views: eq 6's scatter matrix grows with the number of "
+    "points, and our views hold more of them. The ranking over the views is "
+    "{d_rank_s1} in scenario 1 (the paper's mlr) and {d_rank_s2} in scenario 2 (rlm): it "
+    "follows which views see the added points, i.e. where our points lie.", "H-F4")
 
 # %% [markdown]
 # ## Performance: directions and three views with 10,000 map points
@@ -612,9 +670,9 @@ print(f"printed A[2,2]: {PRINTED_A33}; used: {ct.A[2, 2]:g}")
 # %% [markdown]
 # ## H-WPG · The walking pattern generator at work
 #
-# Left: six steps of the QP walking forward at 0.1 m/s and turning at 0.1 rad/s from the
-# third second: footprints with their ZMP rectangles, the ZMP (red) and the CoM (black).
-# Right: preview control on a sequence of given footsteps (lateral axis). The rule (method
+# Top: six steps of the QP walking forward at 0.1 m/s: footprints with their ZMP
+# rectangles, the ZMP (red) and the CoM (black). Bottom: preview control on a sequence of
+# given footsteps (lateral axis). The rule (method
 # check): every QP solution keeps the ZMP in its rectangles (slack >= -1e-6 m, DAQP's
 # tolerance) and the preview ZMP settles on the reference within 1 mm.
 
@@ -623,16 +681,13 @@ wcfg = HW.WalkConfig()
 wpg_res = registry.compute("H-WPG", wcfg)
 demo = HW.wpg_demo(n_samples=48, v=(0.1, 0.0), yaw_rate=0.0)
 prev = HW.preview_demo()
-fig = HP.plot_wpg(demo, prev)
-savefig(fig, "H-WPG_zmp_com", dpi=80)
+fig = HPW.plot_wpg(demo, prev)
+savefig(fig, "H-WPG_zmp_com", dpi=DPI)
 plt.show()
 print({k: (round(v, 5) if isinstance(v, float) else v) for k, v in wpg_res.items()})
 
 # %% tags=["hide-input"]
-check("H-WPG/min_zmp_margin_m", wpg_res["min_zmp_margin_m"])
-check("H-WPG/preview_settled_err_m", wpg_res["preview_settled_err_m"])
-check("H-WPG/a33", wpg_res["a33"])
-check("H-WPG/walk_m", wpg_res["walk_m"])
+check_recorded("H-WPG", wpg_res)
 record("H-WPG", wpg_res)
 
 # %% [markdown]
@@ -662,39 +717,75 @@ record("H-WPG", wpg_res)
 # **Reconstruction:** $\lambda = 2$ 1/s (so the circle's target 3 deg ahead, 5 cm, asks for
 # the top speed), $\lambda_\theta = 0.5$ 1/s, top speed 0.1 m/s (8 cm per 0.8 s step, NAO's
 # range), top yaw rate 0.3 rad/s; time limit 150 s (300 s for the circle).
+#
+# **Reconstruction (what line 9 leaves open):** Algorithm 1 applies the WPG with
+# $\max(f_l, f_m, f_r)$ at every step: no commitment to the current direction, which is our
+# default (`commitment = 0`); eq 7 *rewards* eccentricity, and Table 1 follows only so
+# (H-T1), so that is our default too (`eccentricity = "reward"`). Eq 1's angle
+# $\theta_m = \tan^{-1}(p_2/p_1)$ is ambiguous twice: the quadrant of $\tan^{-1}$ and the sign
+# of an eigenvector, which we resolve by orienting the eigenvector forward and using `atan2`
+# (part 1); and when $\lambda_2/\lambda_1 \to 1$ the leading eigenvector itself is ill-defined.
+# The printed rule takes it as it comes, and so does our default (`iso_hold = 1`: the previous
+# heading is never held). The sweep below tries a commitment of 10% and 20%, penalising
+# eccentricity, and holding the previous heading while $\lambda_2/\lambda_1 \ge 0.8$.
+#
+# **Reconstruction (the reach target, changed for issue 21):** sec. 7 moves the robot "4 m
+# away from the wall, approximately in the middle of the two point clusters" and marks the
+# targets with a cross in Fig. 7; the text gives no coordinates and we do not have the
+# figure. We put the target straight ahead of the start, halfway to the wall: 2 m before it,
+# between the clusters. Until issue 21 it was 1.5 m before the wall, our choice, which a
+# review found decisive: there the view of the gap between the clusters has too few points,
+# so any turn into the gap is fatal. The new default was fixed from the text and committed
+# before its runs, but after that review's few runs (persistent 20 of 20 at 2-2.5 m), so it
+# is not blind to them; the sweep below varies it from 1.0 to 3.0 m. The circle (centre 1 m
+# ahead of the start, radius 1 m) is ours as before.
+#
+# The part-2 rules (H-F1, H-F7, H-C1) were written after a one-seed smoke run of each walk,
+# which already showed the early H-F1 losses, and before any count over seeds; H-F1's was
+# strengthened after this round's first run (its `rule_changed` note says how), the others
+# are unchanged. Two settings were changed after that smoke run, both because the circle
+# could not be completed, not to change a verdict: $\lambda$ from 1 to 2 1/s and the
+# circle's time limit from 150 to 300 s.
 
 # %% [markdown]
 # ## H-F1 · Open-loop straight walks with slippage (Fig. 1)
 #
 # The robot starts 4 m from the wall facing it (parallel to the y axis) and walks 1 m
-# straight ahead open loop; its map is the left cluster of the room (the paper's Fig. 1 map
-# has its points on the left). It localizes at every step and we record whether it stays
-# localized and, if not, its distance from the start when first lost. Eight walks (the first
-# eight seeds), then more walks in groups of eight.
+# straight ahead open loop; its map is the Fig. 1 map of part 1, the room's left cluster. It
+# localizes at every step and we record whether it stays localized and, if not, its distance
+# from the start when first lost. Eight walks (the first eight seeds), then more walks in
+# groups of eight.
 #
-# The rule (result): reproduced if at most 2 of the first 8 walks stay localized, at most
-# 25% of all walks do, and the mean loss distance of the first 8 is within 0.11 m of the
-# paper's 0.77 m; partly if at most 25% of all walks stay localized or the mean loss
-# distance of all walks is within 0.11 m of 0.77 m.
+# Sec. 3 builds the map differently: "an initial map of the world was first computed from two
+# camera views, approximately displaced 10 cm along the x-axis", i.e. PTAM's first map holds
+# what both views see. **Deciding experiments** (same seeds): the walks with PTAM's first map
+# of our room (every point seen from the start pose and from 10 cm to its side, both clusters
+# in part), the walks without slip, and the loss distance for mean yaw slips from -0.5 to
+# -4 deg per step with both maps (the first eight walks each): which slip, if any, gives the
+# paper's 0.77 m. And sec. 3's remark that "the most successful attempt is the one oriented
+# towards the left side": is our most persistent walk the leftmost?
+#
+# The rule (result; strengthened after this round's first run, see its `rule_changed`
+# note): reproduced if at most 2 of the first 8 walks stay localized, at most 25% of all
+# walks do, at least 75% of the same walks without slip do (the slip is what loses them),
+# and the mean loss distance of the first 8 is within 0.11 m of 0.77 m; partly if at most
+# 25% stay localized while at least 75% do without slip, or the mean loss distance of all
+# walks is within 0.11 m of 0.77 m.
 
 # %%
-f1_cfg = HW.walk_config()
 n_f1 = scaled(24)
-f1 = registry.compute("H-F1", f1_cfg)
-df_f1 = H2.f1_walks(f1_cfg, n_f1)  # the same walks (memoised), for the figure and the checks
-print({k: (round(v, 3) if isinstance(v, float) else v) for k, v in f1.items()})
-
-# %%
-seeds_f1 = df_f1["seed"].tolist()[:8]
-runs_f1 = [HW.closed_loop_example(f1_cfg, s)[0] for s in seeds_f1]
-fig = HP.plot_open_loop(runs_f1, HW.left_cluster_points(H.room()),
-                        df_f1["localized"].tolist()[:8])
-savefig(fig, "H-F1_open_loop_walks", dpi=80)
+f1 = registry.compute("H-F1", wcfg)
+df_f1 = H2.f1_walks(wcfg, n_f1)  # the same walks (memoised), for the figure and the checks
+sweep_f1 = H2.f1_slip_sweep(wcfg, min(8, n_f1))
+runs_f1 = [HW.closed_loop_example(wcfg, s)[0] for s in df_f1["seed"].tolist()[:8]]
+fig = HPW.plot_open_loop(runs_f1, HW.f1_points(wcfg, world), df_f1["localized"].tolist()[:8],
+                         sweep_f1)
+savefig(fig, "H-F1_open_loop_walks", dpi=DPI)
 plt.show()
+sweep_f1.round(3)
 
 # %% tags=["hide-input"]
-check("H-F1/n_walks", f1["n_walks"])
-check("H-F1/n_visible_start", f1["n_visible_start"])
+check_recorded("H-F1", f1)
 first8, lost_f1 = df_f1.iloc[:8], df_f1[~df_f1["localized"]]
 check_spread("H-F1/localized_first_share", first8["localized"])
 check_spread("H-F1/frac_localized", df_f1["localized"])
@@ -702,51 +793,61 @@ check_spread("H-F1/lost_mean_first_m", first8[~first8["localized"]]["lost_distan
 check_spread("H-F1/lost_mean_m", lost_f1["lost_distance_m"])
 check_spread("H-F1/lateral_end_mean_m", df_f1["lateral_end_m"])
 check_spread("H-F1/yaw_end_mean_deg", df_f1["yaw_end_deg"])
-# the same walk with the slip at its mean (no spread): a deterministic drift, so a changed
-# slippage or walking constant shows even where the spread over 24 walks would hide it
-mean_slip = HW.walk_config(slippage=type(f1_cfg.slippage)(
-    mu_theta=f1_cfg.slippage.mu_theta, sigma_theta=0.0, mu_side=f1_cfg.slippage.mu_side,
-    sigma_side=0.0))
-walk_mean_slip = HW.open_loop_trial(mean_slip, 0)
-check("H-F1/mean_slip_yaw_end_deg", walk_mean_slip["yaw_end_deg"])
-check("H-F1/mean_slip_lateral_end_m", walk_mean_slip["lateral_end_m"])
+for name, c in (("ptam", replace(wcfg, f1_map="ptam")),
+                ("noslip", replace(wcfg, slippage=NO_SLIP))):
+    d = H2.f1_walks(c, n_f1)
+    check_spread(f"H-F1/{name}_frac_localized", d["localized"])
 record("H-F1", f1)
+
+# %% tags=["remove-input"]
+say("None of our first 8 walks stays localized ({localized_first} of {n_first}); they are lost "
+    "after {lost_mean_first_m:.2f} ± {lost_std_first_m:.2f} m, against the paper's 0.77 ± "
+    "0.11 m, with {n_visible_start} map points in view at the start (lost below 20). The "
+    "deciding experiments say why: without any slip {noslip_frac_localized:.0%} of the same "
+    "walks stay localized (lost after {noslip_lost_mean_m:.2f} m), because walking straight "
+    "at the wall takes the left cluster out of the image whatever the drift, so the slip only "
+    "brings the loss forward; with PTAM's first map ({ptam_n_visible_start} points, both "
+    "clusters in part) {ptam_frac_localized:.0%} stay localized, because drifting right brings "
+    "the right cluster into view. No mean slip between -0.5 and -4 deg per step gives the "
+    "paper's 0.77 m with either map (crossing at {slip_077_left_deg} and {slip_077_ptam_deg} "
+    "deg/step; nan: none): the loss distance is set by where the map lies relative to the "
+    "walk, which the paper's Fig. 1 map would fix and we do not have. On the left: the most "
+    "persistent of our first 8 walks {'is' if longest_is_leftmost else 'is not'} the "
+    "leftmost, but over all {n_walks} walks persistence grows with the lateral end towards "
+    "the left (rank correlation {rank_corr_left:.2f}), as sec. 3 says.", "H-F1")
 
 # %% [markdown]
 # ## H-F7 · Target reaching and circle tracking (Fig. 7)
 #
 # The whole two-cluster map; the robot starts 4 m from the wall between the clusters,
-# initialised facing the left or the right cluster. Tasks: reach the target at (4, 4.5)
-# (2.5 m ahead, 1.5 m before the wall), and follow the circle of radius 1 m centred at
-# (4, 3) through the start, counter-clockwise, with the target 3 deg ahead of the robot
-# (one lap, at most 300 s: the robot walks partly sideways, facing the map points rather
-# than the tangent, and NAO's sideways steps are short). **Reconstruction:** the paper
-# gives neither the target nor the circle; ours
-# keep the robot inside the room and bring it close enough to the wall that the view of
-# the gap between the clusters has too few points. Trajectories of the first seed with
+# initialised facing the left or the right cluster. Tasks: reach the target 2 m ahead,
+# halfway to the wall (the Reconstruction above), and follow the circle of radius 1 m
+# centred 1 m ahead through the start, counter-clockwise, with the target 3 deg ahead of the
+# robot (one lap, at most 300 s: the robot walks partly sideways, facing the map points
+# rather than the tangent, and NAO's sideways steps are short). Trajectories of one seed with
 # orientation arrows every 20 positions (WPG samples), as in Fig. 7; the centroid is the
 # star.
 #
 # The rule (result): reproduced if all four persistent runs (two tasks x two
 # initialisations) succeed and all four centroid runs are lost; partly if at least two of
-# each.
+# each. **Negative control:** a controller that ignores the map points and turns to the
+# target (Algorithm 1 without lines 5-8), in place of the persistent one.
 
 # %%
 f7 = registry.compute("H-F7", wcfg)
-runs_f7, pts_all = H2.f7_runs(wcfg), H.room().map_points
-fig = HP.plot_fig7(runs_f7, pts_all, {"reach": HW.REACH_TARGET,
-                                       "circle": (HW.CIRCLE["centre"], HW.CIRCLE["radius"])},
-                   pts_all[:, :2].mean(axis=0))
-savefig(fig, "H-F7_trajectories", dpi=80)
+runs_f7, pts_all = H2.f7_runs(wcfg), HW.closed_loop_points(wcfg, world)
+target = HW.target_of(wcfg, world)
+fig = HPW.plot_fig7(runs_f7, pts_all, {"reach": target,
+                                        "circle": (HW.CIRCLE["centre"], HW.CIRCLE["radius"])},
+                    pts_all[:, :2].mean(axis=0))
+savefig(fig, "H-F7_trajectories", dpi=DPI)
 plt.show()
-
-# %%
-f7
+{k: f7[k] for k in ("pers_outcomes", "cent_outcomes")}
 
 # %% tags=["hide-input"]
-check("H-F7/pers_success", f7["pers_success"])
-check("H-F7/cent_lost", f7["cent_lost"])
+check_recorded("H-F7", f7)
 record("H-F7", f7)
+record_control("H-F7", registry.compute_control("H-F7", wcfg))
 
 # %% [markdown]
 # ## H-C1 · Counts over seeds
@@ -757,7 +858,15 @@ record("H-F7", f7)
 #
 # The rule (result): reproduced if persistent succeeds in >= 90% of the runs of each task
 # and centroid is lost in >= 90% of each; partly if in at least one task persistent's
-# success rate exceeds centroid's by at least 30 points.
+# success rate exceeds centroid's by at least 30 points. **Negative control:** the controller
+# that ignores the points, as for H-F7 (the centroid runs are shared).
+#
+# **What decides a loss** is recorded for every lost run of the tested controller
+# (`repro.experiments.humanoid.walking.loss_attribution`): a *winner change* when the
+# commanded heading jumped by more than 30° in the last 3 steps and the direction taken (left,
+# middle, right) changed at the jump; an *angle flip* when it jumped while the same direction
+# stayed taken (the direction itself turned, e.g. when eq 1 is nearly isotropic); *points
+# leaving* when no such jump came before the loss.
 
 # %%
 n_c1 = scaled(20)
@@ -766,40 +875,129 @@ df_c1 = H2.c1_runs(wcfg, n_c1)  # the same runs (memoised), for the checks
 df_c1.groupby(["task", "controller"])[["success", "lost"]].mean()
 
 # %% tags=["hide-input"]
-check("H-C1/n_seeds", c1["n_seeds"])
+check_recorded("H-C1", c1)
 for (task, ctl), d in df_c1.groupby(["task", "controller"]):
     pre = "pers" if ctl == "persistent" else "cent"
     check_spread(f"H-C1/{pre}_success_{task}", d["success"])
     check_spread(f"H-C1/{pre}_lost_{task}", d["lost"])
+    for init, di in d.groupby("init"):
+        check_spread(f"H-C1/{pre}_success_{task}_{init}", di["success"])
 check_spread("H-C1/cent_lost_dist_m",
              df_c1[(df_c1["controller"] == "centroid") & df_c1["lost"]]["net_m"])
+pers_c1 = df_c1[df_c1["controller"] == "persistent"]
+for name, short in H2.LOSSES.items():
+    check_spread(f"H-C1/loss_{short}_share", pers_c1["loss"] == name)
+check_spread("H-C1/iso_step_frac", pers_c1["iso_frac"])
 record("H-C1", c1)
+record_control("H-C1", registry.compute_control("H-C1", wcfg))
 c1
 
+# %% tags=["remove-input"]
+say("At the default the persistent controller reaches the target in {pers_reach:.0%} of the "
+    "runs (from the left {pers_reach_left:.0%} of {n_reach_left}, from the right "
+    "{pers_reach_right:.0%} of {n_reach_right}) and the centroid controller is lost in "
+    "{cent_lost_reach:.0%}; the centroid one faces the gap between the clusters and loses the "
+    "points at a median {cent_lost_dist_m:.2f} m from the start, as in Fig. 7c and f. On the "
+    "circle the persistent controller completes {pers_circle:.0%} of the laps. Of its "
+    "{n_pers_lost} losses {loss_winner} follow a change of the direction taken "
+    "({loss_winner_circle} on the circle), {loss_flip} an angle flip and {loss_leaving} the "
+    "points leaving without a turn: Algorithm 1 has no memory, so when the goodness of the "
+    "*other* cluster's direction becomes the largest the robot turns towards it at its top yaw "
+    "rate and the view sweeps the empty gap. Eq 1 is nearly isotropic "
+    "($\\\\lambda_2/\\\\lambda_1 \\\\ge$ {isotropic}) in {iso_step_frac:.0%} of the persistent "
+    "steps.", "H-C1")
+
 # %% [markdown]
-# ### What the counts show
+# ### When eq 1 is nearly isotropic
 #
-# Read with the rows of the reproduction table below. The centroid controller faces the gap
-# between the two clusters, so as it approaches the wall the view empties and it is lost,
-# as in the paper's Fig. 7c and f. Algorithm 1 keeps a cluster in view while it walks
-# towards it, but it has no memory: when the goodness of the *other* cluster's direction
-# becomes the largest, the robot turns towards it at its top yaw rate and the view sweeps
-# the empty gap between the clusters for a few steps. The H-C1 row gives the share of the
-# persistent losses that follow such a jump of the chosen direction. In the paper's room
-# the clusters may be closer in angle, or PTAM's map may grow into the gap while the robot
-# walks (our map is fixed); neither can be checked from the text. The paper gives no gains
-# for the turn ($\lambda_\theta$, $\omega$ limit); ours were set before the runs and not
-# changed. Two settings were changed after a first smoke run of one seed, both because the
-# circle could not be completed, not to change a verdict: $\lambda$ from 1 to 2 1/s (so
-# the target 3 deg ahead asks for the top speed) and the circle's time limit from 150 to
-# 300 s.
-# The part 2 rules in `data/reference/H.json` were written after that smoke run (one seed
-# of each walk, which already showed the early H-F1 losses) and before any count over
-# seeds; they were not changed afterwards.
+# Near the wall the points in front of the camera surround it on three sides and $\mathbf X^T
+# \mathbf X$ is almost isotropic: its leading eigenvector, and with it $\theta_m$ and the split
+# of eq 2, can turn by tens of degrees between two steps although the points hardly moved. The
+# review of issue 21 found such losses with the target 1.5 m before the wall. Below: the same
+# reach runs with that target (the old default; the sweep below holds their counts), and one
+# of them, the first lost after a heading jump, step by step.
+
+# %%
+iso_cfg = H2.run_config(replace(wcfg, task="reach", controller="persistent", init="alternate",
+                                target_wall_m=1.5))
+iso_runs = H2.controller_runs(iso_cfg, n_c1)
+lost_iso = iso_runs[iso_runs["lost"]]
+print(lost_iso["loss"].value_counts().to_string())
+pick = lost_iso[lost_iso["loss"] == "angle flip"]
+pick = pick if len(pick) else lost_iso[lost_iso["loss"] != "points leaving"]
+iso_run = HW.closed_loop_example(iso_cfg, int(pick["seed"].iloc[0]))[0] if len(pick) else None
+if iso_run is not None:
+    fig = HPW.plot_isotropy(iso_run, HW.JUMP_DEG, HW.ISOTROPIC)
+    savefig(fig, "H-C1_isotropy", dpi=DPI)
+    plt.show()
+    print(f"seed {int(pick['seed'].iloc[0])}: {pick['loss'].iloc[0]}, lambda_2/lambda_1 at the "
+          f"jump {pick['iso_at_jump'].iloc[0]:.2f}")
+
+# %% [markdown]
+# ## The open choices: H-C1 and H-F7 setting by setting
 #
-# For H-F1, our open-loop walks are lost much sooner than the paper's 0.77 m: the left
-# cluster seen from the start gives only a few more points than the lost threshold of 20
-# (the H-F1 row states how many), so a few degrees of drift to the right are enough.
+# Algorithm 1 is kept exactly as printed; what the paper leaves open is swept one choice at a
+# time (our value shaded) by the robustness study (`repro/robustness/studies/humanoid.py`,
+# `make robustness`; results in `results/robustness/H.json`, too long to run here): the
+# reach target's distance to the wall, the gap between the clusters (each moved 0.5 m
+# towards or away from the middle), map points on the wall between them (as PTAM's map
+# grows, Fig. 7's caption speaks of "the final map generated during the experiment"), the
+# commitment between steps, the isotropy hold, the orientation of the eccentricity term, the
+# lost threshold, the turning gains and our slip model. Each setting runs H-C1 over the same
+# seeds as the notebook (20 per task and controller) and H-F7's one seed per panel; H-F7's
+# panels over seeds are H-C1's runs split by initialisation (the table below the figure).
+# Letters: H-C1's verdict at that setting (R reproduced, P partly, N not reproduced).
+
+# %%
+from repro.experiments.humanoid import sweep as HS
+
+rob = HS.load_study("H")
+sw = HS.sweep_summary(rob)
+table_c1 = HS.setting_rows(rob, "H-C1")
+fig = HPW.plot_sweep(table_c1, rob["choices"], sw["sweep_c1_seeds"])
+savefig(fig, "H-C1_open_choices", dpi=DPI)
+plt.show()
+
+# %% tags=["hide-output"]
+per_init = table_c1[["kind", "choice", "value", "verdict"] + [c for c in table_c1.columns
+                                                              if c.endswith(("_left", "_right"))]]
+per_init.assign(f7=HS.setting_rows(rob, "H-F7")["verdict"]).round(2)
+
+# %% tags=["hide-input"]
+check_recorded("H-sweep", sw)
+record("H-sweep", sw)
+{k: sw[k] for k in ("c1_open_reproduced", "c1_open_list", "f7_open_reproduced",
+                    "c1_penalise_verdict")}
+
+# %% tags=["remove-input"]
+say("Of the {sweep_n_settings} settings, H-C1 is reproduced in {c1_open_reproduced} that read "
+    "the paper as printed ({c1_open_list}) and H-F7 in {f7_open_reproduced} ({f7_open_list}); "
+    "penalising eccentricity, which Table 1 rules out, gives H-C1 {c1_penalise_verdict}. The "
+    "reach task holds for the persistent controller over most settings once the target is at "
+    "least 2 m from the wall; the circle is what fails: the persistent robot turns from one "
+    "cluster to the other on the way round and is lost in the gap, unless the clusters are "
+    "closer together or the direction is kept for longer. These are the rows' causes.",
+    "H-sweep")
+
+# %% [markdown]
+# ## Algorithm 1 at work (animation)
+#
+# One persistent reach run of H-F7 (the left initialisation): at every other step the three
+# promising directions (the one taken bold, with its goodness) and the three predicted views
+# they are scored on, recomputed from the run's estimated poses.
+#
+# ![Algorithm 1 walking to the target with its three predicted views](../figures/H-F7_walk.gif)
+
+# %%
+from repro.humanoid.evaluate import evaluate_pose
+from repro.plotting.common import save_animation
+
+anim_run = runs_f7[("reach", "persistent", "left")]
+cp_anim = HW.control_of(replace(wcfg, task="reach"))
+anim_evals = [evaluate_pose(pts_all, (s["est_x"], s["est_y"], s["est_theta"]), cam, s["horizon"],
+                            cp_anim.weights) for s in anim_run.steps if "heading" in s]
+fig, update, frames = HPW.animate_walk(anim_run, pts_all, target, cam.image_size, anim_evals)
+save_animation(fig, update, frames, "H-F7_walk", fps=4, dpi=70)
 
 # %% [markdown]
 # ## Performance: one QP and one control cycle
@@ -815,45 +1013,66 @@ c1
 print(bench_table(bench_humanoid.run_wpg(quick=True)))
 
 # %% [markdown]
+# ## Exercises
+#
+# Each exercise changes one thing; predict the answer before you open it. The item functions
+# take the change as a config field, e.g.
+# `registry.compute("H-C1", replace(wcfg, target_wall_m=1.0))` (the answers quote this run's
+# recorded numbers; the sweep above holds the closed-loop ones).
+#
+# 1. **Walk straight at the wall with no slip at all** (`slippage=NO_SLIP` for H-F1). The
+#    paper blames foot slippage for the losses of Fig. 1. Does our robot stay localized for
+#    the whole metre?
+# 2. **Give H-F1 PTAM's first map** (`f1_map="ptam"`): every point seen from both initial
+#    views, parts of both clusters. The robot drifts to the right. Sooner or later lost?
+# 3. **Move the reach target to 1 m before the wall** (`target_wall_m=1.0`). Which controller
+#    suffers, and why would a closer target hurt the one that looks for points?
+# 4. **Penalise eccentricity instead of rewarding it** (`eccentricity="penalise"`), against
+#    Table 1's arithmetic. What happens to the circle?
+
+# %% tags=["remove-input"]
+say("<details><summary>Answers 1 and 2</summary>\n\n"
+    "1. No: {noslip_frac_localized:.0%} of the {n_walks} walks stay localized without slip; "
+    "they are lost after {noslip_lost_mean_m:.2f} m on average, because the left cluster "
+    "leaves the image as the robot walks towards the wall. With our map the slip only brings "
+    "the loss forward (to {lost_mean_m:.2f} m), which is why H-F1's rule asks for the no-slip "
+    "walks to stay localized.\n\n"
+    "2. Later, or not at all: {ptam_frac_localized:.0%} of the walks stay localized with "
+    "PTAM's first map ({ptam_n_visible_start} points at the start), because the drift to the "
+    "right brings the right cluster into the middle of the image.\n\n</details>", "H-F1")
+
+# %% tags=["remove-input"]
+rows_by = {(r.choice, r.value): r for r in table_c1.itertuples()}
+ex3 = rows_by[("target_wall_m", "1 m")]
+ex4 = rows_by[("eccentricity", "penalise")]
+say("<details><summary>Answers 3 and 4</summary>\n\n"
+    "3. At 1 m from the wall the persistent controller reaches the target in "
+    "{r3:.0%} of the runs (centroid lost in {c3:.0%}), against {pers_reach:.0%} at our 2 m: "
+    "close to the wall the view of the gap between the clusters holds too few points, so a "
+    "turn towards the target's side is fatal, and eq 1 becomes nearly isotropic.\n\n"
+    "4. The circle is completed in {r4:.0%} of the runs (ours {pers_circle:.0%}): penalising "
+    "eccentricity prefers the view whose points sit in the middle of the image, so the robot "
+    "keeps facing a cluster instead of swinging to the other one. Table 1's printed goodness "
+    "follows only with the reward, so this is not the paper's method.\n\n</details>",
+    {"r3": ex3.pers_reach, "c3": ex3.cent_lost_reach, "r4": ex4.pers_circle}, "H-C1")
+
+# %% [markdown]
 # ## Reproduction table
 #
-# Each row below is rendered from a rule written in `data/reference/H.json` before the runs
-# and the results recorded above (`results/H-*.json`); no verdict is typed. The rules:
-#
-# * **H-M1** (method check, n/a): noise-free PnP returns the pose to 1e-6 m and 1 px noise
-#   gives a median position error below 5 cm; otherwise the row refuses to render.
-# * **H-F2** (result): reproduced if both side directions point into their clusters in
-#   scenario 1 in both situations and scenario 2 turns $\theta_m$ and $\theta_r$ right in
-#   both; partly if one of the two.
-# * **H-F3** (result): reproduced if eccentricity peaks farther than dispersion, the
-#   population at the dispersion peak is >= 90% of its maximum and the population at the
-#   last pose <= 80% of that; partly if the first or the other two.
-# * **H-T1** (method check, n/a): the paper's goodness recomputed from its printed criteria;
-#   the row states how many printed values follow, which do not and whether the winner
-#   changes.
-# * **H-T1-sim** (result): reproduced if scenario 1 picks the middle and scenario 2 does
-#   not; partly if one of the two.
-# * **H-F4** (result): reproduced if $d > 1$ in all six predicted views; partly in at least
-#   half.
-# * **H-WPG** (method check, n/a): every QP solution keeps the ZMP in its support rectangles
-#   (slack >= -1e-6 m), preview control settles within 1 mm, and the model uses A[2,2] = 1.
-# * **H-F1** (result): reproduced if <= 2 of the first 8 open-loop walks stay localized,
-#   <= 25% of all walks do, and the mean loss distance of the first 8 is within 0.11 m of
-#   0.77 m; partly if <= 25% of all walks stay localized or the mean loss distance of all
-#   walks is within 0.11 m of 0.77 m.
-# * **H-F7** (result): reproduced if all 4 persistent runs of the first seed succeed and all
-#   4 centroid runs are lost; partly if >= 2 of each.
-# * **H-C1** (result): reproduced if persistent succeeds in >= 90% and centroid is lost in
-#   >= 90% of the runs of each task; partly if persistent's success rate exceeds centroid's
-#   by >= 30 points in at least one task.
+# Each row below is rendered from its rule in `data/reference/H.json` (the criterion column
+# states it) and the results recorded above (`results/H-*.json`); no verdict is typed. The
+# control column gives the verdict the same rule gives the negative control's results
+# (`results/control/H-*.json`); the cause column, for a partly or not reproduced row, names
+# the deciding experiment and its number. Rules changed after seeing results say what they
+# were in the explanation ("Rule changed after seeing results").
 
 # %% tags=["hide-input"]
 write_claims("H")
 rows_h = render_rows("H")
-rows_h[["item", "paper", "ours", "verdict"]]
+rows_h[["item", "paper", "ours", "verdict", "control"]]
 
 # %%
-rows_h[["item", "criterion", "explanation"]]
+rows_h[["item", "criterion", "cause", "explanation"]]
 
 # %% tags=["hide-input"]
 # NBVAL_CHECK_OUTPUT
@@ -864,6 +1083,7 @@ summary = {
     "H-F2 scenario 2 start l/m/r (deg)": [round(f2[f"s2_start_{k}"]) for k in "lmr"],
     "H-F3 e peak / d peak / crossing (m)": [round(f3[k], 2) for k in
                                             ("dist_e_peak", "dist_d_peak", "dist_crossing")],
+    "H-F3 offsets with the paper's behaviour": f3["n_offsets_paper"],
     "H-T1 recomputed S1 l/m/r": [round(tr[f"t1_s1_{k}"], 3) for k in "lmr"],
     "H-T1 recomputed S2 l/m/r": [round(tr[f"t1_s2_{k}"], 3) for k in "lmr"],
     "H-T1 printed values that follow (of 6)": tr["n_follow"],
@@ -874,11 +1094,17 @@ summary = {
     "H-F1 localized of first 8 / all (%)": (f1["localized_first"],
                                              round(100 * f1["frac_localized"])),
     "H-F1 lost after, first 8 (m)": round(f1["lost_mean_first_m"], 2),
+    "H-F1 localized without slip / PTAM map (%)": (round(100 * f1["noslip_frac_localized"]),
+                                                    round(100 * f1["ptam_frac_localized"])),
     "H-F7 persistent ok / centroid lost (of 4)": (f7["pers_success"], f7["cent_lost"]),
     "H-C1 persistent reach / circle (%)": (round(100 * c1["pers_reach"]),
                                            round(100 * c1["pers_circle"])),
     "H-C1 centroid lost reach / circle (%)": (round(100 * c1["cent_lost_reach"]),
                                               round(100 * c1["cent_lost_circle"])),
+    "H-C1 losses: winner change / flip / leaving": (c1["loss_winner"], c1["loss_flip"],
+                                                     c1["loss_leaving"]),
+    "sweep: settings reproducing H-C1 / H-F7": (sw["c1_open_reproduced"],
+                                                 sw["f7_open_reproduced"]),
     "verdicts": dict(zip(rows_h["item"], rows_h["verdict"], strict=True)),
 }
 for key, value in summary.items():

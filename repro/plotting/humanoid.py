@@ -1,4 +1,5 @@
-"""Figures of the humanoid notebook (Figs. 2, 3, 4, 6 and Table 1 of the paper; PnP errors)."""
+"""Figures of the humanoid notebook, part 1 (Figs. 2, 3, 4, 6 and Table 1 of the paper; PnP
+errors); part 2 is :mod:`repro.plotting.humanoid_walking`."""
 
 from __future__ import annotations
 
@@ -12,17 +13,22 @@ from repro.plotting.common import draw_pose, draw_world
 SIDE_COLOURS = {"left": "tab:blue", "middle": "tab:green", "right": "tab:orange"}
 
 
-def plot_setting(world, pose, extra, image, uv, image_scale: float):
+def plot_setting(world, pose, extra, image, uv, image_scale: float, fig1=None):
     """Fig. 6 analogue: the room from above (map points, scenario-2 points, robot) and the
     robot's camera image with the visible map points reprojected as crosses."""
-    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.2), gridspec_kw={"width_ratios": [1, 1.1]})
+    fig, (a, b) = plt.subplots(1, 2, figsize=(8.6, 3.4), gridspec_kw={"width_ratios": [1, 1.1]})
     draw_world(world, ax=a, lights=False)
     a.scatter(world.map_points[:, 0], world.map_points[:, 1], s=6, color="k",
-              label="map points (scenario 1)")
+              label="map points (two clusters)")
+    if fig1 is not None:
+        a.scatter(fig1[:, 0], fig1[:, 1], s=22, facecolor="none", edgecolor="tab:blue",
+                  label="Fig. 1 map (scenario 1)")
     a.scatter(extra[:, 0], extra[:, 1], s=6, color="tab:red", marker="x",
               label="added points (scenario 2)")
     draw_pose(a, pose, label="robot camera")
-    a.legend(fontsize=7, loc="lower left")
+    a.legend(fontsize=8, loc="lower left")
+    a.set_xlabel("x (m)", fontsize=8)
+    a.set_ylabel("y (m)", fontsize=8)
     a.set_title("the room from above", fontsize=9)
     b.imshow(image)
     b.scatter(uv[:, 0] * image_scale, uv[:, 1] * image_scale, marker="x", s=18, color="w",
@@ -63,8 +69,10 @@ def plot_directions(panels):
 
     ``panels``: list of (title, X (n, 2), Directions, left-mask or None).
     """
-    fig, axes = plt.subplots(1, len(panels), figsize=(3.6 * len(panels), 3.8), sharey=True)
-    for ax, (title, X, d) in zip(np.atleast_1d(axes), panels, strict=True):
+    ncol = min(2, len(panels))
+    nrow = int(np.ceil(len(panels) / ncol))
+    fig, axes = plt.subplots(nrow, ncol, figsize=(3.9 * ncol, 3.7 * nrow), squeeze=False)
+    for ax, (title, X, d) in zip(axes.ravel(), panels, strict=True):
         ax.scatter(X[d.left, 0], X[d.left, 1], s=7, color="0.15", label="left half (t = 1)")
         ax.scatter(X[~d.left, 0], X[~d.left, 1], s=7, facecolor="none", edgecolor="0.35",
                    label="right half")
@@ -72,10 +80,10 @@ def plot_directions(panels):
         ax.plot(0, 0, "r^", ms=8)
         ax.set_aspect("equal")
         ax.set_title(title, fontsize=9)
-        ax.set_xlabel("camera x (m)")
-        ax.legend(fontsize=6, loc="lower right")
+        ax.set_xlabel("camera x (m)", fontsize=8)
+        ax.set_ylabel("camera z (m, optical axis)", fontsize=8)
+        ax.legend(fontsize=8, loc="lower right")
         ax.grid(alpha=0.2)
-    np.atleast_1d(axes)[0].set_ylabel("camera z (m, optical axis)")
     fig.tight_layout()
     return fig
 
@@ -122,7 +130,7 @@ def draw_view(ax, uv, image_size, title="", *, whole_ellipse=False, ellipse=True
 def plot_predicted_views(evals, image_size):
     """Fig. 4 analogue: rows left / middle / right, one column per scenario; the grey frame is
     the image, drawn inside the whole dispersion ellipse."""
-    fig, axes = plt.subplots(3, len(evals), figsize=(4.6 * len(evals), 10))
+    fig, axes = plt.subplots(3, len(evals), figsize=(3.9 * len(evals), 8.6))
     axes = np.atleast_2d(axes.T).T if len(evals) > 1 else axes[:, None]
     for j, (name, ev) in enumerate(evals.items()):
         for i, side in enumerate(("left", "middle", "right")):
@@ -139,7 +147,7 @@ def plot_weights(df, summary, pts, views, poses, image_size, eye_height):
     """Fig. 3 analogue: (a) the setting from the side, (b) normalised criteria against the
     distance, (c) weighted criteria, (d)-(f) views at max dispersion, max eccentricity and at
     the crossing."""
-    fig = plt.figure(figsize=(13, 7))
+    fig = plt.figure(figsize=(8.8, 6.4))
     gs = fig.add_gridspec(2, 3, height_ratios=[1, 1])
     a = fig.add_subplot(gs[0, 0])
     a.scatter(pts[:, 1], pts[:, 2], s=3, color="k", label="object cloud")
@@ -150,7 +158,7 @@ def plot_weights(df, summary, pts, views, poses, image_size, eye_height):
     a.set_xlabel("y (m)")
     a.set_ylabel("height (m)")
     a.set_title("(a) lateral view of the setting", fontsize=9)
-    a.legend(fontsize=7, loc="center left")
+    a.legend(fontsize=8, loc="center left")
     a.set_ylim(0, 0.8)
     for ax, suffix, title in ((fig.add_subplot(gs[0, 1]), "_n", "(b) normalised criteria"),
                               (fig.add_subplot(gs[0, 2]), "_w", "(c) weighted criteria")):
@@ -164,7 +172,7 @@ def plot_weights(df, summary, pts, views, poses, image_size, eye_height):
                                ("dist_e_peak", "--", "max eccentricity"),
                                ("dist_crossing", "-.", "crossing")):
             ax.axvline(summary[key], color="0.5", ls=ls, lw=0.8, label=label)
-        ax.legend(fontsize=7)
+        ax.legend(fontsize=8)
     for k, (key, title) in enumerate((("i_d_peak", "(d) maximum dispersion"),
                                       ("i_e_peak", "(e) maximum eccentricity"),
                                       ("i_crossing", "(f) crossing"))):
@@ -180,7 +188,7 @@ def plot_weights(df, summary, pts, views, poses, image_size, eye_height):
 def plot_table1(t1, ours):
     """Table 1: printed goodness, goodness recomputed from the printed criteria (with its
     range under input rounding), and ours on the simulated scenarios."""
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.2), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(8.2, 3.2), sharey=True)
     for ax, sc in zip(axes, (1, 2), strict=True):
         rows = t1[t1["scenario"] == sc]
         x = np.arange(3)
@@ -192,106 +200,11 @@ def plot_table1(t1, ours):
         for k, ok in enumerate(rows["follows_within_rounding"]):
             if not ok:
                 ax.annotate("does not follow", (k - 0.14, rows["f_printed"].iloc[k] + 0.03),
-                            fontsize=7, color="tab:red", ha="center")
+                            fontsize=8, color="tab:red", ha="center")
         ax.set_xticks(x, ["left", "middle", "right"])
         ax.set_title(f"scenario {sc}", fontsize=9)
         ax.grid(alpha=0.3, axis="y")
     axes[0].set_ylabel("goodness f")
-    axes[1].legend(fontsize=7)
-    fig.tight_layout()
-    return fig
-
-
-# --------------------------------------------------------------------------- part 2
-
-def _foot_patch(ax, x, y, th, half, **kw):
-    from matplotlib.patches import Polygon
-    c, s = np.cos(th), np.sin(th)
-    R = np.array([[c, -s], [s, c]])
-    corners = np.array([[1, 1], [-1, 1], [-1, -1], [1, -1]]) * np.asarray(half)
-    ax.add_patch(Polygon(corners @ R.T + [x, y], closed=True, **kw))
-
-
-def plot_wpg(demo: dict, preview: dict):
-    """The WPG at work: footprints with their ZMP rectangles, the ZMP and the CoM (QP), and
-    Kajita's preview control on a given footstep sequence (ZMP reference, ZMP, CoM)."""
-    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 3.8))
-    half = demo["params"].foot_half
-    for x, y, th, side in demo["footprints"]:
-        _foot_patch(a, x, y, th, half, fill=False,
-                    color="tab:blue" if side > 0 else "tab:orange", lw=1.2)
-    a.plot(demo["zmp"][:, 0], demo["zmp"][:, 1], ".-", color="tab:red", ms=3, lw=0.8,
-           label="ZMP")
-    a.plot(demo["com"][:, 0], demo["com"][:, 1], "-", color="k", lw=1.2, label="CoM")
-    a.set_aspect("equal")
-    a.set_xlabel("x (m)")
-    a.set_ylabel("y (m)")
-    a.legend(fontsize=7)
-    a.set_title("velocity-reference QP (eq 10): footprints (left blue, right orange)", fontsize=9)
-    t = np.arange(len(preview["ref"])) * preview["T"]
-    b.plot(t, preview["ref"][:, 1], "k--", lw=1, label="ZMP reference (footsteps)")
-    b.plot(t, preview["y"]["zmp"], color="tab:red", lw=1, label="ZMP")
-    b.plot(t, preview["y"]["x"][:, 0], color="tab:blue", lw=1.2, label="CoM")
-    b.set_xlabel("t (s)")
-    b.set_ylabel("lateral y (m)")
-    b.legend(fontsize=7)
-    b.set_title("Kajita preview control, lateral axis", fontsize=9)
-    fig.tight_layout()
-    return fig
-
-
-def _trajectory(ax, r, points, *, every: int = 20, colour="tab:blue"):
-    cam = np.array(r.walker.log["camera"])
-    ax.scatter(points[:, 0], points[:, 1], s=4, color="0.6")
-    ax.plot(cam[:, 0], cam[:, 1], color=colour, lw=1)
-    for x, y, th in cam[::every]:
-        ax.arrow(x, y, 0.18 * np.cos(th), 0.18 * np.sin(th), head_width=0.05, color="k",
-                 lw=0.6, length_includes_head=True)
-    ax.set_aspect("equal")
-
-
-def plot_open_loop(runs, points, localized):
-    """Fig. 1 analogue: the open-loop straight walks (camera positions), where each was lost."""
-    fig, ax = plt.subplots(figsize=(6, 5))
-    ax.scatter(points[:, 0], points[:, 1], s=5, color="0.5", label="map points")
-    for r, ok in zip(runs, localized, strict=True):
-        cam = np.array(r.walker.log["camera"])
-        ax.plot(cam[:, 0], cam[:, 1], color="tab:green" if ok else "tab:red", lw=1)
-        lost = [s for s in r.steps if s["lost"]]
-        if lost:
-            ax.plot(lost[0]["x"], lost[0]["y"], "x", color="tab:red", ms=7)
-    ax.plot([], [], color="tab:red", label="lost (x: first loss)")
-    ax.plot([], [], color="tab:green", label="localized throughout")
-    ax.set_aspect("equal")
-    ax.legend(fontsize=7, loc="lower left")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_title("open-loop 1 m straight walks with slippage", fontsize=9)
-    fig.tight_layout()
-    return fig
-
-
-def plot_fig7(runs: dict, points, targets: dict, centroid):
-    """Fig. 7 analogue: trajectories with orientation arrows every 20 positions.
-
-    ``runs`` maps (task, controller, init) to a Run; one panel each."""
-    keys = list(runs)
-    fig, axes = plt.subplots(2, len(keys) // 2, figsize=(3.6 * len(keys) // 2, 6.0))
-    for ax, key in zip(axes.ravel(), keys, strict=True):
-        r = runs[key]
-        task, ctl, init = key
-        _trajectory(ax, r, points, colour="tab:blue" if ctl == "persistent" else "tab:red")
-        if task == "reach":
-            ax.plot(*targets["reach"], "k+", ms=12, mew=2)
-        else:
-            c, rad = targets["circle"]
-            a = np.linspace(0, 2 * np.pi, 100)
-            ax.plot(c[0] + rad * np.cos(a), c[1] + rad * np.sin(a), "k:", lw=0.8)
-        if ctl == "centroid":
-            ax.plot(*centroid, "k*", ms=10)
-        ax.set_xlim(0, 8)
-        ax.set_ylim(1.5, 6.2)
-        ax.set_title(f"{task}, {ctl}, init {init}: {r.outcome}", fontsize=8)
-        ax.tick_params(labelsize=7)
+    axes[1].legend(fontsize=8)
     fig.tight_layout()
     return fig

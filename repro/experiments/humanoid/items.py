@@ -61,7 +61,7 @@ ITEMS = (
     ),
     Item(
         "H-F7", compute=P2.h_f7, config=WalkConfig, n_seeds=1, seconds=10,
-        control=IGNORES_POINTS,
+        control=IGNORES_POINTS, animation="H-F7_walk.gif",
         figure="H-F7_trajectories",
         caption=("humanoid, Fig. 7: target reaching and circle tracking, persistent vs centroid "
                  "controller"),

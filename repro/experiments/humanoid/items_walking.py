@@ -30,7 +30,7 @@ from repro.experiments.humanoid.walking import (
 from repro.humanoid.walk import NO_SLIP
 
 __all__ = ["TASKS", "INITS", "F1_SLIPS_DEG", "f7_keys", "f7_seed", "f1_walks", "f1_slip_sweep",
-           "f7_runs", "c1_runs", "controller_runs", "h_wpg", "h_f1", "h_f7", "h_c1"]
+           "f7_runs", "c1_runs", "controller_runs", "run_config", "h_wpg", "h_f1", "h_f7", "h_c1"]
 
 TASKS = ("reach", "circle")
 INITS = ("left", "right")
@@ -118,6 +118,12 @@ def h_f1(cfg: WalkConfig, n_seeds: int) -> dict:
                                                   "lost_mean_m", "lost_std_m",
                                                   "n_visible_start", "longest_is_leftmost")})
     out["f1_map"] = cfg.f1_map
+    # the same walk with the slip fixed at its mean (no spread): a deterministic drift
+    sl = cfg.slippage
+    mean = open_loop_trial(replace(cfg, slippage=replace(sl, sigma_theta=0.0, sigma_side=0.0)),
+                           0)
+    out["mean_slip_yaw_end_deg"] = mean["yaw_end_deg"]
+    out["mean_slip_lateral_end_m"] = mean["lateral_end_m"]
     still = summarise_f1(f1_walks(replace(cfg, slippage=NO_SLIP), n_seeds))
     out["noslip_frac_localized"] = still["frac_localized"]
     out["noslip_lost_mean_m"] = still["lost_mean_m"]
@@ -177,10 +183,24 @@ def c1_runs(cfg: WalkConfig, n_seeds: int) -> pd.DataFrame:
     ``n_seeds`` seeds (:func:`controller_runs`; a run does not depend on the controller it
     is compared with, so a control that replaces one controller reuses the other's runs)."""
     base = replace(cfg, compare=WalkConfig.compare, init="alternate")
-    frames = [controller_runs(replace(base, task=task, controller=ctl), n_seeds)
+    frames = [controller_runs(run_config(replace(base, task=task, controller=ctl)), n_seeds)
               .assign(task=task, controller=ctl)
               for task in TASKS for ctl in cfg.compare]
     return pd.concat(frames, ignore_index=True)
+
+
+def run_config(cfg: WalkConfig) -> WalkConfig:
+    """``cfg`` with the fields its task and controller do not read set to their defaults, so
+    that runs which cannot differ share one memoised sweep: the circle ignores the reach
+    target, and the centroid and target controllers ignore lines 5-8's options."""
+    d = WalkConfig()
+    if cfg.task != "reach":
+        cfg = replace(cfg, target_wall_m=d.target_wall_m)
+    if cfg.controller != "persistent":
+        cfg = replace(cfg, eccentricity=d.eccentricity, control=replace(
+            cfg.control, commitment=d.control.commitment, iso_hold=d.control.iso_hold,
+            weights=d.control.weights))
+    return cfg
 
 
 def h_c1(cfg: WalkConfig, n_seeds: int) -> dict:

@@ -9,11 +9,28 @@ into one row per setting for the figure.
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import pandas as pd
 
 #: a setting against the paper: Table 1's printed goodness follows only when eq 7 rewards
 #: eccentricity, so penalising it is not a reading of the paper
 AGAINST_PAPER = {"eccentricity": "penalise"}
+
+
+def load_study(letter: str = "H") -> dict:
+    """The stored robustness record (``robustness/<letter>.json``), searched in the output
+    directory first, then in the repository's ``results/`` (``make robustness`` writes it;
+    a notebook executed with ``REPRO_OUTPUT_DIR`` reads the committed one)."""
+    from repro.paths import results_search_path
+
+    for d in results_search_path():
+        p = Path(d) / "robustness" / f"{letter}.json"
+        if p.exists():
+            return json.loads(p.read_text())
+    raise FileNotFoundError(f"no robustness/{letter}.json in {results_search_path()}; run "
+                            f"python -m repro.robustness {letter}")
 
 
 def shown(row: dict) -> str:
