@@ -760,7 +760,7 @@ record("H-WPG", wpg_res)
 # camera views, approximately displaced 10 cm along the x-axis", i.e. PTAM's first map holds
 # what both views see. **Deciding experiments** (same seeds): the walks with PTAM's first map
 # of our room (every point seen from the start pose and from 10 cm to its side, both clusters
-# in part), the walks without slip, and the loss distance for mean yaw slips from -0.5 to
+# in part), the walks without slip, and the loss distance for mean yaw slips from 0 to
 # -4 deg per step with both maps (the first eight walks each): which slip, if any, gives the
 # paper's 0.77 m. And sec. 3's remark that "the most successful attempt is the one oriented
 # towards the left side": is our most persistent walk the leftmost?
@@ -787,16 +787,19 @@ sweep_f1.round(3)
 # %% tags=["hide-input"]
 check_recorded("H-F1", f1)
 first8, lost_f1 = df_f1.iloc[:8], df_f1[~df_f1["localized"]]
-check_spread("H-F1/localized_first_share", first8["localized"])
+check_spread("H-F1/localized_first", first8["localized"])  # the share; x 8 = the count
 check_spread("H-F1/frac_localized", df_f1["localized"])
 check_spread("H-F1/lost_mean_first_m", first8[~first8["localized"]]["lost_distance_m"])
 check_spread("H-F1/lost_mean_m", lost_f1["lost_distance_m"])
 check_spread("H-F1/lateral_end_mean_m", df_f1["lateral_end_m"])
 check_spread("H-F1/yaw_end_mean_deg", df_f1["yaw_end_deg"])
-for name, c in (("ptam", replace(wcfg, f1_map="ptam")),
-                ("noslip", replace(wcfg, slippage=NO_SLIP))):
-    d = H2.f1_walks(c, n_f1)
-    check_spread(f"H-F1/{name}_frac_localized", d["localized"])
+check_spread("H-F1/frac_right", df_f1["lateral_end_m"] < 0)
+walks_ptam = H2.f1_walks(replace(wcfg, f1_map="ptam"), n_f1)
+walks_still = H2.f1_walks(replace(wcfg, slippage=NO_SLIP), n_f1)
+check_spread("H-F1/ptam_frac_localized", walks_ptam["localized"])
+check_spread("H-F1/noslip_frac_localized", walks_still["localized"])
+check_spread("H-F1/noslip_lost_mean_m",
+             walks_still.loc[~walks_still["localized"], "lost_distance_m"])
 record("H-F1", f1)
 
 # %% tags=["remove-input"]
@@ -808,7 +811,7 @@ say("None of our first 8 walks stays localized ({localized_first} of {n_first});
     "at the wall takes the left cluster out of the image whatever the drift, so the slip only "
     "brings the loss forward; with PTAM's first map ({ptam_n_visible_start} points, both "
     "clusters in part) {ptam_frac_localized:.0%} stay localized, because drifting right brings "
-    "the right cluster into view. No mean slip between -0.5 and -4 deg per step gives the "
+    "the right cluster into view. No mean slip between 0 and -4 deg per step gives the "
     "paper's 0.77 m with either map (crossing at {slip_077_left_deg} and {slip_077_ptam_deg} "
     "deg/step; nan: none): the loss distance is set by where the map lies relative to the "
     "walk, which the paper's Fig. 1 map would fix and we do not have. On the left: the most "
@@ -824,7 +827,8 @@ say("None of our first 8 walks stays localized ({localized_first} of {n_first});
 # halfway to the wall (the Reconstruction above), and follow the circle of radius 1 m
 # centred 1 m ahead through the start, counter-clockwise, with the target 3 deg ahead of the
 # robot (one lap, at most 300 s: the robot walks partly sideways, facing the map points
-# rather than the tangent, and NAO's sideways steps are short). Trajectories of one seed with
+# rather than the tangent, and NAO's sideways steps are short). The panels are runs of H-C1
+# below: for each side, its first seed that starts facing that cluster. Trajectories with
 # orientation arrows every 20 positions (WPG samples), as in Fig. 7; the centroid is the
 # star.
 #
@@ -834,8 +838,9 @@ say("None of our first 8 walks stays localized ({localized_first} of {n_first});
 # target (Algorithm 1 without lines 5-8), in place of the persistent one.
 
 # %%
+n_c1 = scaled(20)  # H-C1's seeds; Fig. 7's panels are its runs at the first seed of each side
 f7 = registry.compute("H-F7", wcfg)
-runs_f7, pts_all = H2.f7_runs(wcfg), HW.closed_loop_points(wcfg, world)
+runs_f7, pts_all = H2.f7_runs(wcfg, n_c1), HW.closed_loop_points(wcfg, world)
 target = HW.target_of(wcfg, world)
 fig = HPW.plot_fig7(runs_f7, pts_all, {"reach": target,
                                         "circle": (HW.CIRCLE["centre"], HW.CIRCLE["radius"])},
@@ -869,7 +874,6 @@ record_control("H-F7", registry.compute_control("H-F7", wcfg))
 # leaving* when no such jump came before the loss.
 
 # %%
-n_c1 = scaled(20)
 c1 = registry.compute("H-C1", wcfg)
 df_c1 = H2.c1_runs(wcfg, n_c1)  # the same runs (memoised), for the checks
 df_c1.groupby(["task", "controller"])[["success", "lost"]].mean()
@@ -877,16 +881,20 @@ df_c1.groupby(["task", "controller"])[["success", "lost"]].mean()
 # %% tags=["hide-input"]
 check_recorded("H-C1", c1)
 for (task, ctl), d in df_c1.groupby(["task", "controller"]):
-    pre = "pers" if ctl == "persistent" else "cent"
-    check_spread(f"H-C1/{pre}_success_{task}", d["success"])
-    check_spread(f"H-C1/{pre}_lost_{task}", d["lost"])
-    for init, di in d.groupby("init"):
-        check_spread(f"H-C1/{pre}_success_{task}_{init}", di["success"])
+    if ctl == "persistent":
+        check_spread(f"H-C1/pers_{task}", d["success"])
+        check_spread(f"H-C1/pers_lost_{task}", d["lost"])
+    else:
+        check_spread(f"H-C1/cent_lost_{task}", d["lost"])
 check_spread("H-C1/cent_lost_dist_m",
              df_c1[(df_c1["controller"] == "centroid") & df_c1["lost"]]["net_m"])
 pers_c1 = df_c1[df_c1["controller"] == "persistent"]
+check_spread("H-C1/n_pers_lost", pers_c1["lost"])  # shares of the persistent runs; x n = counts
 for name, short in H2.LOSSES.items():
-    check_spread(f"H-C1/loss_{short}_share", pers_c1["loss"] == name)
+    check_spread(f"H-C1/loss_{short}", pers_c1["loss"] == name)
+check_spread("H-C1/flip_iso", (pers_c1["loss"] == "angle flip")
+             & (pers_c1["iso_at_jump"] >= HW.ISOTROPIC))
+check_spread("H-C1/jump_iso", pers_c1["iso_at_jump"] >= HW.ISOTROPIC)
 check_spread("H-C1/iso_step_frac", pers_c1["iso_frac"])
 record("H-C1", c1)
 record_control("H-C1", registry.compute_control("H-C1", wcfg))
@@ -904,7 +912,7 @@ say("At the default the persistent controller reaches the target in {pers_reach:
     "points leaving without a turn: Algorithm 1 has no memory, so when the goodness of the "
     "*other* cluster's direction becomes the largest the robot turns towards it at its top yaw "
     "rate and the view sweeps the empty gap. Eq 1 is nearly isotropic "
-    "($\\\\lambda_2/\\\\lambda_1 \\\\ge$ {isotropic}) in {iso_step_frac:.0%} of the persistent "
+    "($\\lambda_2/\\lambda_1 \\ge$ {isotropic}) in {iso_step_frac:.0%} of the persistent "
     "steps.", "H-C1")
 
 # %% [markdown]
@@ -932,6 +940,23 @@ if iso_run is not None:
     plt.show()
     print(f"seed {int(pick['seed'].iloc[0])}: {pick['loss'].iloc[0]}, lambda_2/lambda_1 at the "
           f"jump {pick['iso_at_jump'].iloc[0]:.2f}")
+
+# %% tags=["remove-input"]
+say("The study's counts for the reach task (20 seeds each): with the target 1.5 m before the "
+    "wall the persistent controller reaches it in {t15_pers_reach:.0%} of the runs; of those "
+    "lost ({t15_pers_lost_reach:.0%}), {t15_loss_flip_reach} follow an angle flip "
+    "({t15_flip_iso_reach} with eq 1 nearly isotropic at the flip), {t15_loss_winner_reach} a "
+    "change of the direction taken and {t15_loss_leaving_reach} the points leaving, and at "
+    "{t15_jump_iso_reach} of these jumps eq 1 was nearly isotropic: near the wall the jump "
+    "that loses the robot comes when the leading eigenvector is ill-defined, whichever "
+    "direction then wins. Eq 1 is nearly isotropic in {t15_iso_step_frac_reach:.0%} of the "
+    "steps. At 1 m: "
+    "{t10_pers_reach:.0%} reached, {t10_loss_flip_reach} flips; at our 2 m: "
+    "{t20_pers_reach:.0%} reached, {t20_loss_flip_reach} flips, isotropic in "
+    "{t20_iso_step_frac_reach:.0%} of the steps. Our reconstruction resolves the sign and "
+    "quadrant of $\\tan^{{-1}}(p_2/p_1)$ (forward, `atan2`) but not the isotropy itself; "
+    "holding the previous heading while $\\lambda_2/\\lambda_1 \\ge 0.8$ is one of the "
+    "choices swept below.", "H-sweep")
 
 # %% [markdown]
 # ## The open choices: H-C1 and H-F7 setting by setting
@@ -997,7 +1022,7 @@ cp_anim = HW.control_of(replace(wcfg, task="reach"))
 anim_evals = [evaluate_pose(pts_all, (s["est_x"], s["est_y"], s["est_theta"]), cam, s["horizon"],
                             cp_anim.weights) for s in anim_run.steps if "heading" in s]
 fig, update, frames = HPW.animate_walk(anim_run, pts_all, target, cam.image_size, anim_evals)
-save_animation(fig, update, frames, "H-F7_walk", fps=4, dpi=70)
+save_animation(fig, update, frames, "H-F7_walk", fps=4, dpi=85)
 
 # %% [markdown]
 # ## Performance: one QP and one control cycle

@@ -19,11 +19,9 @@ def out(tmp_path, monkeypatch):
 
 
 def _tiny():
-    """A study of H's open-loop walks (H-F1) only, in the parts form, one choice with two
-    values."""
-    return R.Study("H", ("H-F1",), HW.walk_config,
-                   parts=(R.Part("open_loop", 2, 1, trial=HW.open_loop_trial),),
-                   summarise=lambda data, cfg: {"H-F1": HW.summarise_f1(data["open_loop"])},
+    """A study of H's open-loop walks (H-F1, its registry function) only, two seeds, one
+    choice with two values."""
+    return R.Study("H", ("H-F1",), HW.walk_config, studied=(R.core.Studied("H-F1", 2),),
                    choices=(R.Choice("slippage.mu_side", (-0.003, -0.03)),), n_joint=0)
 
 
@@ -35,12 +33,12 @@ def test_tiny_study_recomputes_the_verdict_with_the_table_rule(out):
     assert [r["kind"] for r in rec["settings"]] == ["ours", "one"]
     assert rec["settings"][1]["changes"] == {"slippage.mu_side": -0.03}
     # the same verdict as the rule applied by hand to the analysis of the same trials
+    from repro import registry
     from repro.claims import evaluate
-    from repro.runner import run_trials
 
     rule = load_rules("H")["H-F1"]
     cfg = R.with_field(HW.walk_config(), "slippage.mu_side", -0.03)
-    f1 = HW.summarise_f1(run_trials(HW.open_loop_trial, cfg, 2, root_seed=1, workers=1))
+    f1 = registry.compute("H-F1", cfg, 2)
     want = ("reproduced" if evaluate(rule["reproduced"], f1) else
             "partly" if evaluate(rule["partly"], f1) else "not reproduced")
     assert rec["settings"][1]["verdicts"]["H-F1"]["verdict"] == want
@@ -59,7 +57,8 @@ def test_a_part_is_not_rerun_for_a_choice_it_ignores(out, monkeypatch):
         calls.append(cfg.slippage.mu_side)
         return pd.DataFrame({"x": [cfg.slippage.mu_side]})
 
-    s = replace(_tiny(), parts=(R.Part("p", 2, 1, run=run, ignores=("slippage.mu_side",)),),
+    s = replace(_tiny(), studied=(), items=("H-F1",),
+                parts=(R.Part("p", 2, 1, run=run, ignores=("slippage.mu_side",)),),
                 summarise=lambda data, cfg: {})
     monkeypatch.setattr(R.core, "verdicts", lambda results, letter: {})
     rec = R.run_study(s, progress=False, write=False)

@@ -91,7 +91,7 @@ def plot_open_loop(runs, points, localized, sweep=None, paper=(0.77, 0.11)):
         b.set_xlabel("mean yaw slip per step (deg; negative: right)")
         b.set_ylabel("mean distance when first lost (m)")
         b.set_ylim(0, 1.08)
-        b.legend(fontsize=FONT - 1, loc="upper left")
+        b.legend(fontsize=FONT - 1, loc="center left")
         b.grid(alpha=0.3)
         b.set_title("loss distance against the slip, first 8 walks", fontsize=FONT)
     fig.tight_layout()
@@ -102,8 +102,8 @@ def _trajectory(ax, r, *, every: int = 20, colour="tab:blue"):
     cam = np.array(r.walker.log["camera"])
     ax.plot(cam[:, 0], cam[:, 1], color=colour, lw=1.3)
     for x, y, th in cam[::every]:
-        ax.arrow(x, y, 0.18 * np.cos(th), 0.18 * np.sin(th), head_width=0.05, color="k",
-                 lw=0.6, length_includes_head=True)
+        ax.arrow(x, y, 0.32 * np.cos(th), 0.32 * np.sin(th), head_width=0.12, color="k",
+                 lw=0.7, length_includes_head=True)
     if r.outcome == "lost":
         ax.plot(*cam[-1, :2], "x", color="k", ms=8, mew=1.5)
 
@@ -113,7 +113,7 @@ def plot_fig7(runs: dict, points, targets: dict, centroid):
     one panel per (task, controller, initialisation) of ``runs``."""
     keys = list(runs)
     ncol = len(keys) // 2
-    fig, axes = plt.subplots(2, ncol, figsize=(2.4 * ncol, 6.2), sharex=True, sharey=True)
+    fig, axes = plt.subplots(2, ncol, figsize=(2.1 * ncol, 4.9), sharex=True, sharey=True)
     for ax, key in zip(axes.ravel(), keys, strict=True):
         r = runs[key]
         task, ctl, init = key
@@ -128,8 +128,8 @@ def plot_fig7(runs: dict, points, targets: dict, centroid):
         if ctl == "centroid":
             ax.plot(*centroid, "k*", ms=11)
         ax.set_aspect("equal")
-        ax.set_xlim(0, 8)
-        ax.set_ylim(1.0, 6.2)
+        ax.set_xlim(0.5, 7.5)
+        ax.set_ylim(1.6, 6.3)
         ax.set_title(f"{task}, {ctl},\ninit {init}: {r.outcome}", fontsize=FONT - 1)
         ax.tick_params(labelsize=FONT - 1)
     for ax in axes[-1]:
@@ -146,9 +146,9 @@ def plot_fig7(runs: dict, points, targets: dict, centroid):
                        label="orientation every 20 samples"),
                 Line2D([], [], ls="", marker="x", color="k", ms=8, label="lost here"),
                 Line2D([], [], ls="", marker="o", color="0.6", ms=4, label="map points")]
-    fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=FONT - 1,
+    fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=FONT - 1,
                frameon=False)
-    fig.tight_layout(rect=(0, 0.09, 1, 1))
+    fig.tight_layout(rect=(0, 0.16, 1, 1))
     return fig
 
 

@@ -1,24 +1,31 @@
 """Guards of notebook 05: every recorded value a rule or template reads has a ``check`` entry.
 
 :func:`check_recorded` checks each exact (non-spread) entry ``<ITEM>/<name>`` of
-``data/reference/H.json`` against ``values[name]``; winners and sides (text) are checked as
-their index in (left, middle, right). The spread entries (statistics over seeds) are checked
-by the notebook with :func:`repro.reference.check_spread` on the per-run values.
+``data/reference/H.json`` against ``values[name]``, as the number :func:`as_number` makes of
+it: a side (left, middle, right) as its index, other text as its CRC-32 (any change of the
+text fails), a NaN (e.g. the mean loss distance when no walk is lost) as :data:`NAN_CODE`.
+The spread entries (statistics over seeds) are checked by the notebook with
+:func:`repro.reference.check_spread` on the per-run values.
 """
 
 from __future__ import annotations
 
+import math
+import zlib
+
 from repro.humanoid.evaluate import SIDES
 from repro.reference import check, load_references
 
+NAN_CODE = -999.0  # how a recorded NaN is stored in an exact entry
 
-def as_number(value):
-    """A recorded value as the number its reference entry holds (a side as its index)."""
+
+def as_number(value) -> float:
+    """A recorded value as the number its reference entry holds."""
     if isinstance(value, str):
-        if value not in SIDES:
-            raise ValueError(f"{value!r}: only sides ({', '.join(SIDES)}) are checked as text")
-        return SIDES.index(value)
-    return value
+        return float(SIDES.index(value)) if value in SIDES else \
+            float(zlib.crc32(value.encode("utf-8")))
+    x = float(value)
+    return NAN_CODE if math.isnan(x) else x
 
 
 def exact_keys(item: str, references: dict | None = None) -> list[str]:

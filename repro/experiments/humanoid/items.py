@@ -60,7 +60,7 @@ ITEMS = (
         caption="humanoid, Fig. 4: predicted views with eccentricity line and dispersion ellipse",
     ),
     Item(
-        "H-F7", compute=P2.h_f7, config=WalkConfig, n_seeds=1, seconds=10,
+        "H-F7", compute=P2.h_f7, config=WalkConfig, n_seeds=20, seconds=60,
         control=IGNORES_POINTS, animation="H-F7_walk.gif",
         figure="H-F7_trajectories",
         caption=("humanoid, Fig. 7: target reaching and circle tracking, persistent vs centroid "

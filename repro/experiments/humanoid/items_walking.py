@@ -29,13 +29,13 @@ from repro.experiments.humanoid.walking import (
 )
 from repro.humanoid.walk import NO_SLIP
 
-__all__ = ["TASKS", "INITS", "F1_SLIPS_DEG", "f7_keys", "f7_seed", "f1_walks", "f1_slip_sweep",
+__all__ = ["TASKS", "INITS", "F1_SLIPS_DEG", "f7_keys", "f7_seeds", "f1_walks", "f1_slip_sweep",
            "f7_runs", "c1_runs", "controller_runs", "run_config", "h_wpg", "h_f1", "h_f7", "h_c1"]
 
 TASKS = ("reach", "circle")
 INITS = ("left", "right")
 #: H-F1's deciding sweep: mean yaw slip per step (deg; ours is -1), for both maps
-F1_SLIPS_DEG = (-0.5, -1.0, -2.0, -3.0, -4.0)
+F1_SLIPS_DEG = (0.0, -0.5, -1.0, -2.0, -3.0, -4.0)
 PAPER_LOST_M = 0.77  # sec. 3: the lost walks' mean distance
 LOSSES = {"winner change": "winner", "angle flip": "flip", "points leaving": "leaving"}
 
@@ -136,37 +136,58 @@ def h_f1(cfg: WalkConfig, n_seeds: int) -> dict:
     return out
 
 
-def f7_seed() -> int:
-    """The seed of Fig. 7's runs (the first child of root seed 2)."""
-    return int(np.random.SeedSequence(2).spawn(1)[0].generate_state(1)[0])
+C1_ROOT_SEED = 3  # H-C1's runs (and H-F7's panels among them)
+
+
+def f7_seeds(n_seeds: int) -> dict[str, int]:
+    """Fig. 7's seeds: the first of H-C1's ``n_seeds`` seeds that starts facing each cluster
+    (left for an even seed, right for an odd one)."""
+    from repro.runner.keys import trial_seeds
+
+    out = {}
+    for s in trial_seeds(n_seeds, C1_ROOT_SEED):
+        out.setdefault("left" if s % 2 == 0 else "right", s)
+    if set(out) != set(INITS):
+        raise ValueError(f"n_seeds: {n_seeds} seeds do not start from both sides; need more")
+    return out
 
 
 @registry.shared
-def f7_runs(cfg: WalkConfig) -> dict:
-    """The runs (with logs) of every (task, controller, initialisation) of :data:`F7_KEYS`."""
-    seed = f7_seed()
+def f7_runs(cfg: WalkConfig, n_seeds: int) -> dict:
+    """The runs (with logs) of Fig. 7's panels (:func:`f7_keys`), each at its
+    initialisation's seed of :func:`f7_seeds`: the same runs as H-C1's for those seeds."""
+    seeds = f7_seeds(n_seeds)
     return {key: closed_loop_example(replace(cfg, task=key[0], controller=key[1],
-                                             init=key[2]), seed)[0] for key in f7_keys(cfg)}
+                                             init=key[2]), seeds[key[2]])[0]
+            for key in f7_keys(cfg)}
 
 
-def h_f7(cfg: WalkConfig, n_seeds: int = 1) -> dict:
-    """H-F7: which persistent runs succeed and which centroid runs are lost (one seed)."""
-    runs = f7_runs(cfg)
+def h_f7(cfg: WalkConfig, n_seeds: int) -> dict:
+    """H-F7: which runs of the tested controller succeed and which of the baseline's are lost,
+    in Fig. 7's panels: H-C1's runs (``n_seeds`` seeds) at the first seed of each
+    initialisation (:func:`f7_seeds`)."""
+    df = c1_runs(cfg, n_seeds)
+    seeds = f7_seeds(n_seeds)
     cp = cfg.control
     test, base = cfg.compare
-    ok = {k: r.outcome in ("reached", "completed") for k, r in runs.items()}
+    runs = {}
+    for task, ctl, init in f7_keys(cfg):
+        row = df[(df["task"] == task) & (df["controller"] == ctl) & (df["seed"] == seeds[init])]
+        runs[task, ctl, init] = row["outcome"].iloc[0]
 
     def outcomes(ctl):
-        return ", ".join(f"{k[0]} {k[2]} {r.outcome}" for k, r in runs.items() if k[1] == ctl)
+        return ", ".join(f"{k[0]} {k[2]} {o}" for k, o in runs.items() if k[1] == ctl)
 
-    return {"pers_success": sum(v for k, v in ok.items() if k[1] == test),
-            "cent_lost": sum(r.outcome == "lost" for k, r in runs.items() if k[1] == base),
+    return {"pers_success": sum(o in ("reached", "completed") for k, o in runs.items()
+                                if k[1] == test),
+            "cent_lost": sum(o == "lost" for k, o in runs.items() if k[1] == base),
             "pers_outcomes": outcomes(test), "cent_outcomes": outcomes(base),
             "tested": test, "baseline": base,
             "target": str(target_of(cfg, room(cfg.world))),
             "target_wall_m": cfg.target_wall_m, "circle_centre": str(CIRCLE["centre"]),
             "circle_radius": CIRCLE["radius"], "lam": cp.lam, "lam_theta": cp.lam_theta,
-            "v_max": cp.v_max, "circle_max_time": CIRCLE_MAX_TIME, "seed": f7_seed()}
+            "v_max": cp.v_max, "circle_max_time": CIRCLE_MAX_TIME,
+            "seed_left": seeds["left"], "seed_right": seeds["right"]}
 
 
 @registry.shared
@@ -175,7 +196,8 @@ def controller_runs(cfg: WalkConfig, n_seeds: int) -> pd.DataFrame:
     the initialisation alternating left/right with the seed's parity."""
     from repro.runner import run_trials
 
-    return run_trials(closed_loop_trial, cfg, n_seeds=n_seeds, root_seed=3, progress=False)
+    return run_trials(closed_loop_trial, cfg, n_seeds=n_seeds, root_seed=C1_ROOT_SEED,
+                      progress=False)
 
 
 def c1_runs(cfg: WalkConfig, n_seeds: int) -> pd.DataFrame:
@@ -230,6 +252,7 @@ def h_c1(cfg: WalkConfig, n_seeds: int) -> dict:
               for name, short in LOSSES.items()},
            "flip_iso": int(((pers_lost["loss"] == "angle flip")
                             & (pers_lost["iso_at_jump"] >= ISOTROPIC)).sum()),
+           "jump_iso": int((pers_lost["iso_at_jump"] >= ISOTROPIC).sum()),
            "iso_step_frac": float(pers["iso_frac"].mean()),
            "isotropic": ISOTROPIC}
     for (task, ctl, init), d in df.groupby(["task", "controller", "init"]):
@@ -242,4 +265,8 @@ def h_c1(cfg: WalkConfig, n_seeds: int) -> dict:
         lt = pers_lost[pers_lost["task"] == task]
         for name, short in LOSSES.items():
             out[f"loss_{short}_{task}"] = int((lt["loss"] == name).sum())
+        out[f"flip_iso_{task}"] = int(((lt["loss"] == "angle flip")
+                                       & (lt["iso_at_jump"] >= ISOTROPIC)).sum())
+        out[f"jump_iso_{task}"] = int((lt["iso_at_jump"] >= ISOTROPIC).sum())
+        out[f"iso_step_frac_{task}"] = float(pers.loc[pers["task"] == task, "iso_frac"].mean())
     return out

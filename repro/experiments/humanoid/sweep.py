@@ -49,7 +49,7 @@ def sweep_summary(rec: dict) -> dict:
     rows = rec["settings"]
     seeds = {p["name"]: p["n_seeds"] for p in rec["parts"]}
     out = {"sweep_n_settings": sum(r["verdicts"]["H-C1"].get("effective", True) for r in rows),
-           "sweep_c1_seeds": seeds.get("H-C1", 0), "sweep_seconds": rec["seconds"]}
+           "sweep_c1_seeds": seeds.get("H-C1", 0)}
     for item, key in (("H-C1", "c1"), ("H-F7", "f7")):
         eff = [r for r in rows if r["verdicts"][item].get("effective", True)]
         ok = [r for r in eff if consistent(r) and r["verdicts"][item]["verdict"] == "reproduced"]
@@ -57,7 +57,24 @@ def sweep_summary(rec: dict) -> dict:
         out[f"{key}_open_list"] = "; ".join(shown(r) for r in ok) or "none"
         pen = [r for r in eff if r["kind"] == "one" and not consistent(r)]
         out[f"{key}_penalise_verdict"] = pen[0]["verdicts"][item]["verdict"] if pen else "not run"
+    # the reach target's settings, for the isotropy section: losses and what preceded them
+    ours = {c["name"]: c["ours"] for c in rec.get("choices", [])}
+    for r in rows:
+        if "target_wall_m" not in ours:
+            break
+        if r["kind"] == "ours" or (r["kind"] == "one" and "target_wall_m" in r["changes"]):
+            d = r["changes"].get("target_wall_m", ours["target_wall_m"])
+            vals = r["verdicts"]["H-C1"].get("values", {})
+            tag = f"t{round(10 * d)}"
+            for k in TARGET_KEYS:
+                out[f"{tag}_{k}"] = vals.get(k, float("nan"))
     return out
+
+
+#: H-C1 values the summary keeps for each reach-target setting
+TARGET_KEYS = ("pers_reach", "cent_lost_reach", "pers_lost_reach", "loss_winner_reach",
+               "loss_flip_reach", "loss_leaving_reach", "flip_iso_reach", "jump_iso_reach",
+               "iso_step_frac_reach")
 
 
 def setting_rows(rec: dict, item: str = "H-C1") -> pd.DataFrame:

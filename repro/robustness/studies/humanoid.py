@@ -23,8 +23,10 @@ CLOSED_LOOP = ("target_wall_m", "cluster_shift", "gap_points", "eccentricity",
 C1_KEEP = ("pers_reach", "pers_circle", "cent_lost_reach", "cent_lost_circle",
            "pers_reach_left", "pers_reach_right", "pers_circle_left", "pers_circle_right",
            "cent_lost_reach_left", "cent_lost_reach_right", "cent_lost_circle_left",
-           "cent_lost_circle_right", "n_pers_lost", "loss_winner", "loss_flip",
-           "loss_leaving", "iso_step_frac")
+           "cent_lost_circle_right", "n_reach_left", "n_reach_right", "n_pers_lost",
+           "loss_winner", "loss_flip", "loss_leaving", "flip_iso", "iso_step_frac",
+           "pers_lost_reach", "loss_winner_reach", "loss_flip_reach", "loss_leaving_reach",
+           "flip_iso_reach", "jump_iso_reach", "iso_step_frac_reach")
 
 
 def _h_study() -> Study:
@@ -33,7 +35,7 @@ def _h_study() -> Study:
     return Study(
         "H", ("H-F1", "H-F7", "H-C1"), WalkConfig,
         studied=(Studied("H-F1", 24, ignores=CLOSED_LOOP),
-                 Studied("H-F7", 1, keep=("pers_success", "cent_lost")),
+                 Studied("H-F7", 20, keep=("pers_success", "cent_lost")),
                  Studied("H-C1", 20, keep=C1_KEEP)),
         choices=(
             Choice("target_wall_m", (1.0, 1.5, 2.0, 2.5, 3.0),
@@ -60,14 +62,12 @@ def _h_study() -> Study:
             Choice("slippage.mu_theta", tuple(np.radians(d) for d in (-0.5, -1.0, -1.5)),
                    "nb 05, Reconstruction: slip yaw N(-1.0 deg, 1.5 deg) per step",
                    unit="deg", scale=180 / np.pi),
-            Choice("slippage.mu_side", (-0.0015, -0.003, -0.006),
-                   "nb 05, Reconstruction: sideways slip N(-0.3, 0.5) cm", unit="cm",
-                   scale=100.0),
         ), n_joint=1, joint_seed=1,
         notes={"deviation": "H-C1 over 20 seeds per task and controller (the notebook's "
                             "count); H-F1 as the notebook (24 open-loop walks and its slip "
-                            "sweep); H-F7 one seed per panel as the notebook, its panels "
-                            "over seeds are H-C1's runs per initialisation (10 each)"})
+                            "sweep); H-F7's panels are H-C1's runs at the first seed of each "
+                            "initialisation (no runs of their own), its panels over seeds "
+                            "H-C1's runs per initialisation"})
 
 
 STUDY = _h_study
