@@ -10,7 +10,7 @@ from repro.paths import REPO_RESULTS, ROOT
 from repro.rules import load_rules
 
 #: notebooks whose prose has been moved to rendered numbers (every paper notebook, in the end)
-CHECKED: tuple[str, ...] = ()
+CHECKED: tuple[str, ...] = ("H",)
 #: per paper, numbers of its configuration that its results also record (seed counts, grid
 #: spacings, thresholds): typing them is stating the set-up, not quoting a result
 CONFIG_NUMBERS: dict[str, set[str]] = {}

@@ -221,7 +221,10 @@ def _constraints(params, com, support, thetas, Sc, S):
     n = 2 * N + 2 * m
     zx0, zy0 = p["Pzs"] @ com[:, 0], p["Pzs"] @ com[:, 1]
     Pzu = p["Pzu"]
-    G, h = [], []
+    # rows in the order: ZMP along the foot's x (upper, lower), along its y (upper, lower),
+    # then per future foot its placement along x (upper, lower) and y (upper, lower)
+    G = np.zeros((4 * N + 4 * m, n))
+    h = np.empty(4 * N + 4 * m)
     half_f = np.asarray(params.foot_half, float)
     # ZMP in the rectangle of the foot each sample stands on: for unit vectors (ex, ey) of
     # the foot frame, -half <= e . (z - centre) <= half (all samples at once)
@@ -230,27 +233,29 @@ def _constraints(params, com, support, thetas, Sc, S):
     th = all_th[step]
     halves = np.where((step == 0)[:, None], np.asarray(support.half, float)[None],
                       half_f[None])
+    on_current = step == 0
+    fut = np.flatnonzero(~on_current)
     for k, (ex, ey) in enumerate(((np.cos(th), np.sin(th)), (-np.sin(th), np.cos(th)))):
-        rows = np.zeros((N, n))
+        rows = G[2 * k * N:(2 * k + 1) * N]
         rows[:, :N] = ex[:, None] * Pzu
         rows[:, N:2 * N] = ey[:, None] * Pzu
         const = ex * zx0 + ey * zy0
-        on_current = step == 0
         centre = np.where(on_current, ex * support.centre[0] + ey * support.centre[1], 0.0)
-        fut = np.flatnonzero(~on_current)
         rows[fut, 2 * N + step[fut] - 1] -= ex[fut]
         rows[fut, 2 * N + m + step[fut] - 1] -= ey[fut]
-        G += [rows, -rows]
-        h += [halves[:, k] - const + centre, halves[:, k] + const - centre]
+        G[(2 * k + 1) * N:(2 * k + 2) * N] = -rows
+        h[2 * k * N:(2 * k + 1) * N] = halves[:, k] - const + centre
+        h[(2 * k + 1) * N:(2 * k + 2) * N] = halves[:, k] + const - centre
     # footstep placement: foot s in the frame of foot s-1
     side = support.side
+    r = 4 * N
     for s in range(1, m + 1):
         th = all_th[s - 1]
         lat = -side if s % 2 == 1 else side  # +1: the new foot goes to the left
         lo_y, hi_y = (params.step_y if lat > 0 else (-params.step_y[1], -params.step_y[0]))
         for e, lo, hi in ((np.array([np.cos(th), np.sin(th)]), *params.step_x),
                           (np.array([-np.sin(th), np.cos(th)]), lo_y, hi_y)):
-            row = np.zeros(n)
+            row = G[r]
             row[2 * N + s - 1] = e[0]
             row[2 * N + m + s - 1] = e[1]
             if s == 1:
@@ -259,9 +264,10 @@ def _constraints(params, com, support, thetas, Sc, S):
                 row[2 * N + s - 2] -= e[0]
                 row[2 * N + m + s - 2] -= e[1]
                 prev = 0.0
-            G += [row[None], -row[None]]
-            h += [np.array([hi + prev]), np.array([-lo - prev])]
-    return np.vstack(G), np.concatenate(h)
+            G[r + 1] = -row
+            h[r], h[r + 1] = hi + prev, -lo - prev
+            r += 2
+    return G, h
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from repro.geometry import wrap_angle
 from repro.humanoid.qp import Plan, Support, WPGParams, plan, rot
 
 
@@ -47,11 +46,19 @@ class Slippage:
 NO_SLIP = Slippage(0.0, 0.0, 0.0, 0.0)
 
 
+def _wrap(a: float) -> float:
+    """:func:`repro.geometry.wrap_angle` of one finite angle, without its input checks (the
+    same floating-point operations, so the same result; the walk calls it thousands of
+    times per run)."""
+    w = (a + np.pi) % (2.0 * np.pi) - np.pi
+    return w - 2.0 * np.pi if w >= np.pi else w
+
+
 def compose(a, b) -> np.ndarray:
     """SE(2) composition ``a o b`` of poses (x, y, theta)."""
     a, b = np.asarray(a, float), np.asarray(b, float)
     xy = a[:2] + rot(a[2]) @ b[:2]
-    return np.array([xy[0], xy[1], wrap_angle(a[2] + b[2])])
+    return np.array([xy[0], xy[1], _wrap(a[2] + b[2])])
 
 
 def inverse(a) -> np.ndarray:
@@ -117,7 +124,7 @@ class Walker:
         for s in range(n_max):
             t_land = (self.support.remaining + s * p.step_samples) * p.T
             target = self.yaw + yaw_rate * t_land
-            d = float(np.clip(wrap_angle(target - prev), -p.max_turn, p.max_turn))
+            d = float(np.clip(_wrap(target - prev), -p.max_turn, p.max_turn))
             prev = prev + d
             out.append(prev)
         return np.array(out)

@@ -8,7 +8,6 @@ from repro.experiments.humanoid import items_perception as P1
 from repro.experiments.humanoid import items_walking as P2
 from repro.experiments.humanoid.perception import HumanoidConfig
 from repro.experiments.humanoid.walking import WalkConfig
-from repro.humanoid.walk import NO_SLIP
 from repro.registry import Control, Item, Paper
 
 #: the negative control of H-F7 and H-C1: Algorithm 1 without lines 5-8 (turn to the target)
@@ -32,11 +31,9 @@ ITEMS = (
         caption=("humanoid, Table 1: eccentricity, dispersion, population and goodness of three "
                  "views"),
     ),
-    Item("H-T1-sim", compute=P1.h_t1_sim, config=HumanoidConfig, n_seeds=1, seconds=1,
-         control=Control(config=lambda c: replace(c, weights=P1.NO_ECCENTRICITY))),
+    Item("H-T1-sim", compute=P1.h_t1_sim, config=HumanoidConfig, n_seeds=1, seconds=1),
     Item(
         "H-F1", compute=P2.h_f1, config=WalkConfig, n_seeds=24, seconds=15,
-        control=Control(config=lambda c: replace(c, slippage=NO_SLIP)),
         figure="H-F1_open_loop_walks",
         caption="humanoid, Fig. 1: open-loop straight walks with foot slippage lose localization",
     ),
@@ -48,7 +45,6 @@ ITEMS = (
     ),
     Item(
         "H-F3", compute=P1.h_f3, config=HumanoidConfig, n_seeds=1, seconds=1,
-        control=Control(config=lambda c: replace(c, image_bounds=False)),
         figure="H-F3_weights",
         caption=("humanoid, Fig. 3: choosing the weights, criteria against the distance to a point"
                  " cloud"),

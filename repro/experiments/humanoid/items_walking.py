@@ -80,12 +80,16 @@ def f1_walks(cfg: WalkConfig, n_seeds: int) -> pd.DataFrame:
 def f1_slip_sweep(cfg: WalkConfig, n_seeds: int) -> pd.DataFrame:
     """H-F1's deciding sweep: the first ``n_seeds`` walks of :func:`f1_walks` for both maps
     (the left cluster and PTAM's first map) at each mean yaw slip of :data:`F1_SLIPS_DEG`."""
+    from repro.runner import run_trials
+
     rows = []
     for m in ("left", "ptam"):
         for mu in F1_SLIPS_DEG:
             c = replace(cfg, f1_map=m, slippage=replace(cfg.slippage,
                                                         mu_theta=float(np.radians(mu))))
-            d = f1_walks(c, n_seeds)
+            # a few short walks per setting: in this process (a worker pool costs more)
+            d = run_trials(open_loop_trial, c, n_seeds=n_seeds, root_seed=1, progress=False,
+                           workers=1)
             lost = d.loc[~d["localized"], "lost_distance_m"]
             rows.append({"map": m, "mu_theta_deg": mu, "n": len(d),
                          "localized": int(d["localized"].sum()),

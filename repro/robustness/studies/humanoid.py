@@ -43,7 +43,7 @@ def _h_study() -> Study:
             Choice("cluster_shift", (-0.5, 0.0, 0.5),
                    "nb 05: each cluster moved away from the middle (gap 1.6 / 2.6 / 3.6 m)",
                    unit="m"),
-            Choice("gap_points", (0, 10, 30), "nb 05: map points on the wall between the "
+            Choice("gap_points", (0, 10), "nb 05: map points on the wall between the "
                    "clusters (PTAM's map grows, Fig. 7 caption)"),
             Choice("control.commitment", (0.0, 0.1, 0.2),
                    "nb 05: keep the current direction unless another beats it by this "
@@ -62,7 +62,7 @@ def _h_study() -> Study:
             Choice("slippage.mu_theta", tuple(np.radians(d) for d in (-0.5, -1.0, -1.5)),
                    "nb 05, Reconstruction: slip yaw N(-1.0 deg, 1.5 deg) per step",
                    unit="deg", scale=180 / np.pi),
-        ), n_joint=1, joint_seed=1,
+        ), n_joint=0,  # no random joint setting: each costs as much as a closed-loop choice
         notes={"deviation": "H-C1 over 20 seeds per task and controller (the notebook's "
                             "count); H-F1 as the notebook (24 open-loop walks and its slip "
                             "sweep); H-F7's panels are H-C1's runs at the first seed of each "
