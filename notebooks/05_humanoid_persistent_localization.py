@@ -699,10 +699,11 @@ record("H-WPG", wpg_res)
 # $\delta\theta \sim N(-1.0°, 1.5°)$ and shifts sideways by $\delta s \sim N(-0.3, 0.5)$ cm,
 # independently at each step, negative meaning to the right. **Reconstruction:** the paper
 # shows the drift (Fig. 1: "strong departure towards the right side") but no distribution;
-# ours gives about -13 deg of yaw over 1 m (13 steps) with a spread of about 5 deg between
-# walks. The camera sits above the CoM at NAO's eye height with the torso's yaw (the head is
-# locked, sec. 3). At each landing the robot localizes by PnP from the noisy projections of
-# the visible map points (part 1, lost below 20 points).
+# over the 13 steps of 1 m the mean slip turns the robot by $13 \times (-1°)$, with a spread
+# of $\sqrt{13} \times 1.5°$ between walks (H-F1 records the drift). The camera sits above
+# the CoM at NAO's eye height with the torso's yaw (the head is locked, sec. 3). At each
+# landing the robot localizes by PnP from the noisy projections of the visible map points
+# (part 1, lost below 20 points).
 #
 # Algorithm 1 (`repro.humanoid.controller`) at each step, from the *estimated* pose: line 3
 # $\dot{\mathbf x}_r = -\lambda(\mathbf x_{CoM} - \mathbf x_t)$ clipped to the top speed;
@@ -916,49 +917,6 @@ say("At the default the persistent controller reaches the target in {pers_reach:
     "steps.", "H-C1")
 
 # %% [markdown]
-# ### When eq 1 is nearly isotropic
-#
-# Near the wall the points in front of the camera surround it on three sides and $\mathbf X^T
-# \mathbf X$ is almost isotropic: its leading eigenvector, and with it $\theta_m$ and the split
-# of eq 2, can turn by tens of degrees between two steps although the points hardly moved. The
-# review of issue 21 found such losses with the target 1.5 m before the wall. Below: the same
-# reach runs with that target (the old default; the sweep below holds their counts), and one
-# of them, the first lost after a heading jump, step by step.
-
-# %%
-iso_cfg = H2.run_config(replace(wcfg, task="reach", controller="persistent", init="alternate",
-                                target_wall_m=1.5))
-iso_runs = H2.controller_runs(iso_cfg, n_c1)
-lost_iso = iso_runs[iso_runs["lost"]]
-print(lost_iso["loss"].value_counts().to_string())
-pick = lost_iso[lost_iso["loss"] == "angle flip"]
-pick = pick if len(pick) else lost_iso[lost_iso["loss"] != "points leaving"]
-iso_run = HW.closed_loop_example(iso_cfg, int(pick["seed"].iloc[0]))[0] if len(pick) else None
-if iso_run is not None:
-    fig = HPW.plot_isotropy(iso_run, HW.JUMP_DEG, HW.ISOTROPIC)
-    savefig(fig, "H-C1_isotropy", dpi=DPI)
-    plt.show()
-    print(f"seed {int(pick['seed'].iloc[0])}: {pick['loss'].iloc[0]}, lambda_2/lambda_1 at the "
-          f"jump {pick['iso_at_jump'].iloc[0]:.2f}")
-
-# %% tags=["remove-input"]
-say("The study's counts for the reach task (20 seeds each): with the target 1.5 m before the "
-    "wall the persistent controller reaches it in {t15_pers_reach:.0%} of the runs; of those "
-    "lost ({t15_pers_lost_reach:.0%}), {t15_loss_flip_reach} follow an angle flip "
-    "({t15_flip_iso_reach} with eq 1 nearly isotropic at the flip), {t15_loss_winner_reach} a "
-    "change of the direction taken and {t15_loss_leaving_reach} the points leaving, and at "
-    "{t15_jump_iso_reach} of these jumps eq 1 was nearly isotropic: near the wall the jump "
-    "that loses the robot comes when the leading eigenvector is ill-defined, whichever "
-    "direction then wins. Eq 1 is nearly isotropic in {t15_iso_step_frac_reach:.0%} of the "
-    "steps. At 1 m: "
-    "{t10_pers_reach:.0%} reached, {t10_loss_flip_reach} flips; at our 2 m: "
-    "{t20_pers_reach:.0%} reached, {t20_loss_flip_reach} flips, isotropic in "
-    "{t20_iso_step_frac_reach:.0%} of the steps. Our reconstruction resolves the sign and "
-    "quadrant of $\\tan^{{-1}}(p_2/p_1)$ (forward, `atan2`) but not the isotropy itself; "
-    "holding the previous heading while $\\lambda_2/\\lambda_1 \\ge 0.8$ is one of the "
-    "choices swept below.", "H-sweep")
-
-# %% [markdown]
 # ## The open choices: H-C1 and H-F7 setting by setting
 #
 # Algorithm 1 is kept exactly as printed; what the paper leaves open is swept one choice at a
@@ -1003,6 +961,49 @@ say("Of the {sweep_n_settings} settings, H-C1 is reproduced in {c1_open_reproduc
     "cluster to the other on the way round and is lost in the gap, unless the clusters are "
     "closer together or the direction is kept for longer. These are the rows' causes.",
     "H-sweep")
+
+# %% [markdown]
+# ## When eq 1 is nearly isotropic
+#
+# Near the wall the points in front of the camera surround it on three sides and $\mathbf X^T
+# \mathbf X$ is almost isotropic: its leading eigenvector, and with it $\theta_m$ and the split
+# of eq 2, can turn by tens of degrees between two steps although the points hardly moved. The
+# review of issue 21 found such losses with the target 1.5 m before the wall. Below: the same
+# reach runs with that target (the old default; the sweep above holds their counts), and one
+# of them, the first lost after a heading jump, step by step.
+
+# %%
+iso_cfg = H2.run_config(replace(wcfg, task="reach", controller="persistent", init="alternate",
+                                target_wall_m=1.5))
+iso_runs = H2.controller_runs(iso_cfg, n_c1)
+lost_iso = iso_runs[iso_runs["lost"]]
+print(lost_iso["loss"].value_counts().to_string())
+pick = lost_iso[lost_iso["loss"] == "angle flip"]
+pick = pick if len(pick) else lost_iso[lost_iso["loss"] != "points leaving"]
+iso_run = HW.closed_loop_example(iso_cfg, int(pick["seed"].iloc[0]))[0] if len(pick) else None
+if iso_run is not None:
+    fig = HPW.plot_isotropy(iso_run, HW.JUMP_DEG, HW.ISOTROPIC)
+    savefig(fig, "H-C1_isotropy", dpi=DPI)
+    plt.show()
+    print(f"seed {int(pick['seed'].iloc[0])}: {pick['loss'].iloc[0]}, lambda_2/lambda_1 at the "
+          f"jump {pick['iso_at_jump'].iloc[0]:.2f}")
+
+# %% tags=["remove-input"]
+say("The study's counts for the reach task (20 seeds each): with the target 1.5 m before the "
+    "wall the persistent controller reaches it in {t15_pers_reach:.0%} of the runs; of those "
+    "lost ({t15_pers_lost_reach:.0%}), {t15_loss_flip_reach} follow an angle flip "
+    "({t15_flip_iso_reach} with eq 1 nearly isotropic at the flip), {t15_loss_winner_reach} a "
+    "change of the direction taken and {t15_loss_leaving_reach} the points leaving, and at "
+    "{t15_jump_iso_reach} of these jumps eq 1 was nearly isotropic: near the wall the jump "
+    "that loses the robot comes when the leading eigenvector is ill-defined, whichever "
+    "direction then wins. Eq 1 is nearly isotropic in {t15_iso_step_frac_reach:.0%} of the "
+    "steps. At 1 m: "
+    "{t10_pers_reach:.0%} reached, {t10_loss_flip_reach} flips; at our 2 m: "
+    "{t20_pers_reach:.0%} reached, {t20_loss_flip_reach} flips, isotropic in "
+    "{t20_iso_step_frac_reach:.0%} of the steps. Our reconstruction resolves the sign and "
+    "quadrant of $\\tan^{{-1}}(p_2/p_1)$ (forward, `atan2`) but not the isotropy itself; "
+    "holding the previous heading while $\\lambda_2/\\lambda_1 \\ge 0.8$ is one of the "
+    "choices swept above.", "H-sweep")
 
 # %% [markdown]
 # ## Algorithm 1 at work (animation)

@@ -142,20 +142,6 @@ PENDING: dict[str, set[str]] = {
         "T-F4:pillar_tracks", "T-F4:tracked_crossing", "T-F4:tracked_oblique",
         "T-F4:tracked_parallel", "T-F4:tracked_standing", "T-M1:n_cases",
     },
-    "H": {
-        "H-C1:pers_circle", "H-C1:pers_reach", "H-C1:pers_switch_frac", "H-F1:frac_right",
-        "H-F1:localized_first", "H-F1:lost_std_first_m", "H-F1:lost_std_m", "H-F1:n_first",
-        "H-F2:s2_start_l", "H-F3:dist_p_falls", "H-F3:n_poses", "H-F4:d_max", "H-F4:d_min",
-        "H-F7:cent_outcomes", "H-F7:circle_centre", "H-F7:circle_max_time", "H-F7:circle_radius",
-        "H-F7:lam", "H-F7:lam_theta", "H-F7:pers_outcomes", "H-F7:target", "H-F7:v_max",
-        "H-M1:median_head_err_1px_deg", "H-M1:min_points", "H-M1:n_trials", "H-M1:sigma_px",
-        "H-T1-sim:s1_best", "H-T1-sim:s1_e_l", "H-T1-sim:s1_e_m", "H-T1-sim:s1_e_r",
-        "H-T1-sim:s1_p_l", "H-T1-sim:s1_p_m", "H-T1-sim:s1_p_r", "H-T1-sim:s2_best",
-        "H-T1-sim:s2_e_l", "H-T1-sim:s2_e_m", "H-T1-sim:s2_e_r", "H-T1-sim:s2_p_l",
-        "H-T1-sim:s2_p_m", "H-T1-sim:s2_p_r", "H-T1:not_following", "H-T1:t1_s1_winner",
-        "H-T1:t1_s2_winner", "H-T1:winners_same", "H-WPG:N", "H-WPG:T", "H-WPG:n_qps",
-        "H-WPG:n_steps", "H-WPG:preview_max_err_m", "H-WPG:v_ref",
-    },
 }
 
 

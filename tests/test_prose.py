@@ -13,7 +13,13 @@ from repro.rules import load_rules
 CHECKED: tuple[str, ...] = ("H",)
 #: per paper, numbers of its configuration that its results also record (seed counts, grid
 #: spacings, thresholds): typing them is stating the set-up, not quoting a result
-CONFIG_NUMBERS: dict[str, set[str]] = {}
+CONFIG_NUMBERS: dict[str, set[str]] = {
+    # H: the camera's eye height, the map's point counts, the lost threshold and seed count,
+    # the object and its 180-pose approach, the WPG's horizon and timing, the gains, time
+    # limits and rule thresholds, the swept ranges
+    "H": {"0.50", "60", "20", "180", "0.3", "0.6", "230", "2.00", "0.21", "0.2", "90%", "80%",
+          "16", "0.8", "300", "20%", "1.0", "3.0", "25%", "75%"},
+}
 
 
 def markdown_cells(py: str) -> list[str]:
