@@ -804,7 +804,8 @@ check_spread("H-F1/noslip_lost_mean_m",
 record("H-F1", f1)
 
 # %% tags=["remove-input"]
-say("None of our first 8 walks stays localized ({localized_first} of {n_first}); they are lost "
+say("{'None' if localized_first == 0 else localized_first} of our first {n_first} walks "
+    "{'stays' if localized_first <= 1 else 'stay'} localized; the others are lost "
     "after {lost_mean_first_m:.2f} ± {lost_std_first_m:.2f} m, against the paper's 0.77 ± "
     "0.11 m, with {n_visible_start} map points in view at the start (lost below 20). The "
     "deciding experiments say why: without any slip {noslip_frac_localized:.0%} of the same "
@@ -812,10 +813,13 @@ say("None of our first 8 walks stays localized ({localized_first} of {n_first});
     "at the wall takes the left cluster out of the image whatever the drift, so the slip only "
     "brings the loss forward; with PTAM's first map ({ptam_n_visible_start} points, both "
     "clusters in part) {ptam_frac_localized:.0%} stay localized, because drifting right brings "
-    "the right cluster into view. No mean slip between 0 and -4 deg per step gives the "
-    "paper's 0.77 m with either map (crossing at {slip_077_left_deg} and {slip_077_ptam_deg} "
-    "deg/step; nan: none): the loss distance is set by where the map lies relative to the "
-    "walk, which the paper's Fig. 1 map would fix and we do not have. On the left: the most "
+    "the right cluster into view. "
+    "{'No mean slip between 0 and -4 deg per step gives the 0.77 m of the paper with either "
+    "map' if not isfinite(slip_077_left_deg) and not isfinite(slip_077_ptam_deg) else 'The "
+    "0.77 m of the paper needs a mean slip of ' + str(round(slip_077_left_deg, 2)) + ' deg per "
+    "step with our map and ' + str(round(slip_077_ptam_deg, 2)) + ' with the PTAM map (nan: "
+    "none)'}: the loss distance is set by where the map lies relative to "
+    "the walk, which the paper's Fig. 1 map would fix and we do not have. On the left: the most "
     "persistent of our first 8 walks {'is' if longest_is_leftmost else 'is not'} the "
     "leftmost, but over all {n_walks} walks persistence grows with the lateral end towards "
     "the left (rank correlation {rank_corr_left:.2f}), as sec. 3 says.", "H-F1")
@@ -1058,7 +1062,8 @@ print(bench_table(bench_humanoid.run_wpg(quick=True)))
 
 # %% tags=["remove-input"]
 say("<details><summary>Answers 1 and 2</summary>\n\n"
-    "1. No: {noslip_frac_localized:.0%} of the {n_walks} walks stay localized without slip; "
+    "1. {'No' if noslip_frac_localized < 0.5 else 'Mostly'}: {noslip_frac_localized:.0%} of "
+    "the {n_walks} walks stay localized without slip; "
     "they are lost after {noslip_lost_mean_m:.2f} m on average, because the left cluster "
     "leaves the image as the robot walks towards the wall. With our map the slip only brings "
     "the loss forward (to {lost_mean_m:.2f} m), which is why H-F1's rule asks for the no-slip "

@@ -18,12 +18,12 @@ def plot_setting(world, pose, extra, image, uv, image_scale: float, fig1=None):
     robot's camera image with the visible map points reprojected as crosses."""
     fig, (a, b) = plt.subplots(1, 2, figsize=(8.6, 3.4), gridspec_kw={"width_ratios": [1, 1.1]})
     draw_world(world, ax=a, lights=False)
-    a.scatter(world.map_points[:, 0], world.map_points[:, 1], s=6, color="k",
+    a.scatter(world.map_points[:, 0], world.map_points[:, 1], s=6, color="k", zorder=5,
               label="map points (two clusters)")
     if fig1 is not None:
-        a.scatter(fig1[:, 0], fig1[:, 1], s=22, facecolor="none", edgecolor="tab:blue",
-                  label="Fig. 1 map (scenario 1)")
-    a.scatter(extra[:, 0], extra[:, 1], s=6, color="tab:red", marker="x",
+        a.scatter(fig1[:, 0], fig1[:, 1], s=26, facecolor="none", edgecolor="tab:green",
+                  zorder=6, label="Fig. 1 map (scenario 1)")
+    a.scatter(extra[:, 0], extra[:, 1], s=6, color="tab:purple", marker="x", zorder=5,
               label="added points (scenario 2)")
     draw_pose(a, pose, label="robot camera")
     a.legend(fontsize=8, loc="lower left")
@@ -158,8 +158,8 @@ def plot_weights(df, summary, pts, views, poses, image_size, eye_height):
     a.set_xlabel("y (m)")
     a.set_ylabel("height (m)")
     a.set_title("(a) lateral view of the setting", fontsize=9)
-    a.legend(fontsize=8, loc="center left")
-    a.set_ylim(0, 0.8)
+    a.legend(fontsize=8, loc="lower left")
+    a.set_ylim(0, 0.85)
     for ax, suffix, title in ((fig.add_subplot(gs[0, 1]), "_n", "(b) normalised criteria"),
                               (fig.add_subplot(gs[0, 2]), "_w", "(c) weighted criteria")):
         for name, col in (("eccentricity", "e"), ("dispersion", "d"), ("population", "p")):
@@ -179,7 +179,7 @@ def plot_weights(df, summary, pts, views, poses, image_size, eye_height):
         ax = fig.add_subplot(gs[1, k])
         i = summary[key]
         row = df.iloc[i]
-        draw_view(ax, views[i], image_size, f"{title}: {row['distance_m']:.2f} m, e "
+        draw_view(ax, views[i], image_size, f"{title}\n{row['distance_m']:.2f} m: e "
                   f"{row['e']:.0f} px, d {row['d']:.2f}, p {row['p']:.0f}", ellipse=False)
     fig.tight_layout()
     return fig

@@ -39,7 +39,7 @@ def main(argv: list[str] | None = None) -> int:
             continue
         study = STUDIES[L]()
         rec = run_study(study)
-        savefig(plot_robustness(rec), f"{L}-robustness")
+        savefig(plot_robustness(rec), f"{L}-robustness", dpi=150)
         for item in study.items:
             print(f"{item}: {robustness_text(item)}")
         print(f"{L}: {rec['seconds']:.0f} s ("
