@@ -77,6 +77,7 @@ from repro.plotting.common import savefig
 from repro.prose import say
 from repro.reference import check_spread, record, record_control
 from repro.runner import scaled
+from repro.runner.keys import trial_seeds
 from repro.sensors import Camera
 
 plt.rcParams["figure.dpi"] = 80
@@ -972,25 +973,25 @@ say("Of the {sweep_n_settings} settings, H-C1 is reproduced in {c1_open_reproduc
 # Near the wall the points in front of the camera surround it on three sides and $\mathbf X^T
 # \mathbf X$ is almost isotropic: its leading eigenvector, and with it $\theta_m$ and the split
 # of eq 2, can turn by tens of degrees between two steps although the points hardly moved. The
-# review of issue 21 found such losses with the target 1.5 m before the wall. Below: the same
-# reach runs with that target (the old default; the sweep above holds their counts), and one
-# of them, the first lost after a heading jump, step by step.
+# review of issue 21 found such losses with the target 1.5 m before the wall. Below: the first
+# of H-C1's reach seeds with that target (the old default; the sweep above holds the counts of
+# all 20) that is lost after a heading jump, step by step.
 
 # %%
-iso_cfg = H2.run_config(replace(wcfg, task="reach", controller="persistent", init="alternate",
-                                target_wall_m=1.5))
-iso_runs = H2.controller_runs(iso_cfg, n_c1)
-lost_iso = iso_runs[iso_runs["lost"]]
-print(lost_iso["loss"].value_counts().to_string())
-pick = lost_iso[lost_iso["loss"] == "angle flip"]
-pick = pick if len(pick) else lost_iso[lost_iso["loss"] != "points leaving"]
-iso_run = HW.closed_loop_example(iso_cfg, int(pick["seed"].iloc[0]))[0] if len(pick) else None
+iso_cfg = replace(wcfg, task="reach", controller="persistent", init="alternate",
+                  target_wall_m=1.5)
+iso_run = None
+for seed in trial_seeds(n_c1, H2.C1_ROOT_SEED):  # H-C1's seeds, in order: the first such run
+    r, _ = HW.closed_loop_example(iso_cfg, seed)
+    att = HW.loss_attribution(r.steps, r.outcome)
+    if att["loss"] in ("winner change", "angle flip"):
+        iso_run = r
+        break
 if iso_run is not None:
     fig = HPW.plot_isotropy(iso_run, HW.JUMP_DEG, HW.ISOTROPIC)
     savefig(fig, "H-C1_isotropy", dpi=DPI)
     plt.show()
-    print(f"seed {int(pick['seed'].iloc[0])}: {pick['loss'].iloc[0]}, lambda_2/lambda_1 at the "
-          f"jump {pick['iso_at_jump'].iloc[0]:.2f}")
+    print(f"seed {seed}: {att['loss']}, lambda_2/lambda_1 at the jump {att['iso_at_jump']:.2f}")
 
 # %% tags=["remove-input"]
 say("The study's counts for the reach task (20 seeds each): with the target 1.5 m before the "

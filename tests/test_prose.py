@@ -21,7 +21,8 @@ CONFIG_NUMBERS: dict[str, set[str]] = {
     # the object and its 180-pose approach, the WPG's horizon and timing, the gains, time
     # limits and rule thresholds, the swept ranges
     "H": {"0.50", "60", "20", "180", "0.3", "0.6", "230", "2.00", "0.21", "0.2", "90%", "80%",
-          "16", "0.8", "300", "20%", "1.0", "3.0", "25%", "75%"},
+          "16", "0.8", "300", "20%", "1.0", "3.0", "25%", "75%",
+          "21"},  # the issue number the reconstruction changes cite
 }
 
 
