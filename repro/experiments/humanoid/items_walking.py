@@ -143,16 +143,25 @@ def h_f1(cfg: WalkConfig, n_seeds: int) -> dict:
 C1_ROOT_SEED = 3  # H-C1's runs (and H-F7's panels among them)
 
 
+def f7_seed_count(n_seeds: int) -> int:
+    """How many of H-C1's seeds Fig. 7 needs: ``n_seeds``, or more if the first ``n_seeds``
+    do not start from both sides (left for an even seed, right for an odd one)."""
+    from repro.runner.keys import trial_seeds
+
+    n = max(1, n_seeds)
+    while len({s % 2 for s in trial_seeds(n, C1_ROOT_SEED)}) < 2:
+        n += 1
+    return n
+
+
 def f7_seeds(n_seeds: int) -> dict[str, int]:
-    """Fig. 7's seeds: the first of H-C1's ``n_seeds`` seeds that starts facing each cluster
-    (left for an even seed, right for an odd one)."""
+    """Fig. 7's seeds: the first of H-C1's seeds (:func:`f7_seed_count` of them) that starts
+    facing each cluster."""
     from repro.runner.keys import trial_seeds
 
     out = {}
-    for s in trial_seeds(n_seeds, C1_ROOT_SEED):
+    for s in trial_seeds(f7_seed_count(n_seeds), C1_ROOT_SEED):
         out.setdefault("left" if s % 2 == 0 else "right", s)
-    if set(out) != set(INITS):
-        raise ValueError(f"n_seeds: {n_seeds} seeds do not start from both sides; need more")
     return out
 
 
@@ -169,8 +178,9 @@ def f7_runs(cfg: WalkConfig, n_seeds: int) -> dict:
 def h_f7(cfg: WalkConfig, n_seeds: int) -> dict:
     """H-F7: which runs of the tested controller succeed and which of the baseline's are lost,
     in Fig. 7's panels: H-C1's runs (``n_seeds`` seeds) at the first seed of each
-    initialisation (:func:`f7_seeds`)."""
-    df = c1_runs(cfg, n_seeds)
+    initialisation (:func:`f7_seeds`; more seeds than ``n_seeds`` if those do not start from
+    both sides)."""
+    df = c1_runs(cfg, f7_seed_count(n_seeds))
     seeds = f7_seeds(n_seeds)
     cp = cfg.control
     test, base = cfg.compare
