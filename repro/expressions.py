@@ -266,8 +266,10 @@ def evaluate(expr: str, names: Mapping[str, Any]) -> Any:
     """Evaluate a rule expression over ``names`` (the recorded results).
 
     A name whose value holds a NaN or an infinity is an error naming it (a non-finite result
-    is never a verdict); so is a value the expression builds beyond the limits
-    (:data:`MAX_INT_BITS`, :data:`MAX_LEN`) and a float operation that overflows.
+    is never a verdict), except as the argument of ``isfinite(name)``, which asks exactly
+    that (a rule guards such a name with it: ``'none' if not isfinite(x) else ...``); so is
+    a value the expression builds beyond the limits (:data:`MAX_INT_BITS`, :data:`MAX_LEN`)
+    and a float operation that overflows.
 
     Raises
     ------
@@ -349,6 +351,11 @@ def _eval(node: ast.AST, names: Mapping[str, Any], expr: str, checked: set[str])
     if isinstance(node, ast.List | ast.Tuple):
         return _built([ev(e) for e in node.elts])
     if isinstance(node, ast.Call):
+        if (node.func.id == "isfinite" and len(node.args) == 1
+                and isinstance(node.args[0], ast.Name)
+                and isinstance(names.get(node.args[0].id), float)):
+            # the one place a non-finite value may be read: the rule asks whether it is finite
+            return math.isfinite(names[node.args[0].id])
         return _built(FUNCTIONS[node.func.id](*[ev(a) for a in node.args]))
     raise ClaimRuleError(f"{_short(expr)}: {_short(ast.unparse(node), 60)} is outside the "
                          "allowed expressions")

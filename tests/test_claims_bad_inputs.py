@@ -197,6 +197,18 @@ def test_a_nan_result_is_an_error_naming_the_key_never_a_verdict(tmp_path):
     assert render_row("X-C1", load_rules("X", ref)["X-C1"], [res])["verdict"] == "reproduced"
 
 
+def test_isfinite_is_the_one_reader_of_a_non_finite_value():
+    nan = float("nan")
+    assert evaluate("isfinite(x)", {"x": nan}) is False
+    assert evaluate("'none' if not isfinite(x) else x + 1", {"x": float("inf")}) == "none"
+    assert evaluate("'none' if not isfinite(x) else x + 1", {"x": 1.0}) == 2.0
+    # outside isfinite the value is refused, also after isfinite has read it
+    with pytest.raises(ClaimRuleError, match="the recorded result x is nan"):
+        evaluate("isfinite(x) or x > 0", {"x": nan})
+    with pytest.raises(ClaimRuleError, match="the recorded result x is nan"):
+        evaluate("isfinite(x + 0)", {"x": nan})
+
+
 def test_an_infinite_value_inside_a_list_names_its_place(tmp_path):
     rule = {**RULE, "reproduced": "median(errs) < 1", "partly": "True", "ours": "{len(errs)}"}
     ref, res = _files(tmp_path, None, rule, raw='{"errs": [0.1, 0.2, 1e999]}')

@@ -25,15 +25,12 @@ SMALL = {
                          "--set", "height=12"],
     ("kluge", "tc1"): ["--set", "n_people=2", "--set", "n_cycles=4"],
     ("kluge", "following"): ["--set", "n_people=2", "--set", "n_cycles=4"],
-    ("kluge", "guide"): ["--set", "n_people=2"],
+    ("kluge", "guide"): ["--set", "max_cycles=20"],
     ("kluge", "scale"): ["--set", "n_people=30", "--set", "n_cycles=3"],
     ("humanoid", "pnp"): ["--set", "sigmas=(0.0, 2.0)"],
     ("humanoid", "open_loop"): ["--set", "distance=0.2"],
     ("humanoid", "closed_loop"): [],
 }
-# still failing on this branch; their paper helpers' fix turns these green
-PORT = {("kluge", "guide"): "its rows hold a Scene: a scalar summary or a TRIAL_OBJECTS "
-                            "declaration"}
 LISTED = [(name, trial) for name, (_, trials) in EXPERIMENTS.items() for trial in trials]
 
 
@@ -44,9 +41,7 @@ def _run(capsys, *argv):
 
 
 def _param(name, trial):
-    marks = [pytest.mark.xfail(strict=True, reason="fixed by the paper port")] \
-        if (name, trial) in PORT else []
-    return pytest.param(name, trial, marks=marks, id=f"{name}-{trial}")
+    return pytest.param(name, trial, id=f"{name}-{trial}")
 
 
 @pytest.mark.parametrize("name, trial", [_param(n, t) for n, t in LISTED])

@@ -10,7 +10,7 @@ from repro.paths import REPO_RESULTS, ROOT
 from repro.rules import load_rules
 
 #: notebooks whose prose has been moved to rendered numbers (every paper notebook, in the end)
-CHECKED: tuple[str, ...] = ("M", "K", "P", "T")
+CHECKED: tuple[str, ...] = ("M", "K", "P", "T", "H")
 #: per paper, numbers of its configuration that its results also record (seed counts, grid
 #: spacings, thresholds): typing them is stating the set-up, not quoting a result
 CONFIG_NUMBERS: dict[str, set[str]] = {
@@ -39,6 +39,12 @@ CONFIG_NUMBERS: dict[str, set[str]] = {
     # the rules' 80 %
     "T": {"0.5", "0.3", "0.05", "80", "90", "95", "46", "26", "40", "15", "1.2", "0.2", "150",
           "500", "0.7", "1.5", "0.45", "0.6", "0.8", "0.35", "0.1", "0.9", "0.85", "0.97"},
+    # H: the camera's eye height, the map's point counts, the lost threshold and seed count,
+    # the object and its 180-pose approach, the WPG's horizon and timing, the gains, time
+    # limits and rule thresholds, the swept ranges
+    "H": {"0.50", "60", "20", "180", "0.3", "0.6", "230", "2.00", "0.21", "0.2", "90%", "80%",
+          "16", "0.8", "300", "20%", "1.0", "3.0", "25%", "75%",
+          "21"},  # the issue number the reconstruction changes cite
 }
 
 
