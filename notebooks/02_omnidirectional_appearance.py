@@ -114,8 +114,8 @@ cfg
 #   ("the average error between the true and the estimated position", after its ref. [9]).
 # * *Loss.* Squared Euclidean, $L = \lVert x - x^* \rVert^2$ (m²). With the mixture above the
 #   integral is exact:
-#   $$E\big[\lVert x - x^* \rVert^2 \mid y\big] = \sum_n w_n(y)\, \lVert x_n - x^* \rVert^2
-#     + 2h^2.$$
+#   $$E\big[\lVert x - x^* \rVert^2 \mid y\big] = \sum_n w_n(y)\, \lVert x_n - x^* \rVert^2 +
+#     2h^2.$$
 # * *Estimate.* **Leave-one-out** over the training set (sample $n$ is scored by the model
 #   of the other $N-1$: a training image never votes for itself), and **held-out** on the
 #   test runs (all $N$ training samples).
@@ -138,8 +138,8 @@ cfg
 # * *Optimiser.* `scipy.optimize.minimize` (L-BFGS-B) with the analytic gradient
 #   (`repro/appearance/supervised.py`): with $w_{nm}$ the leave-one-out weights,
 #   $r_n = \sum_m w_{nm} D_{nm}$ and $c_{nm} = -w_{nm} (D_{nm} - r_n) / (2h^2 N)$,
-#   $\partial R / \partial W = 2 Z^T L Z W$ with $L = \mathrm{diag}(C\mathbf 1 + C^T \mathbf 1)
-#   - C - C^T$; through the polar factor $\partial R/\partial B = (I - AA^T)\,
+#   $\partial R / \partial W = 2 Z^T L Z W$ with $L = \mathrm{diag}(C\mathbf 1 + C^T \mathbf 1) -
+#   C - C^T$; through the polar factor $\partial R/\partial B = (I - AA^T)\,
 #   (\partial R/\partial A)\, (B^TB)^{-1/2}$. Checked with `scipy.optimize.check_grad`.
 #   The result is never worse than the PCA start on the training set (tested).
 # * *Kernel width.* For each $q$ one $h$, chosen on the training set alone: the largest
