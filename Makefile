@@ -81,10 +81,12 @@ nbtest: $(PKG)
 	REPRO_OUTPUT_DIR=$$out REPRO_PROGRESS=plain $(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile \
 	  --nbval-lax --nbval-current-env notebooks; rc=$$?; rm -rf $$out; exit $$rc
 
-## book: the HTML book in build/book/ from the notebooks' stored outputs (warnings are errors)
+## book: the HTML book in build/book/ from the notebooks' stored outputs (warnings are errors);
+## then fails on raw TeX, a list item that split an equation, or a broken link (repro.bookcheck)
 book: $(PKG)
 	$(BIN)/python -m repro.book build/book-src
 	$(BIN)/sphinx-build -q -W --keep-going -b html -d build/book-doctrees build/book-src build/book
+	$(BIN)/python -m repro.bookcheck build/book build/book-src
 	@echo "book: build/book/index.html"
 
 ## bench: benchmarks as ratios against a baseline in the same run; keeps the latest run in
