@@ -1,9 +1,17 @@
-"""Shared plotting: save figures by item ID, draw worlds from above, scans and images."""
+"""Shared plotting: the book's figure style, save figures by item ID, draw worlds from above,
+scans and images.
+
+Importing this module applies :data:`STYLE` (every notebook and figure function imports it
+through :func:`savefig`): font sizes chosen so that a figure up to :data:`COLUMN_INCHES` wide
+keeps its text at least :data:`MIN_FONT_PX` pixels high when the book shows it at the width of
+its content column (:data:`COLUMN_PX`). :func:`smallest_font_px` measures that for a figure.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+import matplotlib as mpl
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Circle
@@ -11,6 +19,47 @@ from matplotlib.patches import Circle
 from repro.paths import ROOT, figures_dir
 
 FIGURES = ROOT / "figures"
+#: Saved figures have at least this many dots per inch (the companion's standard).
+MIN_DPI = 150
+#: Width in pixels of the book's content column at a 1280 px window (``book/_static/book.css``).
+COLUMN_PX = 900
+#: The widest figure whose text stays legible at the column's width with :data:`STYLE`.
+COLUMN_INCHES = 8.0
+#: The smallest text height, in pixels at the column's width, that :func:`smallest_font_px`
+#: calls legible.
+MIN_FONT_PX = 9.0
+#: The shared figure style (matplotlib rcParams), applied on import.
+STYLE = {
+    "font.size": 10,
+    "axes.titlesize": 11,
+    "axes.labelsize": 10,
+    "xtick.labelsize": 9,
+    "ytick.labelsize": 9,
+    "legend.fontsize": 9,
+    "legend.title_fontsize": 9,
+    "figure.titlesize": 11,
+    "savefig.dpi": MIN_DPI,
+    "savefig.bbox": "tight",
+}
+
+
+def use_style() -> None:
+    """Apply :data:`STYLE` to matplotlib's defaults (done on import of this module)."""
+    mpl.rcParams.update(STYLE)
+
+
+use_style()
+
+
+def smallest_font_px(fig, column_px: float = COLUMN_PX) -> float:
+    """The height in pixels of the smallest visible text of ``fig`` when the figure is shown
+    ``column_px`` wide (or at its own size at :data:`MIN_DPI`, if that is narrower): what a
+    reader of the book sees. ``inf`` for a figure without text."""
+    width_in = fig.get_size_inches()[0]
+    px_per_in = min(MIN_DPI, column_px / width_in)
+    sizes = [t.get_fontsize() for t in fig.findobj(mpl.text.Text)
+             if t.get_visible() and t.get_text().strip()]
+    return min(sizes) / 72 * px_per_in if sizes else float("inf")
 
 
 def figure_path(name: str, directory: Path | None = None) -> Path:
@@ -18,15 +67,16 @@ def figure_path(name: str, directory: Path | None = None) -> Path:
     return (figures_dir() if directory is None else Path(directory)) / f"{name}.png"
 
 
-def savefig(fig, name: str, *, dpi: int = 100, directory: Path | None = None) -> None:
+def savefig(fig, name: str, *, dpi: int = MIN_DPI, directory: Path | None = None) -> None:
     """Save ``fig`` as ``figures/<name>.png`` with no timestamp metadata (reproducible bytes).
 
-    Returns nothing, so that a notebook cell ending in ``savefig(...)`` shows only the figure;
-    :func:`figure_path` gives the file's path.
+    ``dpi`` below :data:`MIN_DPI` is raised to it: every saved figure has at least 150 dots per
+    inch. Returns nothing, so that a notebook cell ending in ``savefig(...)`` shows only the
+    figure; :func:`figure_path` gives the file's path.
     """
     path = figure_path(name, directory)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi, bbox_inches="tight", metadata={"Software": None})
+    fig.savefig(path, dpi=max(dpi, MIN_DPI), bbox_inches="tight", metadata={"Software": None})
 
 
 def _rgb(c) -> tuple:

@@ -1,0 +1,42 @@
+"""The shared figure style and savefig (repro.plotting.common)."""
+
+import matplotlib.pyplot as plt
+from PIL import Image
+
+from repro.plotting import common
+
+
+def test_savefig_never_writes_below_the_minimum_dpi(tmp_path):
+    fig, ax = plt.subplots(figsize=(2, 1))
+    ax.plot([0, 1], [0, 1])
+    common.savefig(fig, "default", directory=tmp_path)
+    common.savefig(fig, "low", dpi=80, directory=tmp_path)
+    common.savefig(fig, "high", dpi=300, directory=tmp_path)
+    plt.close(fig)
+    dpis = {n: Image.open(tmp_path / f"{n}.png").info["dpi"][0] for n in ("default", "low", "high")}
+    assert round(dpis["default"]) == round(dpis["low"]) == common.MIN_DPI >= 150
+    assert round(dpis["high"]) == 300
+
+
+def test_the_style_is_applied_and_legible_at_column_width():
+    assert plt.rcParams["savefig.dpi"] == common.MIN_DPI
+    fig, ax = plt.subplots(figsize=(common.COLUMN_INCHES, 3))
+    ax.set_xlabel("x (m)")
+    ax.set_title("title")
+    fig.canvas.draw()  # tick labels exist after a draw
+    assert common.smallest_font_px(fig) >= common.MIN_FONT_PX
+    plt.close(fig)
+
+
+def test_smallest_font_px_sees_a_tiny_label_and_a_too_wide_figure():
+    fig, ax = plt.subplots(figsize=(4, 3))
+    ax.text(0.5, 0.5, "tiny", fontsize=4)
+    assert common.smallest_font_px(fig) < common.MIN_FONT_PX
+    plt.close(fig)
+    wide, ax = plt.subplots(figsize=(24, 3))
+    ax.set_xlabel("label at the default size")
+    assert common.smallest_font_px(wide) < common.MIN_FONT_PX  # shrunk to the column
+    plt.close(wide)
+    empty = plt.figure()
+    assert common.smallest_font_px(empty) == float("inf")
+    plt.close(empty)
