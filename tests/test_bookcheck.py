@@ -153,3 +153,4 @@ def test_make_book_fails_on_a_planted_raw_tex_equation(tmp_path):
                          if not line.startswith((".venv", "/", "book source"))), out
     assert any("'+ b.$$' starts with a list marker inside maths" in line for line in lines), out
     assert any("stray $" in line and "sum" in line for line in lines), out
+    assert not any("missing" in line for line in lines), out  # every link of the book resolves

@@ -31,7 +31,7 @@ ITEMS = (
     Item(
         "K-F3",
         figure="K-F3_kernel_width",
-        caption="Kröse, section 5: the effect of the kernel width h",
+        caption="Kröse, section 5: the effect of the kernel width $h$",
     ),
     Item("K-M1"),
     Item("K-M2"),

@@ -42,7 +42,7 @@ ITEMS = (
     Item(
         "P-C2",
         figure="P-C2_timing",
-        caption=("Porta, text: the cost of evaluating all 22 actions, O(U I^2 J) literal and O(U "
-                 "I^2) snapped (< 0.2 s on a Pentium IV)"),
+        caption=("Porta, text: the cost of evaluating all 22 actions, $O(U I^2 J)$ literal and "
+                 "$O(U I^2)$ snapped (< 0.2 s on a Pentium IV)"),
     ),
 )
