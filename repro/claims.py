@@ -245,17 +245,40 @@ def render_rows(letter: str, search: list[Path] | None = None,
     return pd.DataFrame(rows, columns=CLAIM_COLUMNS)
 
 
+class ClaimRows(pd.DataFrame):
+    """Rows of the reproduction table that a notebook shows whole: no pandas ``...`` in long
+    cells, no rows or columns left out (in HTML and as text). Selecting columns or rows keeps
+    the class, so ``write_claims("T")[["item", "ours", "verdict"]]`` shows whole too."""
+
+    @property
+    def _constructor(self):
+        return ClaimRows
+
+    def _whole(self):
+        return pd.option_context("display.max_colwidth", None, "display.max_rows", None,
+                                 "display.max_columns", None, "display.width", None)
+
+    def _repr_html_(self):
+        with self._whole():
+            return super()._repr_html_()
+
+    def __repr__(self):
+        with self._whole():
+            return super().__repr__()
+
+
 def write_claims(letter: str, path: Path | None = None,
                  directory: Path = REFERENCE_DIR) -> pd.DataFrame:
     """Render paper ``letter``'s rows and write them into the reproduction table.
 
-    Returns the rows (a notebook cell ending in ``write_claims("M")`` shows them).
+    Returns the rows as :class:`ClaimRows` (a notebook cell ending in ``write_claims("M")``
+    shows them whole).
     """
     df = render_rows(letter, directory=directory)
     if df.empty:
         raise ClaimRuleError(f"no claim rules for paper {letter!r} in {REFERENCE_DIR}")
     update_claims(df.to_dict("records"), letter, path)
-    return df[["item", "paper", "ours", "verdict", "control", "cause"]]
+    return ClaimRows(df[["item", "paper", "ours", "verdict", "control", "cause"]])
 
 
 def verify_table(path: Path, search: list[Path] | None = None,

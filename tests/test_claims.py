@@ -149,6 +149,25 @@ def test_write_claims_goes_to_the_output_dir(tmp_path, monkeypatch):
     assert list(load_claims(out / "claims.csv")["item"]) == ["X-C1"]
 
 
+def test_write_claims_returns_rows_that_display_whole(tmp_path, monkeypatch):
+    from repro.claims import ClaimRows
+
+    monkeypatch.setenv("REPRO_OUTPUT_DIR", str(tmp_path / "out"))
+    ref = tmp_path / "ref"
+    ref.mkdir(parents=True)
+    long = "a long explanation of our value " * 6
+    (ref / "X.json").write_text(json.dumps({"_claims": {"X-C1": {**RULE, "ours": long}}}))
+    record("X-C1", {"acc": 0.85, "n": 20})
+    rows = write_claims("X", directory=ref)
+    assert isinstance(rows, ClaimRows) and list(rows["item"]) == ["X-C1"]
+    assert long.strip() in rows._repr_html_() and long.strip() in repr(rows)
+    part = rows[["item", "ours"]]
+    assert isinstance(part, ClaimRows) and long.strip() in part._repr_html_()
+    import pandas as pd
+
+    assert long.strip() not in pd.DataFrame(rows)._repr_html_()  # pandas itself cuts it
+
+
 def test_paper_order():
     items = ["M-F12/F13", "P-C1", "M-C1", "M-F2", "W-F1", "M-T1", "K-F1", "H-T1", "T-M1"]
     assert sorted(items, key=item_order) == ["W-F1", "M-T1", "M-F2", "M-F12/F13", "M-C1",
