@@ -19,9 +19,12 @@ export PYDEVD_DISABLE_FILE_VALIDATION := 1
 
 .PHONY: help venv reproduce notebooks claims test unit nbtest book lint lab lock bench mutation clean robustness
 
-## help: list the targets
+## help: list the targets with their whole descriptions
 help:
-	@grep -E '^## [a-z-]+:' $(MAKEFILE_LIST) | sed 's/^## //' | awk -F': ' '{printf "  make %-10s %s\n", $$1, $$2}'
+	@awk '/^## [a-z-]+:/ { sub(/^## /, ""); n = index($$0, ":"); more = 1; \
+	        printf "  make %-11s %s\n", substr($$0, 1, n - 1), substr($$0, n + 2); next } \
+	      /^## / && more { sub(/^## /, ""); printf "  %-16s %s\n", "", $$0; next } \
+	      { more = 0 }' $(MAKEFILE_LIST)
 
 $(STAMP): environment.lock
 	rm -rf $(VENV)
@@ -38,18 +41,21 @@ $(PKG): $(STAMP) pyproject.toml
 venv: $(PKG)
 
 ## reproduce: execute every notebook in place, refresh figures/, results/ and the README's table
+## (prints the time of each notebook and the total)
 reproduce: $(PKG)
 	@start=$$(date +%s); $(MAKE) --no-print-directory notebooks claims || exit 1; \
 	echo "figures: $$(ls figures/*.png | wc -l) files in figures/"; \
 	echo "make reproduce: $$(( $$(date +%s) - start )) s wall"
 
 ## notebooks: pair (jupytext) and execute every notebook in place, writing figures/ and results/
+## (one line per notebook with its time)
 notebooks: $(PKG)
 	@for nb in $(NOTEBOOKS); do \
-	  echo "== $$nb"; \
+	  echo "== $$nb"; t0=$$(date +%s); \
 	  $(BIN)/jupytext --quiet --to ipynb --update "$$nb" || exit 1; \
 	  REPRO_PROGRESS=plain $(BIN)/jupyter nbconvert --log-level=WARN --to notebook --execute --inplace \
 	    --ExecutePreprocessor.timeout=1200 --ExecutePreprocessor.record_timing=False "$${nb%.py}.ipynb" || exit 1; \
+	  echo "   $$nb: $$(( $$(date +%s) - t0 )) s"; \
 	done
 
 ## claims: check the reproduction table against its rules and write it into README.md
@@ -100,9 +106,16 @@ bench: $(PKG)
 mutation: $(PKG)
 	$(BIN)/python tools/mutation.py $(MODULES)
 
-## lab: JupyterLab on notebooks/
+## lab: JupyterLab on notebooks/; figures, results and table rows of the notebooks you run go
+## to build/lab/ (REPRO_OUTPUT_DIR), not into the repository's tracked files; set
+## REPRO_OUTPUT_DIR= (empty) to write into the repository, as make reproduce does
+LAB_OUTPUT := build/lab
 lab: $(PKG)
-	$(BIN)/jupyter lab $(if $(filter 0,$(shell id -u)),--allow-root) notebooks/
+	@out="$${REPRO_OUTPUT_DIR-$(LAB_OUTPUT)}"; \
+	if [ -n "$$out" ]; then mkdir -p "$$out"; \
+	  echo "make lab: figures, results and table rows go to $$out/ (REPRO_OUTPUT_DIR); saving a notebook still writes it"; \
+	else echo "make lab: REPRO_OUTPUT_DIR is empty: notebooks you run rewrite figures/, results/ and data/reference/claims.csv"; fi; \
+	REPRO_OUTPUT_DIR="$$out" $(BIN)/jupyter lab $(if $(filter 0,$(shell id -u)),--allow-root) notebooks/
 
 ## lock: rewrite environment.lock from pyproject.toml (every package pinned with hashes)
 lock:

@@ -26,6 +26,9 @@ def build_parser() -> argparse.ArgumentParser:
         prog="repro", description="Command line of the repro companion (also run as "
         "python -m repro): world files, the reproduction table, benchmarks, experiments "
         "and figures.")
+    from repro import __version__
+
+    p.add_argument("--version", action="version", version=f"repro {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     w = sub.add_parser("world", help="world spec tools",
                        description="Tools for world spec files (data/worlds/*.json).")
