@@ -7,6 +7,7 @@ from dataclasses import replace
 import pandas as pd
 import pytest
 
+from repro import registry
 from repro import robustness as R
 from repro.claims import NA_LABEL, load_rules
 from repro.experiments.humanoid import walking as HW
@@ -98,12 +99,12 @@ def test_rule_not_a_result_has_no_verdict():
         R.verdict({"kind": "sanity"}, {})
 
 
-@pytest.mark.parametrize("letter", ["M", "K", "P", "T", "H"])
+@pytest.mark.parametrize("letter", [p.letter for p in registry.papers() if p.is_paper])
 def test_every_claim_has_a_robustness_entry(letter, tmp_path):
     """Each result is recomputed by its paper's study or says why not; each n/a row says so.
     (Read against an empty results directory: the entries do not depend on a run.)"""
     rules = load_rules(letter)
-    studied = set(R.STUDIES[letter]().items)
+    studied = set(R.STUDIES[letter]().items) if letter in R.STUDIES else set()
     assert studied <= set(rules) and not studied & set(R.NOT_STUDIED)
     for item, rule in rules.items():
         text = R.robustness_text(item, directory=tmp_path)
@@ -138,7 +139,8 @@ def test_plot(out):
 def test_unknown_study_is_one_line(capsys):
     assert R.main(["Z"]) == 2
     assert capsys.readouterr().err.strip() == ("error: no robustness study 'Z'; available: "
-                                               "H, T, M, K, P")
+                                               + ", ".join(R.STUDIES))
+    assert list(R.STUDIES) == [p.letter for p in registry.papers() if p.letter in R.STUDIES]
 
 
 def test_entry_says_when_the_study_seeds_change_the_table_verdict(tmp_path):

@@ -15,12 +15,27 @@ multiplies them.
 from __future__ import annotations
 
 import importlib
+import importlib.util
 from collections.abc import Callable
 
+from repro import registry
 from repro.robustness.core import Study
 
-#: paper letter -> module of its study (run order: the longest first, as before)
-MODULES = {"H": "humanoid", "T": "kluge", "M": "martin", "K": "krose", "P": "porta"}
+
+def _modules() -> dict[str, str]:
+    """paper letter -> module of its study, from the registry (in tutorial order): the study
+    of the paper whose experiment package is ``repro.experiments.<name>`` is
+    ``repro.robustness.studies.<name>``; a paper without one has no entry."""
+    out = {}
+    for letter, package in registry.PAPERS:
+        name = package.rsplit(".", 1)[1]
+        if importlib.util.find_spec(f"{__name__}.{name}") is not None:
+            out[letter] = name
+    return out
+
+
+#: paper letter -> module of its study
+MODULES = _modules()
 
 
 def _factory(letter: str) -> Callable[[], Study]:
