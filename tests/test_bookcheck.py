@@ -113,17 +113,6 @@ def test_main_exit_status_and_usage(tmp_path, capsys):
     assert "bad.html" in capsys.readouterr().out
 
 
-def repository_copy(dest):
-    """The work tree's tracked and new files (not .venv, build/ or ignored files) in ``dest``."""
-    files = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"],
-                           cwd=ROOT, capture_output=True, check=True).stdout.decode().split("\0")
-    for f in filter(None, files):
-        if (ROOT / f).is_file():
-            (dest / f).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(ROOT / f, dest / f)
-    return dest
-
-
 def make_in_copy(copy, *targets):
     """``make TARGET`` in ``copy`` with this checkout's .venv, which make must not rebuild."""
     venv = ROOT / ".venv"
@@ -134,10 +123,10 @@ def make_in_copy(copy, *targets):
         cwd=copy, env=env, capture_output=True, text=True, timeout=900)
 
 
-@pytest.mark.skipif(shutil.which("make") is None or not (ROOT / ".venv" / "bin").is_dir()
-                    or not (ROOT / ".git").exists(), reason="needs make, .venv and a checkout")
-def test_make_book_fails_on_a_planted_raw_tex_equation(tmp_path):
-    copy = repository_copy(tmp_path / "repo")
+@pytest.mark.skipif(shutil.which("make") is None or not (ROOT / ".venv" / "bin").is_dir(),
+                    reason="needs make and .venv")
+def test_make_book_fails_on_a_planted_raw_tex_equation(repo_copy):
+    copy = repo_copy
     nb_path = copy / "notebooks" / "00_worlds_and_sensors.ipynb"
     nb = json.loads(nb_path.read_text("utf-8"))
     planted = ["* *Planted.* The sum is\n", "  $$S = \\mathrm{sum}_n a_n\n", "  + b.$$\n"]
