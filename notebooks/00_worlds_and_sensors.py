@@ -34,13 +34,13 @@
 import matplotlib.pyplot as plt
 import numpy as np
 
-from repro.plotting.common import draw_pose, draw_rays, draw_world, savefig
+from repro.plotting.common import draw_pose, draw_rays, draw_world, savefig, world_legend_handles
 from repro.reference import ROOT, check, check_spread, record
 from repro.sensors import Camera, Laser, project_points
 from repro.world import load_world
 
 WORLDS = ROOT / "data" / "worlds"
-plt.rcParams["figure.dpi"] = 80
+plt.rcParams["figure.dpi"] = 100  # on screen; files are saved at 150 dpi or more
 
 # %% [markdown]
 # ## W-F1 · The three worlds from above
@@ -59,10 +59,15 @@ corridor = load_world(WORLDS / "corridor.json", seed=0)
 room = load_world(WORLDS / "room.json", seed=0)
 station = load_world(WORLDS / "station.json", seed=0)
 
-fig, axes = plt.subplots(1, 3, figsize=(15, 4), gridspec_kw={"width_ratios": [2.2, 1, 1.6]})
-for ax, w in zip(axes, (corridor, room, station), strict=True):
+fig = plt.figure(figsize=(8.5, 7.0), layout="constrained")
+top, bottom, key = fig.subfigures(3, 1, height_ratios=[1.0, 1.05, 0.26])
+ax_c = top.subplots()
+ax_r, ax_s = bottom.subplots(1, 2, width_ratios=[1, 1.6])
+for ax, w in zip((ax_c, ax_r, ax_s), (corridor, room, station), strict=True):
     draw_world(w, ax, map_points=True)
     ax.set_title(f"{w.name}: {len(w.segments())} surfaces, {len(w.people)} people")
+key.legend(handles=world_legend_handles((corridor, room, station), map_points=True),
+           loc="center", ncol=4, frameon=False)
 savefig(fig, "W-F1_worlds")
 
 # %% [markdown]
@@ -96,7 +101,7 @@ laser = Laser(fov_deg=180, n_beams=361, max_range=8.0, sigma=0.01)
 ranges, angles = laser.scan(station, pose, np.random.default_rng(1))
 points = laser.points(ranges, angles, pose)
 
-fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(13, 4.5))
+fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 8), height_ratios=[1.6, 1], layout="constrained")
 draw_world(station, ax1, lights=False)
 draw_rays(ax1, pose, ranges, angles, max_range=laser.max_range, every=4)
 ax1.scatter(points[:, 0], points[:, 1], s=3, color="k", zorder=4)
@@ -143,22 +148,22 @@ panos = [
     ("corridor, panorama 360°", corridor, (6.0, 1.0, 0.0)),
     ("room, panorama 360°", room, (3.0, 2.0, 0.0)),
 ]
-fig, axes = plt.subplots(2, 3, figsize=(15, 6.5))
+fig, axes = plt.subplots(2, 3, figsize=(8.5, 4.8), layout="constrained")
 images = {}
 for ax, (title, w, p, cam) in zip(axes[0], views, strict=True):
     images[title] = cam.render(w, p, eye_height=0.5)
     ax.imshow(images[title])
-    ax.set_title(title)
+    ax.set_title(title, fontsize=9)
     ax.axis("off")
 pano_cam = Camera(256, 64, panoramic=True, vfov_deg=70)
 for ax, (title, w, p) in zip(axes[1, :2], panos, strict=True):
     images[title] = pano_cam.render(w, p, eye_height=0.5)
     ax.imshow(images[title])
-    ax.set_title(title)
+    ax.set_title(title, fontsize=9)
     ax.axis("off")
 axes[1, 2].imshow(Camera(160, 120, fov_deg=90).render(room, (1.0, 1.2, 0.2), eye_height=0.5,
                                                        pan=np.radians(-60)))
-axes[1, 2].set_title("room, camera panned 60° right")
+axes[1, 2].set_title("room, camera panned 60° right", fontsize=9)
 axes[1, 2].axis("off")
 savefig(fig, "W-F3_camera_images")
 
@@ -191,7 +196,8 @@ cpose = (1.0, 1.0, 0.0)
 img = cam.render(corridor, cpose, eye_height=0.5)
 uv, visible = project_points(corridor, corridor.map_points, cpose, cam.K, (160, 120),
                              eye_height=0.5)
-fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(13, 4), gridspec_kw={"width_ratios": [1, 1.7]})
+fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6.8), height_ratios=[1.2, 1],
+                               layout="constrained")
 ax1.imshow(img)
 ax1.scatter(uv[visible, 0], uv[visible, 1], s=10, facecolor="none", edgecolor="magenta")
 ax1.set_title(f"{visible.sum()} of {len(uv)} map points visible")
@@ -200,7 +206,7 @@ draw_world(corridor, ax2, people=False)
 ax2.scatter(*corridor.map_points[~visible, :2].T, s=6, color="0.6", label="not visible")
 ax2.scatter(*corridor.map_points[visible, :2].T, s=8, color="magenta", label="visible")
 draw_pose(ax2, cpose)
-ax2.legend(loc="upper right", fontsize=8)
+ax2.legend(loc="upper right")
 savefig(fig, "W-F4_map_point_projection")
 
 # %% [markdown]
@@ -252,7 +258,7 @@ from repro.world import DiscreteOutcomeModel, OdometryNoise, Robot  # noqa: E402
 
 rng = np.random.default_rng(3)
 ends = {}
-fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4))
+fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(8.5, 3.8), layout="constrained")
 for label, noise, color in [("odometry noise", OdometryNoise(0.05, 0.03, 0.0), "tab:blue"),
                             ("noise + slip to the right", OdometryNoise(0.05, 0.03, -0.25),
                              "tab:red")]:
@@ -269,7 +275,7 @@ for label, noise, color in [("odometry noise", OdometryNoise(0.05, 0.03, 0.0), "
 ax1.set_aspect("equal")
 ax1.set_xlabel("x (m)")
 ax1.set_ylabel("y (m)")
-ax1.legend(fontsize=8)
+ax1.legend()
 ax1.set_title("200 executions of 'walk 1 m'")
 outcome_model = DiscreteOutcomeModel({0: 0.20, 1: 0.60, 2: 0.15, 3: 0.05})
 draws = np.array([outcome_model.sample(rng) for _ in range(2000)])

@@ -119,6 +119,47 @@ def draw_world(world, ax=None, *, people: bool = True, lights: bool = True,
     return ax
 
 
+def world_legend_handles(worlds, *, people: bool = True, lights: bool = True,
+                         map_points: bool = False) -> list:
+    """Legend entries for what :func:`draw_world` draws in ``worlds`` (walls, closed and
+    open doors, posters, desk objects, pillars, people, ceiling lights, map points), each in
+    the first colour it has there; kinds the worlds do not have are left out."""
+    from matplotlib.lines import Line2D
+
+    found: dict[str, tuple] = {}
+    for w in worlds:
+        seg, cir = w.segments(), w.circles()
+        for i in range(len(seg)):
+            found.setdefault(seg.kind[i], _rgb(seg.color[i]))
+        for d in w.doors:
+            found.setdefault("door_open" if d.is_open else "door", _rgb(d.color))
+        for i in range(len(cir)):
+            found.setdefault(cir.kind[i], _rgb(cir.color[i]))
+        if len(w.lights):
+            found.setdefault("light", "gold")
+        if len(w.map_points):
+            found.setdefault("map_point", "tab:purple")
+    line = lambda c, lw, ls="-", label="": Line2D([], [], color=c, lw=lw, ls=ls,  # noqa: E731
+                                                 label=label)
+    dot = lambda c, m, s, label, **kw: Line2D([], [], ls="", marker=m, ms=s,  # noqa: E731
+                                              color=c, label=label, **kw)
+    entries = {
+        "wall": lambda c: line("0.2", 2.0, label="wall"),
+        "door": lambda c: line(c, 3.0, label="door (closed)"),
+        "door_open": lambda c: line(c, 1.5, ":", label="door (open)"),
+        "poster": lambda c: line(c, 4.0, label="poster"),
+        "object": lambda c: dot(c, "s", 7, "desk object"),
+        "pillar": lambda c: dot(c, "o", 9, "pillar"),
+        "person": lambda c: dot(c, "o", 8, "person", alpha=0.8),
+        "light": lambda c: dot(c, "*", 11, "ceiling light", markeredgecolor="0.4"),
+        "map_point": lambda c: dot(c, ".", 6, "map points (3-D, on walls)"),
+    }
+    skip = {"person"} if not people else set()
+    skip |= {"light"} if not lights else set()
+    skip |= {"map_point"} if not map_points else set()
+    return [make(found[k]) for k, make in entries.items() if k in found and k not in skip]
+
+
 def draw_pose(ax, pose, *, color="tab:red", size=0.4, label=None):
     """An arrow for a pose (x, y, theta)."""
     x, y, th = pose

@@ -40,3 +40,19 @@ def test_smallest_font_px_sees_a_tiny_label_and_a_too_wide_figure():
     empty = plt.figure()
     assert common.smallest_font_px(empty) == float("inf")
     plt.close(empty)
+
+
+def test_world_legend_names_what_the_worlds_have():
+    from repro.paths import ROOT
+    from repro.world import load_world
+
+    corridor = load_world(ROOT / "data" / "worlds" / "corridor.json", seed=0)
+    station = load_world(ROOT / "data" / "worlds" / "station.json", seed=0)
+    labels = [h.get_label() for h in common.world_legend_handles([corridor, station],
+                                                                 map_points=True)]
+    assert labels[:4] == ["wall", "door (closed)", "door (open)", "poster"]
+    assert {"pillar", "person", "ceiling light", "map points (3-D, on walls)"} <= set(labels)
+    assert "desk object" not in labels  # neither world has one
+    bare = [h.get_label() for h in common.world_legend_handles([station], people=False,
+                                                               lights=False)]
+    assert bare == ["wall", "pillar"]
