@@ -68,8 +68,8 @@ def test_setup_note_names_aliases_imports_and_settings():
            "from repro.reference import check, record\nWORLDS = 1\ncfg = M.x()\ncfg\n")
     note = book.setup_note(src)
     assert note.startswith("**Set-up.**")
-    for part in ("`np` (numpy)", "`M` (repro.experiments.martin)", "modules `os`",
-                 "from `repro.reference`: `check`, `record`", "sets `WORLDS`, `cfg`"):
+    for part in ("`np` (numpy)", "`M` (repro.experiments.martin)", "the modules `os`",
+                 "2 names under their own names from repro.reference", "sets `WORLDS`, `cfg`"):
         assert part in note
     assert book.setup_note("x = 1\n") is None and book.setup_note("def (") is None
 

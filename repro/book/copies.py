@@ -36,13 +36,14 @@ def setup_note(source: str) -> str | None:
         return None
     parts = []
     if aliases:
-        parts.append("short names: " + ", ".join(aliases))
+        parts.append("the short names " + ", ".join(aliases))
     if plain:
-        parts.append("modules " + ", ".join(plain))
+        parts.append("the modules " + ", ".join(plain))
     if by_module:
-        parts.append("; ".join(f"from `{m}`: {', '.join(n)}" for m, n in by_module.items()))
-    text = ("**Set-up.** The first code cell (folded: *Show code cell source*) imports what "
-            "the later cells use: " + "; ".join(parts) + ".")
+        n = sum(len(v) for v in by_module.values())
+        parts.append(f"{n} names under their own names from " + ", ".join(by_module))
+    text = ("**Set-up.** The first code cell (folded: *Show code cell source*) imports "
+            + "; ".join(parts) + ".")
     if defined:
         text += " It also sets " + ", ".join(dict.fromkeys(defined)) + "."
     return text
