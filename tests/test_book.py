@@ -179,3 +179,19 @@ def test_without_widgets_drops_state_and_views_but_keeps_other_outputs():
     out = json.loads(book.without_widgets(json.dumps(nb)))
     assert "widgets" not in out["metadata"]
     assert out["cells"][0]["outputs"] == [text, image]
+
+
+def test_dataframe_headers_break_after_underscores_only():
+    html = ('<table border="1" class="dataframe"><thead><tr><th></th>'
+            '<th>contact_events_toward</th><th>item</th></tr></thead>'
+            '<tbody><tr><th>0</th><td>a_b</td></tr></tbody></table>')
+    out = book.breakable_headers(html)
+    assert "<th>contact_<wbr>events_<wbr>toward</th>" in out and "<th>item</th>" in out
+    assert "<td>a_b</td>" in out  # cells keep their text
+    assert book.breakable_headers("<p>x_y</p>") == "<p>x_y</p>"
+    nb = {"cells": [{"cell_type": "code", "source": "", "metadata": {}, "execution_count": 1,
+                     "outputs": [{"output_type": "execute_result", "metadata": {},
+                                  "execution_count": 1,
+                                  "data": {"text/html": [html], "text/plain": "df"}}]}]}
+    copied = json.loads(book.without_widgets(json.dumps(nb)))
+    assert copied["cells"][0]["outputs"][0]["data"]["text/html"] == out

@@ -25,6 +25,7 @@ from repro import paths, registry
 from repro.book.copies import (  # noqa: F401  (the package's public names)
     WIDGET_VIEW,
     book_copy,
+    breakable_headers,
     setup_note,
     with_setup_note,
     without_widgets,

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import ast
 import json
+import re
 
 
 def setup_note(source: str) -> str | None:
@@ -76,13 +77,29 @@ def without_widgets(notebook_json: str) -> str:
     return json.dumps(_without_widgets(json.loads(notebook_json)), ensure_ascii=False)
 
 
+_TH = re.compile(r"(<th[^>]*>)([^<]*)(</th>)")
+
+
+def breakable_headers(html: str) -> str:
+    """A pandas table's column names with a line-break opportunity after each ``_``, so that
+    ``contact_events_toward_out_of_view`` wraps at its words instead of widening the table."""
+    if 'class="dataframe' not in html:
+        return html
+    return _TH.sub(lambda m: m[1] + m[2].replace("_", "_<wbr>") + m[3], html)
+
+
 def _without_widgets(nb: dict) -> dict:
 
     nb.get("metadata", {}).pop("widgets", None)
     for cell in nb.get("cells", []):
         outputs = cell.get("outputs", [])
         for out in outputs:
-            out.get("data", {}).pop(WIDGET_VIEW, None)
+            data = out.get("data", {})
+            data.pop(WIDGET_VIEW, None)
+            if "text/html" in data:
+                html = data["text/html"]
+                html = html if isinstance(html, str) else "".join(html)
+                data["text/html"] = breakable_headers(html)
         cell_outputs = [o for o in outputs if o.get("output_type") not in
                         ("display_data", "execute_result") or
                         set(o.get("data", {})) - {"text/plain"}]
