@@ -13,7 +13,7 @@ item and the equation falls apart into raw TeX). ``python -m repro.bookcheck HTM
   with a list marker while a ``$`` or ``$$`` opened on an earlier line is still open, named by
   its line in the notebook's py:percent twin (``notebooks/NN_name.py:118``);
 - an internal link whose page or anchor does not exist in the built HTML (the item IDs of the
-  table and the gallery link to their chapter's sections).
+  table and the gallery link to their chapter's sections), or an image that is not there.
 """
 
 from __future__ import annotations
@@ -73,6 +73,8 @@ class _Reader(HTMLParser):
             self.page.ids.add(a["id"])
         if tag == "a" and a.get("href"):
             self.page.links.append(a["href"])
+        if tag == "img" and a.get("src") and not a["src"].startswith("data:"):
+            self.page.links.append(a["src"])
         if tag in VOID_TAGS:
             return
         classes = set((a.get("class") or "").split())

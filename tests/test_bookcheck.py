@@ -92,12 +92,14 @@ def test_broken_internal_links_are_reported(tmp_path):
     write(tmp_path / "index.html", page(
         '<a href="notebooks/a.html#k-f1-x">ok</a><a href="notebooks/a.html#gone">anchor</a>'
         '<a href="missing.html">page</a><a href="https://example.org/x.html#y">external</a>'
-        '<a href="#top">self</a><a href="_images/f.png">file</a>'))
+        '<a href="#top">self</a><a href="_images/f.png">file</a>'
+        '<img src="_images/f.png"><img src="_images/gone.png"><img src="data:image/png;x">'))
     write(tmp_path / "notebooks" / "a.html", page('<section id="k-f1-x"><a href="../index.html">'
                                                   'up</a></section>'))
     write(tmp_path / "_images" / "f.png", "")
     found = bookcheck.check_html(tmp_path)
-    assert len(found) == 3, found
+    assert len(found) == 4, found
+    assert any("missing file _images/gone.png" in p for p in found)
     assert any("missing anchor notebooks/a.html#gone" in p for p in found)
     assert any("missing page missing.html" in p for p in found)
     assert any("#top" in p for p in found)  # index.html has no id "top"

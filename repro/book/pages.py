@@ -164,8 +164,10 @@ def gallery_page(entries: list[dict], figures: Path, verdicts: dict | None = Non
             title = sec.markdown or sec.title if sec else "the chapter"
             facts.append(f"**In chapter {stem[:2]}:** [{title}]({section_link(links[item])})")
         if item in animated and not entry.get("kind"):
-            facts.append(f"**Animation:** [{item} at work](#{item.lower().replace('/', '')}"
-                         "-animation)")
+            from myst_parser.slugs import github_slugify
+
+            facts.append(f"**Animation:** [{item} at work]"
+                         f"(#{github_slugify(f'{item} (animation)')})")
         if facts:
             lines += [" · ".join(facts), ""]
         lines += [f"```{{image}} figures/{entry['figure']}",
