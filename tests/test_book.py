@@ -195,3 +195,20 @@ def test_dataframe_headers_break_after_underscores_only():
                                   "data": {"text/html": [html], "text/plain": "df"}}]}]}
     copied = json.loads(book.without_widgets(json.dumps(nb)))
     assert copied["cells"][0]["outputs"][0]["data"]["text/html"] == out
+
+
+def test_display_width_shows_an_inch_of_figure_at_a_screen_inch(tmp_path):
+    import matplotlib.pyplot as plt
+
+    from repro.plotting.common import savefig
+
+    fig = plt.figure(figsize=(4, 1))
+    fig.text(0.5, 0.5, "x")
+    savefig(fig, "w", dpi=200, directory=tmp_path)
+    plt.close(fig)
+    from PIL import Image
+
+    Image.new("RGB", (10, 10)).save(tmp_path / "nodpi.png")
+    with Image.open(tmp_path / "w.png") as im:  # 200 dpi: half the pixels per inch shown
+        assert book.display_width(tmp_path / "w.png") == round(im.size[0] / 2)
+    assert book.display_width(tmp_path / "nodpi.png") is None

@@ -32,9 +32,11 @@ from repro.book.copies import (  # noqa: F401  (the package's public names)
 )
 from repro.book.pages import (  # noqa: F401
     BENCH_LEGEND,
+    SCREEN_PX_PER_INCH,
     WIDE_PAGE,
     bench_page,
     chapter_table,
+    display_width,
     gallery_entries,
     gallery_page,
     html_table,

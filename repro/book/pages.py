@@ -118,10 +118,27 @@ def table_page(claims_csv: Path | None = None, links: dict | None = None,
                  "values of the choices the paper leaves open, one at a time and in random "
                  "joint draws (`make robustness`, `results/robustness/<L>.json`).\n\n")
         for p, f in figs:
+            width = display_width(f)
             page += (f"### {p.letter}: {p.short}\n\n```{{image}} figures/{f.name}\n"
                      f":alt: {p.letter}: verdicts over the open choices\n"
-                     ":width: 640px\n```\n\n")
+                     + (f":width: {width}px\n" if width else "") + "```\n\n")
     return page
+
+
+#: Screen pixels per inch of figure at which the book shows a figure whose size it sets:
+#: the fonts keep their point size at the 96-100 px per inch of a screen.
+SCREEN_PX_PER_INCH = 100
+
+
+def display_width(png: Path) -> int | None:
+    """The width in pixels at which to show ``png`` so that one inch of the figure takes
+    :data:`SCREEN_PX_PER_INCH` pixels (from the dpi saved in the file), or None if the file
+    records no dpi."""
+    from PIL import Image
+
+    with Image.open(png) as im:
+        dpi = im.info.get("dpi")
+        return round(im.size[0] / float(dpi[0]) * SCREEN_PX_PER_INCH) if dpi else None
 
 
 def gallery_entries() -> list[dict]:
