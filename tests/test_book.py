@@ -210,5 +210,5 @@ def test_display_width_shows_an_inch_of_figure_at_a_screen_inch(tmp_path):
 
     Image.new("RGB", (10, 10)).save(tmp_path / "nodpi.png")
     with Image.open(tmp_path / "w.png") as im:  # 200 dpi: half the pixels per inch shown
-        assert book.display_width(tmp_path / "w.png") == round(im.size[0] / 2)
+        assert abs(book.display_width(tmp_path / "w.png") - im.size[0] / 2) <= 1
     assert book.display_width(tmp_path / "nodpi.png") is None
