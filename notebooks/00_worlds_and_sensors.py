@@ -377,3 +377,38 @@ record("W", summary)
 # NBVAL_CHECK_OUTPUT
 for key, value in summary.items():
     print(f"{key:34s} {value:.2f}" if isinstance(value, float) else f"{key:34s} {value}")
+
+# %% [markdown]
+# ## Exercises
+#
+# Each one changes one number in a cell above; predict the result, then run it.
+#
+# 1. **A noisier laser.** In W-F2, build the laser with `sigma=0.05` instead of `0.01`. What
+#    happens to the arcs of the range-against-angle plot, and to the beams that read 8 m?
+#
+#    <details><summary>Answer</summary>
+#
+#    The arcs thicken to about ±5 cm (the standard deviation of the returned ranges around the
+#    noise-free scan is 0.046 m with this seed, 0.009 m at `sigma=0.01`). The beams without a
+#    return stay at exactly 8 m: noise is added only to beams that hit something, and ranges
+#    are clipped to $[0, \rho_{\max}]$.
+#    </details>
+#
+# 2. **Twice the slip.** In W-F6, make the slip `-0.5` rad per metre instead of `-0.25`.
+#    Where do the end points of "walk 1 m" go?
+#
+#    <details><summary>Answer</summary>
+#
+#    About twice as far to the right: the mean lateral end point moves from −0.12 m to
+#    −0.25 m. A heading drift of $\kappa$ per metre turns the path into an arc, whose
+#    sideways offset after a distance $d$ is about $\kappa d^2 / 2$, linear in $\kappa$.
+#    </details>
+#
+# 3. **Same seed, other step count.** In W-F5, compare `crowd_run(7, steps=400)` with itself,
+#    and `crowd_run(7, steps=200)` with the first half of `crowd_run(7, steps=400)`.
+#
+#    <details><summary>Answer</summary>
+#
+#    Both pairs are equal bit for bit: the crowd draws from its seeded generator step by step
+#    and pymunk steps at a fixed `dt`, so the first 200 steps do not depend on how many follow.
+#    </details>
