@@ -32,8 +32,8 @@ def test_gallery_lists_existing_figures_once_each_with_verdict_and_link():
         assert f"figures/{g['figure']}" in page and g["paper"] in page
     assert ("**Verdict:** not reproduced · **In chapter 03:** [P-C1 · Success ratio $r$]"
             "(notebooks/03_entropy_action_selection.ipynb#p-c1--success-ratio)") in page
-    animated = [g["item"] for g in entries if g["kind"]]
-    for item in animated:  # the figure's entry links to the animation's entry
+    animated = [g["item"] for g in entries if g["kind"] and g["item"] in items]
+    for item in animated:  # an item's figure entry links to its animation's entry
         assert f"(#{item.lower().replace('/', '')}-animation)" in page
 
 
