@@ -7,21 +7,41 @@ templates whose ``{expression}`` / ``{expression:format}`` fields are filled fro
 numbers (:func:`render`). :func:`load_rules` reads and validates them. The table that is
 computed from them is :mod:`repro.claims`.
 
-Expressions are a small, safe subset of Python (names, numbers, strings, arithmetic,
-comparisons, ``and``/``or``/``not``, ``a if c else b``, subscripts, lists and a few functions).
+The expressions and templates, with their resource limits and the NaN rule, are
+:mod:`repro.expressions` (re-exported here); every rule file is read by :mod:`repro.datafiles`
+(one line per failure kind), and every expression and template of a rule is checked against
+the grammar and the limits when the rule is loaded.
 """
 
 from __future__ import annotations
 
-import ast
 import json
-import math
-import operator
-import statistics
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from repro.datafiles import read_json_object
+from repro.expressions import (  # noqa: F401  (re-exported: the rule language's public names)
+    FUNCTIONS,
+    MAX_DEPTH,
+    MAX_FIELDS,
+    MAX_INT_BITS,
+    MAX_LEN,
+    MAX_NODES,
+    MAX_PRECISION,
+    MAX_ROUND_DIGITS,
+    MAX_SOURCE,
+    MAX_TEMPLATE,
+    MAX_WIDTH,
+    ClaimRuleError,
+    _split_field,
+    check_spec,
+    compile_expression,
+    evaluate,
+    render,
+    template_fields,
+    truth,
+)
 from repro.paths import REFERENCE_DIR
 
 KINDS = ("result", "by construction", "method check", "sanity")
@@ -35,178 +55,33 @@ CAUSES = ("paper", "ours", "undecided")
 VERDICT_FIELDS = ("kind", "reads", "reproduced", "partly", "holds", "cause")
 
 
-class ClaimRuleError(ValueError):
-    """A claim rule is malformed, or cannot be evaluated on the recorded results."""
-
-
-# --------------------------------------------------------------------------- expressions
-
-def _median(xs):
-    return statistics.median(list(xs))
-
-
-def _mean(xs):
-    xs = list(xs)
-    return sum(xs) / len(xs)
-
-
-FUNCTIONS = {"abs": abs, "min": min, "max": max, "round": round, "len": len, "sum": sum,
-             "int": int, "float": float, "str": str, "all": all, "any": any,
-             "median": _median, "mean": _mean, "isfinite": math.isfinite}
-_BINOPS = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul,
-           ast.Div: operator.truediv, ast.FloorDiv: operator.floordiv, ast.Mod: operator.mod,
-           ast.Pow: operator.pow}
-_CMPOPS = {ast.Eq: operator.eq, ast.NotEq: operator.ne, ast.Lt: operator.lt,
-           ast.LtE: operator.le, ast.Gt: operator.gt, ast.GtE: operator.ge,
-           ast.In: lambda a, b: a in b, ast.NotIn: lambda a, b: a not in b}
-
-
-def evaluate(expr: str, names: Mapping[str, Any]) -> Any:
-    """Evaluate a rule expression over ``names`` (the recorded results).
-
-    Raises
-    ------
-    ClaimRuleError
-        for a syntax error, a construct outside the allowed subset, or an unknown name.
-    """
-    try:
-        tree = ast.parse(expr.strip(), mode="eval")
-    except SyntaxError as exc:
-        raise ClaimRuleError(f"cannot parse {expr!r}: {exc.msg}") from None
-    return _eval(tree.body, names, expr)
-
-
-def _eval(node: ast.AST, names: Mapping[str, Any], expr: str) -> Any:
-    ev = lambda n: _eval(n, names, expr)  # noqa: E731
-    if isinstance(node, ast.Constant):
-        return node.value
-    if isinstance(node, ast.Name):
-        if node.id in names:
-            return names[node.id]
-        if node.id in ("True", "False", "None"):
-            return {"True": True, "False": False, "None": None}[node.id]
-        raise ClaimRuleError(f"{expr!r}: no recorded result named {node.id!r}")
-    if isinstance(node, ast.BinOp) and type(node.op) in _BINOPS:
-        return _BINOPS[type(node.op)](ev(node.left), ev(node.right))
-    if isinstance(node, ast.UnaryOp):
-        v = ev(node.operand)
-        if isinstance(node.op, ast.Not):
-            return not v
-        if isinstance(node.op, ast.USub):
-            return -v
-        if isinstance(node.op, ast.UAdd):
-            return +v
-    if isinstance(node, ast.BoolOp):
-        if isinstance(node.op, ast.And):
-            v = True
-            for n in node.values:
-                v = ev(n)
-                if not v:
-                    return v
-            return v
-        v = False
-        for n in node.values:
-            v = ev(n)
-            if v:
-                return v
-        return v
-    if isinstance(node, ast.Compare):
-        left = ev(node.left)
-        for op, comp in zip(node.ops, node.comparators, strict=True):
-            right = ev(comp)
-            if type(op) not in _CMPOPS:
-                break
-            if not _CMPOPS[type(op)](left, right):
-                return False
-            left = right
-        else:
-            return True
-    if isinstance(node, ast.IfExp):
-        return ev(node.body) if ev(node.test) else ev(node.orelse)
-    if isinstance(node, ast.Subscript):
-        return ev(node.value)[ev(node.slice)]
-    if isinstance(node, ast.List | ast.Tuple):
-        return [ev(e) for e in node.elts]
-    if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
-            and node.func.id in FUNCTIONS and not node.keywords):
-        return FUNCTIONS[node.func.id](*[ev(a) for a in node.args])
-    raise ClaimRuleError(f"{expr!r}: {ast.unparse(node)!r} is outside the allowed expressions")
-
-
-def _split_field(field: str) -> tuple[str, str]:
-    """Split ``expr:format`` at the last top-level colon outside brackets and quotes."""
-    depth, quote, cut = 0, None, -1
-    for i, ch in enumerate(field):
-        if quote:
-            if ch == quote:
-                quote = None
-        elif ch in "'\"":
-            quote = ch
-        elif ch in "([{":
-            depth += 1
-        elif ch in ")]}":
-            depth -= 1
-        elif ch == ":" and depth == 0:
-            cut = i
-    return (field, "") if cut < 0 else (field[:cut], field[cut + 1:])
-
-
-def render(template: str, names: Mapping[str, Any]) -> str:
-    """Fill ``{expression}`` / ``{expression:format}`` fields of ``template`` from ``names``.
-
-    ``{{`` and ``}}`` stand for literal braces.
-    """
-    out, i, n = [], 0, len(template)
-    while i < n:
-        ch = template[i]
-        if ch == "{" and template.startswith("{{", i):
-            out.append("{")
-            i += 2
-        elif ch == "}" and template.startswith("}}", i):
-            out.append("}")
-            i += 2
-        elif ch == "{":
-            depth, j, quote = 1, i + 1, None
-            while j < n and depth:
-                c = template[j]
-                if quote:
-                    quote = None if c == quote else quote
-                elif c in "'\"":
-                    quote = c
-                elif c == "{":
-                    depth += 1
-                elif c == "}":
-                    depth -= 1
-                j += 1
-            if depth:
-                raise ClaimRuleError(f"unclosed '{{' in template {template!r}")
-            expr, spec = _split_field(template[i + 1:j - 1])
-            value = evaluate(expr, names)
-            try:
-                out.append(format(value, spec))
-            except (ValueError, TypeError) as exc:
-                raise ClaimRuleError(f"{template!r}: cannot format {expr!r} = {value!r} "
-                                     f"with {spec!r}: {exc}") from None
-            i = j
-        elif ch == "}":
-            raise ClaimRuleError(f"single '}}' in template {template!r}")
-        else:
-            out.append(ch)
-            i += 1
-    return "".join(out)
-
-
 # --------------------------------------------------------------------------- rules
 
 def load_rules(letter: str | None = None, directory: Path = REFERENCE_DIR) -> dict[str, dict]:
-    """The claim rules of paper ``letter`` (all papers when None), validated, keyed by item."""
+    """The claim rules of paper ``letter`` (all papers when None), validated, keyed by item.
+
+    Every file is read by :func:`repro.datafiles.read_json_object` (one line per failure: a
+    directory, not UTF-8, truncated, not an object, a key twice in one object). An item's rule
+    must sit in its own paper's file (``M-C1`` in ``M.json``), so an item cannot be ruled in
+    two files; an item ruled twice is one error naming both places.
+    """
     rules: dict[str, dict] = {}
+    where: dict[str, str] = {}
     pattern = f"{letter}.json" if letter else "*.json"
     for path in sorted(Path(directory).glob(pattern)):
-        data = json.loads(path.read_text())
-        for item, rule in (data.get("_claims") or {}).items():
+        data = read_json_object(path, "reference file", ClaimRuleError)
+        claims = data.get("_claims", {})
+        if claims is None:
+            continue
+        if not isinstance(claims, dict):
+            raise ClaimRuleError(f"{path}: _claims: expected an object of rules by item, got "
+                                 f"a {type(claims).__name__}")
+        for item, rule in claims.items():
+            if item in rules:
+                raise ClaimRuleError(f"{path}: _claims.{item}: ruled twice (also in "
+                                     f"{where[item]}); an item has one rule")
             _validate_rule(path, item, rule)
-            rules[item] = rule
+            rules[item], where[item] = rule, path.name
     return rules
 
 
@@ -214,6 +89,9 @@ def _validate_rule(path: Path, item: str, rule: Any) -> None:
     where = f"{path.name}: _claims.{item}"
     if not isinstance(rule, dict):
         raise ClaimRuleError(f"{where}: expected an object")
+    if not item.startswith(f"{path.stem}-"):
+        raise ClaimRuleError(f"{where}: an item of paper {path.stem!r} is named "
+                             f"{path.stem}-..., so that no item is ruled in two files")
     unknown = set(rule) - RULE_FIELDS
     if unknown:
         raise ClaimRuleError(f"{where}: unknown fields {sorted(unknown)}")
@@ -254,6 +132,34 @@ def _validate_rule(path: Path, item: str, rule: Any) -> None:
         for f in ("ours", "paper"):
             if f in cause and not isinstance(cause[f], str):
                 raise ClaimRuleError(f"{where}.cause.{f}: expected an expression")
+    if "holds" in rule and not isinstance(rule["holds"], str):
+        raise ClaimRuleError(f"{where}.holds: expected an expression")
+    for f in ("explanation", "rule_changed"):
+        if f in rule and not isinstance(rule[f], str):
+            raise ClaimRuleError(f"{where}.{f}: expected text")
+    # every expression and template parses within the grammar and the limits, at load time
+    for f, text in _rule_expressions(rule):
+        try:
+            compile_expression(text)
+        except ClaimRuleError as exc:
+            raise ClaimRuleError(f"{where}.{f}: {exc}") from None
+    for f, text in _rule_templates(rule):
+        try:
+            template_fields(text)
+        except ClaimRuleError as exc:
+            raise ClaimRuleError(f"{where}.{f}: {exc}") from None
+
+
+def _rule_expressions(rule: Mapping[str, Any]) -> list[tuple[str, str]]:
+    out = [(f, rule[f]) for f in ("reproduced", "partly", "holds") if f in rule]
+    cause = rule.get("cause") or {}
+    return out + [(f"cause.{f}", cause[f]) for f in ("ours", "paper") if f in cause]
+
+
+def _rule_templates(rule: Mapping[str, Any]) -> list[tuple[str, str]]:
+    out = [(f, rule[f]) for f in ("ours", "criterion", "explanation") if f in rule]
+    cause = rule.get("cause") or {}
+    return out + ([("cause.why", cause["why"])] if "why" in cause else [])
 
 
 def rule_hash(rule: Mapping[str, Any]) -> str:
@@ -276,9 +182,9 @@ def cause_of(rule: Mapping[str, Any], names: Mapping[str, Any]) -> str:
     """``"ours"`` when the rule's ``cause.ours`` expression holds on ``names``, else
     ``"paper"`` when ``cause.paper`` holds, else ``"undecided"``."""
     cause = rule["cause"]
-    if "ours" in cause and evaluate(cause["ours"], names):
+    if "ours" in cause and truth(cause["ours"], names):
         return "ours"
-    if "paper" in cause and evaluate(cause["paper"], names):
+    if "paper" in cause and truth(cause["paper"], names):
         return "paper"
     return "undecided"
 
