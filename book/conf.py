@@ -16,6 +16,9 @@ nb_execution_mode = "off"  # show the stored outputs of the executed notebooks
 nb_merge_streams = True
 nb_ipywidgets_js = {}  # no widget manager from a CDN: progress bars show their stored text
 myst_enable_extensions = ["dollarmath", "amsmath"]
+# the notebooks' rendered prose (text/markdown outputs of repro.prose.say) is MyST too, so
+# its maths renders as in the markdown cells
+nb_render_markdown_format = "myst"
 myst_dmath_double_inline = True  # $$...$$ inside a paragraph, as Jupyter renders it
 myst_heading_anchors = 3
 

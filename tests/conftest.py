@@ -1,5 +1,7 @@
 import os
+import shutil
 import signal
+import subprocess
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -50,3 +52,23 @@ def no_hang():
     """``with no_hang(seconds):`` fails with TimeoutError instead of waiting forever (a hang
     guard for hostile inputs: a FIFO that blocks, an exponent that never ends)."""
     return _no_hang
+
+
+def copy_repository(dest: Path) -> Path:
+    """The work tree's tracked and new files (not .venv, build/ or ignored files) in ``dest``;
+    commands run there (with this checkout's .venv) import the copy's ``repro``."""
+    files = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard", "-z"],
+                           cwd=ROOT, capture_output=True, check=True).stdout.decode().split("\0")
+    for f in filter(None, files):
+        if (ROOT / f).is_file():
+            (dest / f).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / f, dest / f)
+    return dest
+
+
+@pytest.fixture
+def repo_copy(tmp_path):
+    """A copy of the repository (:func:`copy_repository`) under ``tmp_path / "repo"``."""
+    if not (ROOT / ".git").exists() or shutil.which("git") is None:
+        pytest.skip("needs a git checkout")
+    return copy_repository(tmp_path / "repo")

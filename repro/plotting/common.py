@@ -1,9 +1,17 @@
-"""Shared plotting: save figures by item ID, draw worlds from above, scans and images."""
+"""Shared plotting: the book's figure style, save figures by item ID, draw worlds from above,
+scans and images.
+
+Importing this module applies :data:`STYLE` (every notebook and figure function imports it
+through :func:`savefig`): font sizes chosen so that a figure up to :data:`COLUMN_INCHES` wide
+keeps its text at least :data:`MIN_FONT_PX` pixels high when the book shows it at the width of
+its content column (:data:`COLUMN_PX`). :func:`smallest_font_px` measures that for a figure.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+import matplotlib as mpl
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Circle
@@ -11,6 +19,47 @@ from matplotlib.patches import Circle
 from repro.paths import ROOT, figures_dir
 
 FIGURES = ROOT / "figures"
+#: Saved figures have at least this many dots per inch (the companion's standard).
+MIN_DPI = 150
+#: Width in pixels of the book's content column at a 1280 px window (``book/_static/book.css``).
+COLUMN_PX = 900
+#: The widest figure whose text stays legible at the column's width with :data:`STYLE`.
+COLUMN_INCHES = 8.0
+#: The smallest text height, in pixels at the column's width, that :func:`smallest_font_px`
+#: calls legible.
+MIN_FONT_PX = 9.0
+#: The shared figure style (matplotlib rcParams), applied on import.
+STYLE = {
+    "font.size": 10,
+    "axes.titlesize": 11,
+    "axes.labelsize": 10,
+    "xtick.labelsize": 9,
+    "ytick.labelsize": 9,
+    "legend.fontsize": 9,
+    "legend.title_fontsize": 9,
+    "figure.titlesize": 11,
+    "savefig.dpi": MIN_DPI,
+    "savefig.bbox": "tight",
+}
+
+
+def use_style() -> None:
+    """Apply :data:`STYLE` to matplotlib's defaults (done on import of this module)."""
+    mpl.rcParams.update(STYLE)
+
+
+use_style()
+
+
+def smallest_font_px(fig, column_px: float = COLUMN_PX) -> float:
+    """The height in pixels of the smallest visible text of ``fig`` when the figure is shown
+    ``column_px`` wide (or at its own size at :data:`MIN_DPI`, if that is narrower): what a
+    reader of the book sees. ``inf`` for a figure without text."""
+    width_in = fig.get_size_inches()[0]
+    px_per_in = min(MIN_DPI, column_px / width_in)
+    sizes = [t.get_fontsize() for t in fig.findobj(mpl.text.Text)
+             if t.get_visible() and t.get_text().strip()]
+    return min(sizes) / 72 * px_per_in if sizes else float("inf")
 
 
 def figure_path(name: str, directory: Path | None = None) -> Path:
@@ -18,15 +67,16 @@ def figure_path(name: str, directory: Path | None = None) -> Path:
     return (figures_dir() if directory is None else Path(directory)) / f"{name}.png"
 
 
-def savefig(fig, name: str, *, dpi: int = 100, directory: Path | None = None) -> None:
+def savefig(fig, name: str, *, dpi: int = MIN_DPI, directory: Path | None = None) -> None:
     """Save ``fig`` as ``figures/<name>.png`` with no timestamp metadata (reproducible bytes).
 
-    Returns nothing, so that a notebook cell ending in ``savefig(...)`` shows only the figure;
-    :func:`figure_path` gives the file's path.
+    ``dpi`` below :data:`MIN_DPI` is raised to it: every saved figure has at least 150 dots per
+    inch. Returns nothing, so that a notebook cell ending in ``savefig(...)`` shows only the
+    figure; :func:`figure_path` gives the file's path.
     """
     path = figure_path(name, directory)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi, bbox_inches="tight", metadata={"Software": None})
+    fig.savefig(path, dpi=max(dpi, MIN_DPI), bbox_inches="tight", metadata={"Software": None})
 
 
 def _rgb(c) -> tuple:
@@ -67,6 +117,47 @@ def draw_world(world, ax=None, *, people: bool = True, lights: bool = True,
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     return ax
+
+
+def world_legend_handles(worlds, *, people: bool = True, lights: bool = True,
+                         map_points: bool = False) -> list:
+    """Legend entries for what :func:`draw_world` draws in ``worlds`` (walls, closed and
+    open doors, posters, desk objects, pillars, people, ceiling lights, map points), each in
+    the first colour it has there; kinds the worlds do not have are left out."""
+    from matplotlib.lines import Line2D
+
+    found: dict[str, tuple] = {}
+    for w in worlds:
+        seg, cir = w.segments(), w.circles()
+        for i in range(len(seg)):
+            found.setdefault(seg.kind[i], _rgb(seg.color[i]))
+        for d in w.doors:
+            found.setdefault("door_open" if d.is_open else "door", _rgb(d.color))
+        for i in range(len(cir)):
+            found.setdefault(cir.kind[i], _rgb(cir.color[i]))
+        if len(w.lights):
+            found.setdefault("light", "gold")
+        if len(w.map_points):
+            found.setdefault("map_point", "tab:purple")
+    line = lambda c, lw, ls="-", label="": Line2D([], [], color=c, lw=lw, ls=ls,  # noqa: E731
+                                                 label=label)
+    dot = lambda c, m, s, label, **kw: Line2D([], [], ls="", marker=m, ms=s,  # noqa: E731
+                                              color=c, label=label, **kw)
+    entries = {
+        "wall": lambda c: line("0.2", 2.0, label="wall"),
+        "door": lambda c: line(c, 3.0, label="door (closed)"),
+        "door_open": lambda c: line(c, 1.5, ":", label="door (open)"),
+        "poster": lambda c: line(c, 4.0, label="poster"),
+        "object": lambda c: dot(c, "s", 7, "desk object"),
+        "pillar": lambda c: dot(c, "o", 9, "pillar"),
+        "person": lambda c: dot(c, "o", 8, "person", alpha=0.8),
+        "light": lambda c: dot(c, "*", 11, "ceiling light", markeredgecolor="0.4"),
+        "map_point": lambda c: dot(c, ".", 6, "map points (3-D, on walls)"),
+    }
+    skip = {"person"} if not people else set()
+    skip |= {"light"} if not lights else set()
+    skip |= {"map_point"} if not map_points else set()
+    return [make(found[k]) for k, make in entries.items() if k in found and k not in skip]
 
 
 def draw_pose(ax, pose, *, color="tab:red", size=0.4, label=None):

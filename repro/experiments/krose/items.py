@@ -52,7 +52,7 @@ ITEMS = (
         "K-F3", compute=records.k_f3, config=KroseConfig, n_seeds=8, seconds=12,
         control=Control(config=_uninformative),
         figure="K-F3_kernel_width",
-        caption="Kröse, section 5: the effect of the kernel width h",
+        caption="Kröse, section 5: the effect of the kernel width $h$",
     ),
     Item("K-M1", compute=records.k_m1, config=KroseConfig, n_seeds=1, seconds=7,
          extra={"digits": 16}),
