@@ -81,9 +81,7 @@ def slsqp_solve(qp):
 
 def run_wpg(quick: bool = False) -> list[BenchRow]:
     """One WPG QP (N = 16, build + DAQP; baseline the same QP by SLSQP) and one full control
-    cycle of Algorithm 1 (baseline: the same cycle with the per-point evaluation of part 1)."""
-    from repro.humanoid.controller import persistent_heading
-    from repro.humanoid.localization import localize
+    cycle of Algorithm 1 (baseline: the same cycle with RANSAC PnP at every step)."""
     from repro.humanoid.qp import build_qp, plan
     from repro.paths import DATA
     from repro.world import load_world
@@ -105,21 +103,50 @@ def run_wpg(quick: bool = False) -> list[BenchRow]:
         slow(lambda: slsqp_solve(build_qp(p, com, sup, v, th))), target_s=1e-3, note=note)]
     world = load_world(DATA / "worlds" / "humanoid_room.json")
     pts = np.vstack([world.map_points, map_points(200, seed=1)])
+    cycle, cycle_ransac = control_cycles(world, pts)
+    rows.append(BenchRow(f"control cycle (PnP, directions, 3 views, QP), {len(pts)} points",
+                         per_call(cycle, repeats=3), "same cycle, RANSAC PnP from scratch",
+                         per_call(cycle_ransac, repeats=3), target_s=1.5e-3))
+    return rows
+
+
+def walk_poses(n: int = 40) -> list[np.ndarray]:
+    """Camera poses one step (5 cm, up to 2.3 deg) apart, walking towards the wall and back."""
+    k = np.arange(n)
+    y = 2.0 + 0.05 * np.minimum(k, n - k)
+    th = np.pi / 2 + 0.04 * np.sin(0.3 * k)
+    return [np.array([4.0, yy, tt]) for yy, tt in zip(y, th, strict=True)]
+
+
+def control_cycles(world, pts):
+    """One control cycle of Algorithm 1 as :func:`repro.humanoid.controller.run` does it
+    (localization by :class:`~repro.humanoid.localization.Tracker` from the previous pose,
+    directions and 3 views, one WPG QP) at successive poses of :func:`walk_poses`, and the
+    same cycle with PnP from scratch (RANSAC, :func:`~repro.humanoid.localization.localize`)
+    at every step."""
+    from repro.humanoid.controller import persistent_heading
+    from repro.humanoid.localization import Tracker, localize
+    from repro.humanoid.qp import plan
+
+    p, com, sup = _wpg_case()
+    v, th = [0.1, 0.03], [0.2, 0.3, 0.3]
+    poses = walk_poses()
+    tracker = Tracker(world, pts, NAO, np.random.default_rng(0))
     rng = np.random.default_rng(0)
+    step = [0, 0]
 
     def cycle():
-        loc = localize(world, pts, POSE, NAO, rng)
+        step[0] += 1
+        loc = tracker(poses[step[0] % len(poses)])
         heading, _ = persistent_heading(pts, loc.pose, NAO, 1.0)
         plan(p, com, sup, v, th)
         return heading
 
-    def cycle_literal():
-        loc = localize(world, pts, POSE, NAO, rng)
-        ev = evaluate_pose_literal(pts, loc.pose, NAO, 1.0)
+    def cycle_ransac():
+        step[1] += 1
+        loc = localize(world, pts, poses[step[1] % len(poses)], NAO, rng)
+        heading, _ = persistent_heading(pts, loc.pose, NAO, 1.0)
         plan(p, com, sup, v, th)
-        return ev
+        return heading
 
-    rows.append(BenchRow(f"control cycle (PnP, directions, 3 views, QP), {len(pts)} points",
-                         per_call(cycle, repeats=3), "same cycle, per-point Python views",
-                         per_call(cycle_literal, repeats=3, min_time=0.0), target_s=5e-3))
-    return rows
+    return cycle, cycle_ransac

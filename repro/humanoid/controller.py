@@ -30,7 +30,7 @@ import numpy as np
 from repro.geometry import wrap_angle
 from repro.humanoid.camera import HumanoidCamera
 from repro.humanoid.evaluate import evaluate_pose
-from repro.humanoid.localization import LOST_MIN_POINTS, PIXEL_SIGMA, localize
+from repro.humanoid.localization import LOST_MIN_POINTS, PIXEL_SIGMA, Tracker
 from repro.humanoid.qp import WPGParams, rot
 from repro.humanoid.walk import Slippage, Walker, compose, inverse
 
@@ -150,9 +150,9 @@ def run(task: Task, controller: str, world, points, start_pose, camera: Humanoid
     wpg = wpg or WPGParams()
     cp = cp or ControlParams()
     slippage = slippage or Slippage()
-    localizer = localizer or (lambda pose: localize(world, points, pose, camera, rng,
-                                                    sigma_px=cp.sigma_px,
-                                                    min_points=cp.min_points))
+    # PnP from the previous estimate, the map checked once (localization.Tracker)
+    localizer = localizer or Tracker(world, points, camera, rng, sigma_px=cp.sigma_px,
+                                     min_points=cp.min_points)
     walker = Walker.start(wpg, start_pose, slippage)
     steps, dist, lost_at = [], 0.0, float("nan")
     prev_xy = walker.camera_pose[:2]

@@ -79,7 +79,12 @@ def dispersion(uv, image_size) -> float:
 
 def view_criteria(uv, image_size) -> np.ndarray:
     """(e, d, p) of one view (eqs 5, 6 and the count), in one pass over the points."""
-    uv = _uv(uv)
+    return criteria_of(_uv(uv), image_size)
+
+
+def criteria_of(uv: np.ndarray, image_size) -> np.ndarray:
+    """:func:`view_criteria` of an (n, 2) float array of finite pixels, unchecked (for the
+    control cycle, whose projected views are finite by construction)."""
     n = len(uv)
     if n == 0:
         return np.zeros(3)
@@ -112,12 +117,18 @@ def goodness(C, weights=WEIGHTS) -> np.ndarray:
     C = np.asarray(C, float)
     if C.ndim != 2 or C.shape[1] != 3:
         raise ValueError(f"C: expected a (k, 3) matrix of (e, d, p) rows, got shape {C.shape}")
-    w = np.asarray(weights, float)
-    if w.shape != (3,) or not np.all(np.isfinite(w)):
-        raise ValueError(f"weights: expected three finite numbers, got {weights!r}")
+    w = check_weights(weights)
     if np.any(C[np.isfinite(C)] < 0):
         raise ValueError("C: criteria must be >= 0")
     return normalise_columns(C) @ w
+
+
+def check_weights(weights) -> np.ndarray:
+    """``weights`` as three finite numbers (w_e, w_d, w_p); ValueError otherwise."""
+    w = np.asarray(weights, float)
+    if w.shape != (3,) or not np.all(np.isfinite(w)):
+        raise ValueError(f"weights: expected three finite numbers, got {weights!r}")
+    return w
 
 
 def best(f) -> int:

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from repro.humanoid.camera import HumanoidCamera
-from repro.humanoid.criteria import WEIGHTS, best, goodness, view_criteria
+from repro.humanoid.criteria import WEIGHTS, best, check_weights, criteria_of, normalise_columns
 from repro.humanoid.directions import (
     Directions,
     heading_of,
@@ -68,7 +68,8 @@ def evaluate_pose(points, pose, camera: HumanoidCamera, horizon: float = 1.0,
     """
     if not horizon >= 0:
         raise ValueError(f"horizon: must be >= 0 m, got {horizon!r}")
-    X, _ = walking_plane(points, pose, camera.eye_height)
+    w = check_weights(weights)
+    X, _ = walking_plane(points, pose, camera.eye_height)  # checks points and pose
     dirs = promising_directions(X)
     headings = heading_of(dirs.thetas, float(pose[2]))
     ok = np.isfinite(headings)
@@ -77,15 +78,15 @@ def evaluate_pose(points, pose, camera: HumanoidCamera, horizon: float = 1.0,
     views, rows, vposes = [], [], []
     for h, good in zip(headings, ok, strict=True):
         if good:
-            uv = next(projected)
+            uv = next(projected)  # finite pixels inside the image: no further checks
             views.append(uv)
-            rows.append(view_criteria(uv, camera.image_size))
+            rows.append(criteria_of(uv, camera.image_size))
             vposes.append(view_pose(pose, h, horizon))
         else:
             views.append(np.zeros((0, 2)))
             rows.append(np.full(3, np.nan))
             vposes.append(np.full(3, np.nan))
     C = np.array(rows)
-    f = goodness(C, weights)
+    f = normalise_columns(C) @ w  # eq 7 (criteria.goodness without its checks: C >= 0 here)
     return Evaluation(directions=dirs, headings=headings, view_poses=np.array(vposes),
                       views=views, C=C, f=f, best=best(f))

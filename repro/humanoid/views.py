@@ -16,7 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from repro.sensors.projection import camera_extrinsics
+from repro.checks import as_array, as_pose, as_real
+from repro.humanoid.visibility import extrinsics
 
 
 def projection_matrix(K, R, t) -> np.ndarray:
@@ -31,10 +32,19 @@ def view_pose(pose, heading: float, horizon: float) -> np.ndarray:
 
 
 def view_matrices(pose, headings, horizon: float, K, eye_height: float) -> np.ndarray:
-    """(k, 3, 4) projection matrices of the views along ``headings`` (world, rad)."""
+    """(k, 3, 4) projection matrices of the views along ``headings`` (world, rad).
+
+    ``pose``, ``horizon`` and ``eye_height`` are checked once here; the view poses this
+    makes are then finite by construction, so their extrinsics are computed without the
+    checks of :func:`repro.sensors.projection.camera_extrinsics` (the same arithmetic).
+    """
+    pose = as_pose("pose", pose)
+    horizon = as_real("horizon", horizon)
+    eye_height = as_real("eye_height", eye_height)
+    K = np.asarray(K, float)
     mats = []
-    for h in np.atleast_1d(np.asarray(headings, float)):
-        R, t = camera_extrinsics(view_pose(pose, h, horizon), eye_height)
+    for h in as_array("headings", np.atleast_1d(np.asarray(headings, float))):
+        R, t = extrinsics(view_pose(pose, h, horizon), eye_height)
         mats.append(projection_matrix(K, R, t))
     return np.array(mats).reshape(-1, 3, 4)
 
