@@ -43,7 +43,6 @@
 
 # %% tags=["hide-input"]
 import os
-import time
 
 # BLAS on one thread (unless set otherwise): the products here are small (at most 352 x 352),
 # where a second thread only adds synchronisation, and on a shared machine a waiting thread
@@ -67,7 +66,6 @@ from repro.active.entropy import (
 )
 from repro.bench import table as bench_table
 from repro.benchmarks import entropy as bench_entropy
-from repro.benchmarks import entropy_kernel as bench_kernel
 from repro.claims import load_rules, write_claims  # rows from rules + results, via update_claims
 from repro.experiments import porta
 from repro.plotting import porta as pplot
@@ -733,13 +731,13 @@ record("P-C1", c1)
 #
 # **Rule (stated before running).** Reproduced if the literal algorithm's growth exponents are
 # within 0.25 of 2 (in $I$) and of 1 (in $J$), the snapped variant's exponent in $J$ is within
-# 0.25 of 0, and the vectorised evaluations equal the literal one (to 1e-9, the same chosen
+# 0.25 of 0, and the fast evaluations equal the literal one (to 1e-9, the same chosen
 # action); partly if the three exponents are within 0.5. Timings depend on the machine: they
 # are recorded, not checked; the checks use the exponents.
 
 # %%
 growth = bench_entropy.growth()
-rows = bench_entropy.run(quick=True, with_growth=False)
+rows = bench_entropy.cost_rows()
 print(bench_table(rows + bench_entropy.growth_rows(growth)))
 fig = pplot.plot_bench(rows, growth)
 pplot.save(fig, "P-C2_timing")
@@ -758,84 +756,100 @@ print({k: (round(v, 3) if isinstance(v, float) else v) for k, v in c2.items()})
 # at these sizes (the closest-point search dominates), and $J$ does not enter it at all.
 
 # %% [markdown]
-# ## P-C2 · Why the exact H(u) cannot reach 1 ms (150 particles) or 50 ms (5000) here
+# ## P-C2 · The exact H(u) against its arithmetic limit
 #
 # Our targets for the exact $H(u)$ of all 22 pans (not the paper's) are 1 ms with 150 particles
-# and 50 ms with 5000. The fastest exact path is a compiled kernel
-# (`repro/active/entropy_kernel.py`, equal to the literal Fig. 1 to 1e-9 in the property
-# tests). Written as $\sum_i g \log(g/p) = \sum_i \pi_i G (\log G + \log \pi_i) - \log p
-# \sum_i \pi_i G$, with $G_{u,y,i} = \sum_{m \in M_y} b(\theta_i + s_u - \theta_m)\,V_{y,m,i}$
-# on the product grid ($M_y$: the distinct orientations among the $J$ neighbours of $y$), one
-# evaluation needs, with $R = \sum_u |Y_u|$ pairs $(u, y)$ and $I$ particles:
+# and 50 ms with 5000. The experiments evaluate it with a compiled kernel
+# (`repro/active/kernel.py`, called through `entropy_fast`; equal to the literal Fig. 1 to
+# 1e-9 with the same chosen action in the property tests, and in the cells above). It does the
+# terms of Fig. 1 exactly, rearranged in two ways that change no number beyond rounding:
 #
-# * $R I$ logarithms of $G$ (one per term of Fig. 1: nothing is shared between actions, views
-#   or particles, since $G$ differs for each);
-# * $\sum_{(u,y)} |M_y|\, I$ multiply-adds for $G$, $J I$ per view to build $V$, and $2 R I$
-#   for the two sums over the particles;
-# * $(G P + K) I$ exponentials for the factors of $\phi$ and $I + U N$ other logarithms
-#   ($\log \pi_i$, $\log p(y|u)$).
+# * **identical particles share their logarithms.** Particles with the same state have the
+#   same $G_{u,y,i} = \sum_j \lambda_j(y)\,\phi(x^i(u) \mid x_j(y))$ for every $(u, y)$, so with
+#   $W_q$ the summed weight of the copies of state $q$ and $T_q = \sum \pi^i \log \pi^i$ over
+#   them, $\sum_{i \in q} g \log(g/p) = G (W_q \log G + T_q) - \log p\, W_q G$: one logarithm per
+#   distinct state, and the same $H$ as Fig. 1 (merging the copies into one particle, as
+#   `entropy_merged` does, would change it);
+# * **the product grid factorises $\phi$**: $G_{u,y,q} = \sum_{m \in M_y}
+#   b(\theta_q + s_u - \theta_m)\,V_{y,m,q}$ with $M_y$ the distinct orientations among the
+#   $J$ neighbours of $y$ and $V$ their position factors weighted by $\lambda$.
 #
-# `operation_counts` counts them (its unit test checks the count against the logarithms the
-# literal loop actually takes and a brute-force count of the rest), `throughput` measures in
-# this process the seconds per operation at in-cache, vectorised speed (the kernel's own
-# logarithm and multiply-add loop, numpy's exp), and their product is the time below which
-# no implementation of this computation can go on this machine without doing less arithmetic.
-# Times are the process's CPU time and vary by machine and load; they are printed and
-# plotted, not checked. The operation counts are deterministic and checked exactly.
+# With $R = \sum_u |Y_u|$ pairs $(u, y)$ and $Q$ distinct states, one evaluation needs $R Q$
+# logarithms (each with the two sums over the states it enters), $\sum_{(u,y)} |M_y|\, Q$
+# multiply-adds for $G$ and $J Q$ per view for $V$, and $(P + K) Q$ exponentials for the
+# factor tables. `operation_counts` counts them exactly (its unit test checks the count against
+# the logarithms the literal loop takes and a brute-force count of the rest). `throughput`
+# measures, in this process and just before the kernel, the seconds per operation with
+# compiled microkernels that do nothing else: the kernel's own vectorised logarithm (no
+# division, no table; error below $10^{-15} \max(1, |\log x|)$) with its two sums, its
+# exponential, and a multiply-add with the operands in registers (the peak rate) or with its
+# two loads from the first-level cache (the rate of the passes over $G$). The counts times
+# these rates are the **arithmetic limit**: the time of the same arithmetic at the best vector
+# throughput this machine gives it. (This virtual machine exposes no hardware counters, so
+# `perf stat` cannot count instructions here; the microkernels are thread CPU time, which
+# other processes do not inflate, but a core shared with another virtual machine still does.)
+# The particles are uniform over the configuration space, every one a distinct state (the
+# worst case). Times depend on the machine: printed and plotted, not checked; the counts are
+# deterministic and checked exactly.
 
 # %%
-lim = bench_kernel.limit_curve()
-tab = pd.DataFrame(lim["ops"], index=pd.Index(lim["sizes"], name="particles"))
+lim = bench_entropy.limit_curve()
+tab = pd.DataFrame([{k: o[k] for k in ("states", "rows", "logs", "fma", "exps")}
+                    for o in lim["ops"]], index=pd.Index(lim["sizes"], name="particles"))
 tab["limit ms"] = np.array(lim["limit_s"]) * 1e3
+tab["limit with loads ms"] = np.array(lim["limit_loads_s"]) * 1e3
 tab["kernel ms"] = np.array(lim["kernel_s"]) * 1e3
 tab["kernel / limit"] = tab["kernel ms"] / tab["limit ms"]
-print("seconds per operation (ns): "
-      + ", ".join(f"{k} {v * 1e9:.2f}" for k, v in lim["per_op"].items()))
+tab["2 threads ms (wall)"] = np.array(lim["kernel_threads_s"]) * 1e3
+print("seconds per operation (ns): " + ", ".join(f"{k} {v * 1e9:.3f}"
+                                                 for k, v in lim["per_op"].items()))
 print(tab.round(2).to_string())
-fig, ax = plt.subplots(figsize=(6, 3.2))
-ax.loglog(tab.index, tab["kernel ms"], "o-", label="compiled kernel (exact)")
-ax.loglog(tab.index, tab["limit ms"], "s--", label="arithmetic limit (counts x throughput)")
-for n, t in bench_kernel.TARGETS.items():
-    ax.plot(n, t * 1e3, "r*", ms=10, label="target" if n == min(bench_kernel.TARGETS) else None)
+fig, ax = plt.subplots(figsize=(6, 3.4))
+ax.loglog(tab.index, tab["kernel ms"], "o-", label="compiled kernel, one thread (CPU)")
+ax.loglog(tab.index, tab["2 threads ms (wall)"], "^-", label="compiled kernel, two threads (wall)")
+ax.loglog(tab.index, tab["limit ms"], "s--", label="arithmetic limit, one core")
+ax.loglog(tab.index, tab["limit with loads ms"], "s:", label="limit with the loads of G")
+for n, t in bench_entropy.TARGETS.items():
+    ax.plot(n, t * 1e3, "r*", ms=10, label="target" if n == min(bench_entropy.TARGETS) else None)
 ax.set_xlabel("particles I (22 pans, 352 training images, J = 10)")
-ax.set_ylabel("CPU ms per evaluation")
+ax.set_ylabel("ms per evaluation")
 ax.legend(fontsize=7)
 pplot.save(fig, "P-C2_arithmetic_limit")
 plt.show()
-for n, t in bench_kernel.TARGETS.items():
+for n, t in bench_entropy.TARGETS.items():
     r = tab.loc[n]
-    print(f"{n} particles: {r['logs']:.3g} logs + {r['fma']:.3g} multiply-adds -> limit "
-          f"{r['limit ms']:.2f} ms, {'above' if r['limit ms'] > t * 1e3 else 'below'} the "
-          f"{t * 1e3:.0f} ms target; kernel {r['kernel ms']:.2f} ms "
-          f"({r['kernel / limit']:.1f} x the limit)")
-c2.update({f"{k}_{n}_ms": float(tab.loc[n, col]) for n in bench_kernel.TARGETS
-           for k, col in (("kernel", "kernel ms"), ("limit", "limit ms"))})
+    best = min(r["kernel ms"], r["2 threads ms (wall)"])
+    print(f"{n} particles: limit {r['limit ms']:.2f} ms on one core ({r['limit with loads ms']:.2f}"
+          f" ms with the loads of G); kernel {r['kernel ms']:.2f} ms on one thread "
+          f"({r['kernel / limit']:.1f} x the limit), {r['2 threads ms (wall)']:.2f} ms on two: "
+          f"the {t * 1e3:.0f} ms target is {'met' if best <= t * 1e3 else 'not met'}")
+c2.update({f"{k}_{n}_ms": float(tab.loc[n, col]) for n in bench_entropy.TARGETS
+           for k, col in (("kernel", "kernel ms"), ("limit", "limit ms"),
+                          ("kernel_threads", "2 threads ms (wall)"))})
 
 # %% [markdown]
-# Where the limit lies above a target, no restructuring of the same arithmetic meets it on
-# this machine; only evaluating fewer terms would (the snapped variant, or dropping particles
-# and views, which changes what is computed). Tried and measured: a table-driven logarithm
-# without division (slower here: the table lookups are gathers); sharing logarithms between
-# actions or views (impossible: $G$ differs for every $(u, y, i)$).
-#
-# **Not wired into the experiments.** `entropy_fast`, which the experiments call, stays the
-# vectorised numpy evaluation. On the beliefs the filter actually holds (a few dozen distinct
-# states, most of $Y_u$ empty) the kernel saves little per decision (measured below), no
-# target is met either way, and a different summation order could flip near-tied choices
-# and move every result of this notebook without any change of the method.
+# What the kernel needs beyond the limit is work the count leaves out: at 150 particles the
+# per-row and per-view set-up (the lists of $(u, y)$, building $V$, the sums of each row) and
+# the glue around the arithmetic (grouping, snapping, $p(y \mid u)$); at 5000 the passes over
+# $G$, whose two loads per multiply-add make them run at the rate "with loads", not at the
+# register rate. Both cores are used when there is more than one block of 512 states; the
+# partial sums are added in a fixed order, so the result does not depend on the number of
+# threads. On the beliefs the filter actually holds, most particles are copies (the auxiliary
+# filter resamples and a pan adds no noise), so the kernel evaluates far fewer distinct states
+# than particles:
 
 # %%
-t_np = bench_kernel.per_call(lambda: entropy_fast(app.entropy, x1, w1, shifts), min_time=0.05,
-                             repeats=3, clock=time.process_time)
-t_kn = bench_kernel.per_call(lambda: bench_kernel.evaluate(app.entropy, x1, w1, shifts),
-                             min_time=0.05, repeats=3, clock=time.process_time)
-print(f"the belief after the first image ({len(x1)} particles): numpy {t_np * 1e3:.2f} ms, "
-      f"kernel {t_kn * 1e3:.2f} ms per evaluation of the 22 pans (CPU time): the kernel saves "
-      f"{(t_np - t_kn) * 1e3:.2f} ms per decision")
+n_states = len(np.unique(x1, axis=0))
+t_np = bench_entropy.measure(
+    lambda: bench_entropy.entropy_vectorised(app.entropy, x1, w1, shifts),
+    lambda: entropy_fast(app.entropy, x1, w1, shifts), rounds=3)
+print(f"the belief after the first image: {len(x1)} particles, {n_states} distinct states; "
+      f"numpy {t_np[0].cpu * 1e3:.2f} ms, compiled kernel {t_np[1].cpu * 1e3:.3f} ms per "
+      f"evaluation of the 22 pans (CPU time)")
 
 # %% tags=["hide-input"]
 for n, ops in zip(lim["sizes"], lim["ops"], strict=True):
-    if n in bench_kernel.TARGETS:
+    if n in bench_entropy.TARGETS:
         check(f"P-C2/logs_{n}", ops["logs"])
         check(f"P-C2/fma_{n}", ops["fma"])
 check("P-C2/fast_equals_literal", c2["fast_equals_literal"])
@@ -843,7 +857,6 @@ check("P-C2/exponent_I_literal", c2["exponent_I_literal"])
 check("P-C2/exponent_J_literal", c2["exponent_J_literal"])
 check("P-C2/exponent_J_snapped", c2["exponent_J_snapped"])
 record("P-C2", c2)
-
 # %% [markdown]
 # ## Reproduction table
 #

@@ -33,10 +33,30 @@ def test_claims_prints_markdown():
     assert "| item | claim |" in r.stdout and "**reproduced**:" in r.stdout
 
 
-def test_bench_sensors_prints_table():
-    r = _run("bench", "sensors")
-    assert r.returncode == 0
-    assert "laser scan, 361 beams" in r.stdout and "x |" in r.stdout
+def test_bench_prints_each_row_of_the_table_as_it_finishes(monkeypatch, capsys):
+    """`repro bench NAME` prints the table header, then each row's line (time per call, wall
+    time, baseline, ratio) as the module yields it; here a module of two quick rows timed
+    by the real measurement (the real modules run in `make bench`)."""
+    import importlib
+
+    from repro import bench
+
+    printed = []
+
+    def fake_rows(names=None):
+        assert names == ["sensors"]
+        for k in range(2):
+            printed.append(capsys.readouterr().out)  # what was printed before row k
+            yield bench.timed_row(f"row {k}", lambda: None, "slower", lambda: sum(range(999)),
+                                  rounds=2, min_time=0.001)
+
+    monkeypatch.setattr(bench, "iter_rows", fake_rows)
+    assert main(["bench", "sensors"]) == 0
+    out = printed[0] + printed[1] + capsys.readouterr().out
+    assert printed[0].startswith("| benchmark | per call | wall (median) |")
+    assert "| row 0 |" in printed[1] and "| row 1 |" not in printed[1]  # row 0 came first
+    assert out.count("x |") == 2 and "| slower |" in out
+    assert callable(importlib.import_module("repro.benchmarks.sensors").rows)
 
 
 # ---------------------------------------------------------------- repro world check

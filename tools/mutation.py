@@ -29,7 +29,7 @@ DIR`` records those of an interrupted run from its scratch directory.  After tes
 against the added test files only (a survivor passed every other test already); survivors
 judged equivalent are not run again (they stay survived, which can only understate the score)::
 
-    python tools/mutation.py active --recheck --only-tests tests/active/test_entropy_pins.py
+    python tools/mutation.py active --recheck --only-tests tests/active/test_vectorised.py
 
 After every module the table of scores between the ``<!-- mutation:start -->`` and
 ``<!-- mutation:end -->`` markers of README.md is rewritten from the JSON

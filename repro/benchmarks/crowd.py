@@ -9,11 +9,9 @@ warm-up walk, i.e. the steering of one :meth:`World.step` without the pymunk ste
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
-from repro.bench import BenchRow, per_call
+from repro.bench import BenchRow, per_call, timed_row
 from repro.world import build_world
 from repro.world.crowd import crowd_velocities, crowd_velocities_reference
 
@@ -79,22 +77,27 @@ def growth_timings(sizes=(10, 20, 50, 100, 200, 500, 1000, 2000), *, reference_m
     return {"n": sizes, "vectorised": vec, "reference": ref}
 
 
-def run() -> list[BenchRow]:
-    rows = []
+def rows(quick: bool = False):
+    """One steering step (arrays, k-d tree) against the reference loop at 40 and 200 people,
+    and at 2000 people against the whole world step (steering + pymunk) of the same crowd,
+    each pair in alternating rounds. The world walks on between rounds (every call steps it
+    or steers its current state): the same crowd for both sides of a row."""
+    rounds = 3 if quick else 7
     for n in (40, 200, 2000):
         w = crowd_world(n, seed=0)
         w.step(5)
-        t_vec = per_call(_step_timer(w, crowd_velocities))
         if n <= 200:
-            t_ref = per_call(_step_timer(w, crowd_velocities_reference), repeats=3)
-            rows.append(BenchRow(f"crowd step, {n} people (arrays, k-d tree)", t_vec,
-                                 f"crowd step, {n} people (reference loop)", t_ref,
-                                 target_ratio=10.0 if n == 200 else None))
+            yield timed_row(f"crowd step, {n} people (arrays, k-d tree)",
+                            _step_timer(w, crowd_velocities),
+                            f"crowd step, {n} people (reference loop)",
+                            _step_timer(w, crowd_velocities_reference),
+                            target_ratio=10.0 if n == 200 else None, rounds=rounds)
         else:
-            t0 = time.perf_counter()
-            w.step(1)
-            t_full = time.perf_counter() - t0
-            rows.append(BenchRow(f"crowd step, {n} people (arrays, k-d tree)", t_vec,
-                                 f"World.step, {n} people (steering + pymunk)", t_full,
-                                 note="ratio: whole world step over its steering part"))
-    return rows
+            yield timed_row(f"crowd step, {n} people (arrays, k-d tree)",
+                            _step_timer(w, crowd_velocities),
+                            f"World.step, {n} people (steering + pymunk)", lambda w=w: w.step(1),
+                            rounds=rounds, note="ratio: whole world step over its steering part")
+
+
+def run(quick: bool = False) -> list[BenchRow]:
+    return list(rows(quick))

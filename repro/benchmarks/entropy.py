@@ -1,19 +1,25 @@
 """Benchmark P-C2: entropy evaluation of all 22 pan actions (Porta et al. 2003, sec. V).
 
 Paper: "the entropy evaluation for all actions takes less than 0.2 seconds in a Pentium IV at
-1.8GHz" with 150 particles, N = 352 training images, J = 10.  Measured here in one run:
+1.8GHz" with 150 particles, N = 352 training images, J = 10.  Measured here in one run, each
+row against a baseline of the same problem size timed in alternating rounds
+(:func:`repro.bench.measure`):
 
-* the literal Fig. 1 algorithm (Python loops over actions, particles and observations) -- the
-  baseline;
-* the vectorised exact evaluation (phi at the shifted particles, O(U I^2 J));
-* the vectorised O(U I^2) variant (particles snapped to their closest training point);
-* both fast variants with 5,000 particles;
+* the exact H(u) (phi at the shifted particles) compiled (:func:`repro.active.entropy_fast`,
+  the experiments' evaluation) against the literal Fig. 1 loops and against the numpy version
+  (:func:`repro.active.entropy_vectorised`), 150 particles; against numpy with 5000 particles
+  on one thread, and on two threads against one;
+* the O(U I^2) variant (particles snapped to their closest training point) against the
+  literal loops (150) and the exact kernel (5000);
+* the arithmetic limit of the exact H(u) (:mod:`repro.active.limit`: operation counts x this
+  machine's seconds per operation, measured in the same run), divided into the kernel's time;
 * the growth of the cost of Fig. 1 in I and J (:func:`growth`): the paper's O(U I^2 J) for the
   literal algorithm and O(U I^2), free of J, with x_i(u) snapped to its closest training point.
 
 Inputs: the paper's training geometry (2 x 8 grid, 0.75 m, 22 orientations over [-154, 154]
 deg), random 5-D features (timing does not depend on the image content), particles uniform
-over the configuration space (the worst case: almost every particle proposes its own view).
+over the configuration space (the worst case: almost every particle proposes its own view,
+every particle a distinct state).
 """
 
 from __future__ import annotations
@@ -21,19 +27,25 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from repro.active.entropy import (
     EntropyModel,
+    entropy_exact,
     entropy_fast,
     entropy_fig1_literal,
     entropy_snapped_fast,
     entropy_snapped_literal,
+    entropy_vectorised,
     select_action,
 )
+from repro.active.limit import arithmetic_limit, operation_counts, throughput
 from repro.appearance.sensor_model import NearestNeighbourSensorModel
-from repro.bench import BenchRow, per_call
+from repro.bench import BenchRow, measure, timed_row
 
 N_PAN = 22
+# targets for the exact H(u) of all 22 pans (issue 15/26): seconds per evaluation by particles
+TARGETS = {150: 1e-3, 5000: 50e-3}
 
 
 def paper_problem(n_particles: int = 150, seed: int = 0):
@@ -134,13 +146,6 @@ def growth(sizes_i=(32, 64, 128), sizes_j=(8, 16, 32, 64), j_fixed: int = 8,
     return out
 
 
-def _once(fn) -> float:
-    """Seconds for one call (for the slow baselines, which take seconds per call)."""
-    t0 = time.perf_counter()
-    fn()
-    return time.perf_counter() - t0
-
-
 def growth_rows(g: dict) -> list[BenchRow]:
     """The last two sizes of each sweep of :func:`growth` as rows: the ratio is the time at
     the larger size over the time at the smaller one (CPU seconds)."""
@@ -162,42 +167,155 @@ def growth_rows(g: dict) -> list[BenchRow]:
     ]
 
 
-def run(quick: bool = False, with_growth: bool = True) -> list[BenchRow]:
-    """Time per call of each evaluation of all 22 actions; ratios against the literal Fig. 1.
+def _same(h, h_ref) -> bool:
+    return bool(np.allclose(h, h_ref, rtol=1e-9, atol=1e-9)
+                and select_action(h) == select_action(h_ref))
 
-    Fast variants: best of several repeats of :func:`repro.bench.per_call`; the slow ones
-    (seconds per call) are timed once (exact with 5000 particles: best of 3 unless ``quick``).
-    """
+
+def rows(quick: bool = False):
+    """The rows of the module docstring, each as soon as it is measured (BLAS on one thread:
+    the numpy and snapped versions use it on small matrices, where a second BLAS thread only
+    waits for a core on a shared machine; the kernel's own threads are timed separately)."""
+    with threadpool_limits(1, user_api="blas"):
+        yield from _rows(quick)
+
+
+def _rows(quick: bool):
+    rounds = 3 if quick else 7
     model, x, w, s = paper_problem(150)
-    h_fast = entropy_fast(model, x, w, s)
-    t0 = time.perf_counter()
-    h_lit = entropy_fig1_literal(model, x, w, s)
-    t_lit = time.perf_counter() - t0
-    same = bool(np.allclose(h_fast, h_lit, rtol=1e-9, atol=1e-9)
-                and select_action(h_fast) == select_action(h_lit))
-    mt, rep = (0.05, 5) if quick else (0.2, 7)
-
-    def best(fn) -> float:
-        # best of ``rep`` repeats (each >= mt seconds): robust to other load on a shared machine
-        return min(per_call(fn, min_time=mt, repeats=1) for _ in range(rep))
-
-    t_fast = best(lambda: entropy_fast(model, x, w, s))
-    t_snap = best(lambda: entropy_snapped_fast(model, x, w, s))
+    small = (model, x, w, s)
     big = paper_problem(5000, seed=1)
-    t_snap_big = best(lambda: entropy_snapped_fast(*big))
-    entropy_fast(*big)  # warm-up
-    t_fast_big = min(_once(lambda: entropy_fast(*big)) for _ in range(1 if quick else 3))
-    base = "literal Fig. 1, 150 particles"
-    rows = [
-        BenchRow(base, t_lit, target_s=0.2,
-                 note="paper: < 0.2 s on a Pentium IV 1.8 GHz (different machine and code)"),
-        BenchRow("H(u) exact (Fig. 1 vectorised), 22 actions, 150 particles", t_fast, base, t_lit,
-                 target_s=1e-3, note=f"same H and choice as literal: {same}"),
-        BenchRow("H(u) snapped O(U I^2), 22 actions, 150 particles", t_snap, base, t_lit,
-                 target_s=1e-3),
-        BenchRow("H(u) snapped O(U I^2), 22 actions, 5000 particles", t_snap_big,
-                 "H(u) exact, 5000 particles", t_fast_big, target_s=50e-3),
-        BenchRow("H(u) exact (Fig. 1 vectorised), 22 actions, 5000 particles", t_fast_big, base,
-                 t_lit, target_s=50e-3),
-    ]
-    return rows + (growth_rows(growth()) if with_growth else [])
+    h_lit = entropy_fig1_literal(*small)
+    lit = "literal Fig. 1, 150 particles"
+    exact = "H(u) exact (compiled kernel), 22 actions"
+    note = (f"same H and choice as literal: {_same(entropy_fast(*small), h_lit)}; numpy: "
+            f"{_same(entropy_vectorised(*small), h_lit)}")
+    # the literal loop takes seconds per call: once per round, in the first rounds only
+    slow = {"baseline_rounds": 2 if quick else 3, "baseline_min_time": 0.0}
+    yield timed_row(f"{exact}, 150 particles", lambda: entropy_fast(*small), lit,
+                    lambda: entropy_fig1_literal(*small), target_s=TARGETS[150], note=note,
+                    rounds=rounds, **slow)
+    yield timed_row(f"{exact}, 150 particles", lambda: entropy_fast(*small),
+                    "H(u) exact, numpy (entropy_vectorised), 150 particles",
+                    lambda: entropy_vectorised(*small), target_s=TARGETS[150], rounds=rounds)
+    yield timed_row("H(u) snapped O(U I^2), 22 actions, 150 particles",
+                    lambda: entropy_snapped_fast(*small), lit,
+                    lambda: entropy_fig1_literal(*small), target_s=TARGETS[150],
+                    note=f"same H as the snapped literal: "
+                         f"{_same(entropy_snapped_fast(*small), entropy_snapped_literal(*small))}",
+                    rounds=rounds, **slow)
+    h_np = entropy_vectorised(*big)
+    diff = float(np.abs(entropy_exact(*big) - h_np).max())
+    big_rounds = 2 if quick else 5
+    one = timed_row(f"{exact}, 5000 particles, one thread",
+                    lambda: entropy_exact(*big, threads=False),
+                    "H(u) exact, numpy (entropy_vectorised), 5000 particles",
+                    lambda: entropy_vectorised(*big), rounds=big_rounds, min_time=0.0,
+                    note=f"max |H - numpy| = {diff:.1e}")
+    yield one
+    yield timed_row(f"{exact}, 5000 particles, two threads",
+                    lambda: entropy_exact(*big), "the same kernel on one thread",
+                    lambda: entropy_exact(*big, threads=False), target_s=TARGETS[5000],
+                    threads=True, rounds=big_rounds, min_time=0.0,
+                    note="wall time (min over rounds): ratio = speed-up of the second core")
+    yield timed_row("H(u) snapped O(U I^2), 22 actions, 5000 particles",
+                    lambda: entropy_snapped_fast(*big),
+                    "H(u) exact (compiled kernel), 5000 particles, one thread",
+                    lambda: entropy_exact(*big, threads=False), target_s=TARGETS[5000],
+                    rounds=big_rounds)
+    yield from limit_rows(small, big, one.seconds, rounds)
+    if not quick:
+        yield from growth_rows(growth())
+
+
+def cost_rows(rounds: int = 3) -> list[BenchRow]:
+    """The P-C2 cost rows of notebook 03, lighter than :func:`rows`: the literal Fig. 1 timed
+    once (seconds per call) as the baseline of the compiled and the snapped evaluation at 150
+    particles; at 5000 particles (one thread) the numpy exact evaluation and the kernel."""
+    with threadpool_limits(1, user_api="blas"):
+        small, big = paper_problem(150), paper_problem(5000, seed=1)
+        h_lit = entropy_fig1_literal(*small)
+        t0 = time.thread_time()
+        entropy_fig1_literal(*small)
+        t_lit = time.thread_time() - t0
+        lit = "literal Fig. 1, 150 particles"
+        exact = "H(u) exact (compiled kernel), 22 actions"
+        k150 = measure(lambda: entropy_fast(*small), rounds=rounds)[0].cpu
+        s150 = measure(lambda: entropy_snapped_fast(*small), rounds=rounds)[0].cpu
+        k5000, np5000 = measure(lambda: entropy_exact(*big, threads=False),
+                                lambda: entropy_vectorised(*big), rounds=rounds, min_time=0.0)
+        s5000 = measure(lambda: entropy_snapped_fast(*big), rounds=rounds)[0].cpu
+        return [
+            BenchRow(lit, t_lit, target_s=0.2,
+                     note="paper: < 0.2 s on a Pentium IV 1.8 GHz (different machine and code)"),
+            BenchRow(f"{exact}, 150 particles", k150, lit, t_lit, target_s=TARGETS[150],
+                     note=f"same H and choice as literal: {_same(entropy_fast(*small), h_lit)}"),
+            BenchRow("H(u) snapped O(U I^2), 22 actions, 150 particles", s150, lit, t_lit,
+                     target_s=TARGETS[150]),
+            BenchRow("H(u) snapped O(U I^2), 22 actions, 5000 particles", s5000,
+                     f"{exact}, 5000 particles, one thread", k5000.cpu, target_s=TARGETS[5000]),
+            BenchRow(f"{exact}, 5000 particles, one thread", k5000.cpu,
+                     "H(u) exact, numpy (entropy_vectorised), 5000 particles", np5000.cpu,
+                     target_s=TARGETS[5000]),
+        ]
+
+
+def limit_curve(sizes=(50, 150, 500, 1500, 5000), rounds: int = 3) -> dict:
+    """The exact kernel against the arithmetic limit over particle counts, in one run (P-C2).
+
+    For each particle count I (uniform particles, :func:`paper_problem` with seed 1): the
+    operation counts of one evaluation of the 22 pans
+    (:func:`repro.active.limit.operation_counts`, deterministic), their limit at this
+    machine's seconds per operation (:func:`repro.active.limit.throughput`, measured first,
+    same run), the kernel's CPU time on one thread (minimum over ``rounds``) and its wall time
+    on two threads (minimum over ``rounds``).
+
+    Returns
+    -------
+    dict with ``sizes``, ``per_op`` (seconds per log, exp, fma, fma_peak), ``ops`` (count
+    dicts), ``limit_s`` (multiply-adds at the register rate), ``limit_loads_s`` (at the rate
+    with their loads), ``kernel_s`` (one thread, CPU) and ``kernel_threads_s`` (two threads,
+    wall) as lists.
+    """
+    per_op = throughput(rounds=max(3, rounds))
+    out = {"sizes": list(sizes), "per_op": per_op, "ops": [], "limit_s": [],
+           "limit_loads_s": [], "kernel_s": [], "kernel_threads_s": []}
+    for n in sizes:
+        prob = paper_problem(int(n), seed=1)
+        ops = operation_counts(*prob)
+        out["ops"].append(ops)
+        out["limit_s"].append(arithmetic_limit(ops, per_op))
+        out["limit_loads_s"].append(arithmetic_limit(ops, per_op, fma="fma"))
+        one, two = measure(lambda p=prob: entropy_exact(*p, threads=False),
+                           lambda p=prob: entropy_exact(*p), rounds=rounds)
+        out["kernel_s"].append(one.cpu)
+        out["kernel_threads_s"].append(two.wall_min)
+    return out
+
+
+def limit_rows(small, big, t_big_one: float, rounds: int = 7):
+    """The arithmetic limit at 150 and 5000 particles against the kernel on one thread (the
+    ratio: kernel / limit), throughput measured now (:func:`repro.active.limit.throughput`)."""
+    per_op = throughput(rounds=max(3, rounds))
+    for n, prob in ((150, small), (5000, big)):
+        ops = operation_counts(*prob)
+        limit = arithmetic_limit(ops, per_op)
+        t_k = t_big_one if n == 5000 else measure(
+            lambda p=prob: entropy_exact(*p, threads=False), rounds=rounds)[0].cpu
+        yield BenchRow(f"H(u) arithmetic limit (one core), {n} particles", limit,
+                       f"H(u) exact (compiled kernel), {n} particles, one thread", t_k,
+                       note=(f"ratio = kernel / limit; {ops['logs']:.3g} logs x "
+                             f"{per_op['log'] * 1e9:.2f} ns + {ops['fma']:.3g} mult-adds x "
+                             f"{per_op['fma_peak'] * 1e9:.3f} ns (registers; "
+                             f"{per_op['fma'] * 1e9:.3f} ns with their loads) + "
+                             f"{ops['exps']:.3g} exps x {per_op['exp'] * 1e9:.2f} ns"))
+
+
+def run(quick: bool = False, with_growth: bool = True) -> list[BenchRow]:
+    """Every row of :func:`rows` (without the growth rows unless ``with_growth``)."""
+    out = list(rows(quick=True) if quick else rows())
+    if quick and with_growth:
+        out += growth_rows(growth())
+    if not with_growth:
+        out = [r for r in out if not r.name.startswith(("Fig. 1 literal", "snapped literal"))]
+    return out

@@ -1,16 +1,25 @@
 """Topological Markov update (Martín et al. eq 4 + eq 9): one predict + update per call.
 
 Targets (DESIGN.md): <= 50 us for 100 states; <= 5 ms for 100,000 states (sparse). Baselines
-measured in the same run: a dense matrix-vector product (100 states) and the literal
-per-state Python loops of eq 4 and eq 9 (both sizes).
+timed with it in alternating rounds: the same step with the movement product by the sparse
+matrix (100 states; the filter picks the dense product at this size), and the literal
+per-state Python loops of eq 4 and eq 9 (both sizes). :func:`crossover` measures the movement
+product alone, dense against sparse, over map sizes: where the sparse one becomes faster is
+:data:`repro.estimation.markov.DENSE_MAX_STATES`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from repro.bench import BenchRow, per_call
-from repro.estimation.markov import SensorModel, TopologicalMarkov, build_action_model
+from repro.bench import BenchRow, measure, timed_row
+from repro.estimation.markov import (
+    DENSE_MAX_STATES,
+    SensorModel,
+    TopologicalMarkov,
+    _dense_matvec,
+    build_action_model,
+)
 
 
 def grid_neighbors(rows: int, cols: int) -> np.ndarray:
@@ -25,7 +34,7 @@ def grid_neighbors(rows: int, cols: int) -> np.ndarray:
     return nb
 
 
-def make_filter(rows: int, cols: int, seed: int = 0):
+def make_filter(rows: int, cols: int, seed: int = 0, path: str = "auto"):
     rng = np.random.default_rng(seed)
     T = build_action_model(grid_neighbors(rows, cols))
     n = 4 * rows * cols
@@ -33,7 +42,7 @@ def make_filter(rows: int, cols: int, seed: int = 0):
     for m in (9, 9, 9):
         t = rng.random((m, n)) + 0.05
         tabs.append(t / t.sum(axis=0))
-    f = TopologicalMarkov(T, SensorModel(tabs))
+    f = TopologicalMarkov(T, SensorModel(tabs), path=path)
     bel = rng.random(n)
     return f, bel / bel.sum(), (3, 2, 4)
 
@@ -62,37 +71,63 @@ def _lists(T):
     return c.indptr.tolist(), c.indices.tolist(), c.data.tolist()
 
 
-def run() -> list[BenchRow]:
-    rows = []
+def crossover(grids=((2, 2), (3, 3), (5, 5), (7, 7), (10, 10), (10, 15), (15, 15), (15, 20),
+                     (20, 25)), rounds: int = 5) -> dict:
+    """Seconds per movement product (the forward action), dense (the filter's
+    column-major copy) against sparse (scipy CSR), in alternating rounds, over map sizes
+    (4 states per node of a rows x cols grid); ``first_sparse``: the smallest size at which
+    the sparse product is the faster one (None if never)."""
+    sizes, dense_s, sparse_s = [], [], []
+    for r, c in grids:
+        f, bel, _ = make_filter(r, c, path="dense")
+        t = f.transitions["F"]
+        d = f._dense["F"]
+        a, b = measure(lambda d=d, b=bel: _dense_matvec(d, b), lambda t=t, b=bel: t @ b,
+                       rounds=rounds,
+                       min_time=0.02)
+        sizes.append(f.n_states)
+        dense_s.append(a.cpu)
+        sparse_s.append(b.cpu)
+    first = next((n for n, d, s in zip(sizes, dense_s, sparse_s, strict=True) if s < d), None)
+    return {"sizes": sizes, "dense_s": dense_s, "sparse_s": sparse_s, "first_sparse": first}
+
+
+def rows(quick: bool = False):
+    rounds = 3 if quick else 7
     f, bel, obs = make_filter(5, 5)  # 25 nodes -> 100 states
+    fs = TopologicalMarkov(f.transitions, f.sensor, path="sparse")
+    same = bool(np.array_equal(f.step(bel, "F", obs), fs.step(bel, "F", obs)))
+    yield timed_row("Markov predict+update, 100 states (dense product)",
+                    lambda: f.step(bel, "F", obs), "same step, sparse product",
+                    lambda: fs.step(bel, "F", obs), target_s=50e-6, rounds=rounds,
+                    note=f"identical beliefs: {same}; the filter's path at 100 states: "
+                         f"{f.path} (dense up to {DENSE_MAX_STATES})")
     T = f.transitions["F"]
-    dense = T.toarray()
-    t_fast = per_call(lambda: f.step(bel, "F", obs))
-
-    def dense_step():
-        b = dense @ bel
-        b = b * f.sensor.likelihood(obs)
-        return b / b.sum()
-
-    t_dense = per_call(dense_step)
     csc = _lists(T)
     tabs = [t.tolist() for t in f.sensor.tables]
     belist = bel.tolist()
-    t_lit = per_call(lambda: literal_step(csc, tabs, belist, obs), repeats=3)
-    rows.append(BenchRow("Markov predict+update, 100 states (sparse)", t_fast,
-                         "dense numpy matrix", t_dense, target_s=50e-6))
-    rows.append(BenchRow("Markov predict+update, 100 states (sparse)", t_fast,
-                         "literal per-state Python loops", t_lit, target_s=50e-6))
-
+    yield timed_row("Markov predict+update, 100 states (dense product)",
+                    lambda: f.step(bel, "F", obs), "literal per-state Python loops",
+                    lambda: literal_step(csc, tabs, belist, obs), target_s=50e-6,
+                    rounds=rounds)
+    c = crossover(rounds=3 if quick else 5)
+    k = c["sizes"].index(100)
+    yield BenchRow("Markov movement product, 100 states, dense", c["dense_s"][k],
+                   "sparse (scipy CSR), 100 states", c["sparse_s"][k],
+                   note=f"sparse faster from {c['first_sparse']} states on (sizes "
+                        f"{c['sizes'][0]}-{c['sizes'][-1]}); filter: dense up to "
+                        f"{DENSE_MAX_STATES}")
     f, bel, obs = make_filter(125, 200)  # 25,000 nodes -> 100,000 states
     T = f.transitions["F"]
-    t_big = per_call(lambda: f.step(bel, "F", obs), repeats=3)
     csc = _lists(T)
     tabs = [t.tolist() for t in f.sensor.tables]
     belist = bel.tolist()
-    t_big_lit = per_call(lambda: literal_step(csc, tabs, belist, obs), repeats=2,
-                         min_time=0.0)
-    rows.append(BenchRow("Markov predict+update, 100,000 states (sparse)", t_big,
-                         "literal per-state Python loops", t_big_lit, target_s=5e-3,
-                         note="a dense matrix would need 80 GB"))
-    return rows
+    yield timed_row("Markov predict+update, 100,000 states (sparse)",
+                    lambda: f.step(bel, "F", obs), "literal per-state Python loops",
+                    lambda: literal_step(csc, tabs, belist, obs), target_s=5e-3,
+                    rounds=rounds, baseline_rounds=2, baseline_min_time=0.0,
+                    note="a dense matrix would need 80 GB")
+
+
+def run(quick: bool = False) -> list[BenchRow]:
+    return list(rows(quick))

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from repro.bench import BenchRow, per_call
+from repro.bench import BenchRow, per_call, timed_row
 from repro.tracking.association import flow_assign, flow_assign_networkx
 from repro.tracking.segmentation import segment_scan
 
@@ -90,29 +90,29 @@ def growth_exponent(n, seconds) -> float:
     return float(np.polyfit(np.log(n), np.log(t), 1)[0])
 
 
-def run() -> list[BenchRow]:
+def rows(quick: bool = False):
+    """The tracking cycle, and the association against networkx (same objects, alternating
+    rounds; identical assignments checked)."""
+    rounds = 3 if quick else 7
     gate = 1.0
     r0, a0 = synthetic_scan(20, seed=1)
     r1, a1 = synthetic_scan(20, seed=2)
     prev = segment_scan(r0, a0, (0.0, 0.0, 0.0), max_range=10.0).cog
-    t_cycle = per_call(lambda: _cycle(r1, a1, prev, gate))
     n_obj = len(segment_scan(r1, a1, (0.0, 0.0, 0.0), max_range=10.0))
-    rows = [BenchRow(f"tracking cycle: segment 361 beams ({n_obj} objects) + flow association",
-                     t_cycle, target_s=1e-3, note="paper ~50 ms on a Pentium II 333 MHz")]
-    old, new = crowd_pair(20, seed=20)
-    t20 = per_call(lambda: flow_assign(old, new, gate))
-    t20n = per_call(lambda: flow_assign_networkx(old, new, gate), min_time=0.3)
-    same20 = all(np.array_equal(x, y) for x, y in
-                 zip(flow_assign(old, new, gate), flow_assign_networkx(old, new, gate),
-                     strict=True))
-    rows.append(BenchRow("flow association, 20 objects", t20, "networkx max_flow_min_cost",
-                         t20n, note=f"identical assignments: {same20}"))
-    old, new = crowd_pair(500, seed=500)
-    t500 = per_call(lambda: flow_assign(old, new, gate))
-    t500n = per_call(lambda: flow_assign_networkx(old, new, gate), min_time=0.5, repeats=3)
-    same = all(np.array_equal(x, y) for x, y in
-               zip(flow_assign(old, new, gate), flow_assign_networkx(old, new, gate),
-                   strict=True))
-    rows.append(BenchRow("flow association, 500 objects", t500, "networkx max_flow_min_cost",
-                         t500n, target_s=20e-3, note=f"identical assignments: {same}"))
-    return rows
+    yield timed_row(f"tracking cycle: segment 361 beams ({n_obj} objects) + flow association",
+                    lambda: _cycle(r1, a1, prev, gate), target_s=1e-3, rounds=rounds,
+                    note="paper ~50 ms on a Pentium II 333 MHz")
+    for n, target in ((20, None), (500, 20e-3)):
+        old, new = crowd_pair(n, seed=n)
+        same = all(np.array_equal(x, y) for x, y in
+                   zip(flow_assign(old, new, gate), flow_assign_networkx(old, new, gate),
+                       strict=True))
+        yield timed_row(f"flow association, {n} objects",
+                        lambda o=old, w=new: flow_assign(o, w, gate),
+                        "networkx max_flow_min_cost",
+                        lambda o=old, w=new: flow_assign_networkx(o, w, gate),
+                        target_s=target, rounds=rounds, note=f"identical assignments: {same}")
+
+
+def run(quick: bool = False) -> list[BenchRow]:
+    return list(rows(quick))

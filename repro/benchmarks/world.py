@@ -11,9 +11,8 @@ boxes), so filling the space for one long corridor grows quadratically.
 from __future__ import annotations
 
 import json
-import time
 
-from repro.bench import BenchRow
+from repro.bench import BenchRow, timed_row
 from repro.world import World
 from repro.world.lint import suspicious
 from repro.world.spec import parse_json, validate_spec
@@ -49,24 +48,20 @@ def check(data: bytes, fill_space: bool = False) -> World:
     return world
 
 
-def _once(fn) -> float:
-    """Seconds for one call (each takes seconds, so one call is measurement enough)."""
-    t0 = time.perf_counter()
-    fn()
-    return time.perf_counter() - t0
-
-
-def run() -> list[BenchRow]:
+def rows(quick: bool = False):
+    """Each check against the same check filling the pymunk space, in alternating rounds
+    (each call takes seconds: one call per round)."""
     check(json.dumps(rooms_spec(400)).encode(), fill_space=True)  # warm up imports and caches
     rooms = json.dumps(rooms_spec(100_000)).encode()
     corridor = json.dumps(corridor_spec(20_000)).encode()
-    t_rooms = _once(lambda: check(rooms))
-    t_rooms_eager = _once(lambda: check(rooms, fill_space=True))
-    t_corr = _once(lambda: check(corridor))
-    t_corr_eager = _once(lambda: check(corridor, fill_space=True))
-    return [
-        BenchRow("world check, 100,000 walls (25,000 rooms)", t_rooms,
-                 "same, pymunk space filled at load", t_rooms_eager, target_s=10.0),
-        BenchRow("world check, 20,000 collinear wall pieces", t_corr,
-                 "same, pymunk space filled at load", t_corr_eager),
-    ]
+    rounds = 2 if quick else 3
+    yield timed_row("world check, 100,000 walls (25,000 rooms)", lambda: check(rooms),
+                    "same, pymunk space filled at load", lambda: check(rooms, fill_space=True),
+                    target_s=10.0, rounds=rounds, min_time=0.0)
+    yield timed_row("world check, 20,000 collinear wall pieces", lambda: check(corridor),
+                    "same, pymunk space filled at load",
+                    lambda: check(corridor, fill_space=True), rounds=rounds, min_time=0.0)
+
+
+def run(quick: bool = False) -> list[BenchRow]:
+    return list(rows(quick))

@@ -8,7 +8,10 @@ Two atomic steps update the belief:
 
 * the movement step (eq 4) ``Bel_t(s') = sum_s p(s'|s,a) Bel_{t-1}(s)`` with the action model
   of Table 1, stored as one sparse column-stochastic matrix ``T_a[s', s] = p(s'|s,a)`` per
-  action (eq 7);
+  action (eq 7); for maps of up to :data:`DENSE_MAX_STATES` states the filter multiplies by a
+  dense copy instead, which is faster there (the crossover is measured in
+  ``repro/benchmarks/markov.py``) and gives the same bits (each row summed in the same
+  order, see :class:`TopologicalMarkov`);
 * the observation step (eq 6, 8, 9) ``Bel(s) = eta * prod_c p(o_c|s) * Bel(s)`` with one
   independent factor per sensation (ceiling lights, doors ahead, nearby landmarks).
 
@@ -23,6 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 
 from repro.checks import as_array, as_bool, as_choice, as_int, as_real, show
 
@@ -41,6 +45,12 @@ ON_ZERO = ("keep", "uniform", "raise")
 #: an evidence ``sum_s p(o|s) Bel(s)`` below this is recomputed in log space (subnormal
 #: products would lose their relative precision)
 TINY = 1e-280
+#: maps of up to this many states use the dense movement step. Measured crossover
+#: (``python -m repro bench markov``, AMD EPYC family 26 model 2): the dense product costs
+#: |S|^2 multiply-adds but none of scipy's per-call overhead, 2.7 us against 5.2 us at 100
+#: states, even at about 200, the sparse product ahead from 400 states on
+DENSE_MAX_STATES = 200
+PATHS = ("auto", "dense", "sparse")
 
 
 def _indices(name: str, v, lo: int = 0, hi: int | None = None) -> np.ndarray:
@@ -407,12 +417,20 @@ class TopologicalMarkov:
         the sensations ``p(o_c|s)``.
     on_zero : str
         fallback of :func:`correct` for an all-zero likelihood ("keep", "uniform", "raise").
+    path : str
+        movement step by a dense copy of each sparse matrix (``"dense"``), by the sparse
+        matrix (``"sparse"``), or by size (``"auto"``: dense up to
+        :data:`DENSE_MAX_STATES` states). Both give the same numbers: scipy's CSR (canonical)
+        and CSC products add the terms of each row one at a time in increasing column order,
+        and so does the dense product here (adding the exact zeros of the missing entries
+        changes no bit); a matrix in another format stays sparse.
 
     Every transition matrix must be finite, non-negative and column-stochastic (columns sum
     to one within 1e-9), checked here once.
     """
 
-    def __init__(self, transitions: dict, sensor: SensorModel, on_zero: str = "keep"):
+    def __init__(self, transitions: dict, sensor: SensorModel, on_zero: str = "keep",
+                 path: str = "auto"):
         if not isinstance(transitions, dict) or not transitions:
             raise TypeError(f"transitions must be a non-empty dict action -> matrix, got "
                             f"{type(transitions).__name__}")
@@ -432,6 +450,18 @@ class TopologicalMarkov:
             _check_stochastic(a, t)
         self.n_states = sensor.n_states
         self.n_degenerate = 0
+        path = as_choice("path", path, PATHS)
+        if path == "auto":
+            path = "dense" if self.n_states <= DENSE_MAX_STATES else "sparse"
+        self.path = path
+        # dense copies (column-major) of the sparse matrices whose product they reproduce
+        # bit for bit: CSR with sorted column indices and CSC, both summing each row in
+        # increasing column order without fused multiply-adds, as _dense_matvec does
+        self._dense = {}
+        if path == "dense":
+            for a, t in self.transitions.items():
+                if sp.issparse(t) and t.format in ("csr", "csc") and t.has_canonical_format:
+                    self._dense[a] = np.asfortranarray(t.toarray(), dtype=np.float64)
 
     def predict(self, bel: np.ndarray, action: str) -> np.ndarray:
         """Movement step (eq 4)."""
@@ -446,6 +476,9 @@ class TopologicalMarkov:
                 f"unknown action {show(action)}; expected one of {sorted(self.transitions)}"
             ) from None
         b, top = _belief(bel, n=self.n_states)
+        dense = self._dense.get(action)
+        if dense is not None:
+            return _dense_matvec(dense, b), top * b.size
         return t @ b, top * b.size
 
     def update(self, bel: np.ndarray, obs: Sequence[int | None]) -> np.ndarray:
@@ -480,6 +513,20 @@ class TopologicalMarkov:
             bel = self.step(bel, a, o)
             out[t] = bel
         return out
+
+
+@njit(cache=True)
+def _dense_matvec(t, b):
+    """t @ b for a column-major t, each row summed in increasing column order (no fused
+    multiply-adds, no reordering): the bits of scipy's CSR / CSC product."""
+    n, m = t.shape
+    out = np.zeros(n)
+    for j in range(m):
+        bj = b[j]
+        col = t[:, j]
+        for i in range(n):
+            out[i] += col[i] * bj
+    return out
 
 
 def _check_stochastic(action: str, t) -> None:

@@ -1,4 +1,6 @@
-"""Entropy-based action selection (Porta et al. 2003, Fig. 1): fast == literal."""
+"""Entropy-based action selection (Porta et al. 2003, Fig. 1): every fast evaluation equals
+the literal one (entropy_fast: the compiled kernel the experiments use; entropy_vectorised:
+the numpy version, on both of its paths)."""
 
 from contextlib import contextmanager
 
@@ -8,12 +10,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import repro.active.entropy as ent
+import repro.active.vectorised as vec
 from repro.active.entropy import (
     EntropyModel,
     entropy_fast,
     entropy_fig1_literal,
     entropy_snapped_fast,
     entropy_snapped_literal,
+    entropy_vectorised,
     particle_spread,
     select_action,
     should_trigger,
@@ -144,7 +148,7 @@ def test_zero_weight_particles_are_dropped_and_bad_weights_raise():
 
 
 def test_select_action_and_trigger():
-    assert select_action([3.0, 1.0, 1.0, 2.0]) == 1  # first minimum, as Fig. 1's strict <
+    assert select_action([3.0, 1.0, 1.0, 2.0]) == 1  # lowest index among tied minima
     assert select_action([np.nan, 2.0, 1.5]) == 2
     with pytest.raises(ValueError):
         select_action([np.nan, np.nan])
@@ -179,25 +183,24 @@ def test_non_uniform_grid_snap_and_entropy_match_brute_force():
 # ------------------------------------------------------------- exact fast paths vs literal
 @contextmanager
 def _knobs(**values):
-    """Temporarily set tuning constants of repro.active.entropy (path choice, block sizes)."""
-    old = {k: getattr(ent, k) for k in values}
+    """Temporarily set tuning constants of repro.active.vectorised (path, block sizes)."""
+    old = {k: getattr(vec, k) for k in values}
     try:
         for k, v in values.items():
-            setattr(ent, k, v)
+            setattr(vec, k, v)
         yield
     finally:
         for k, v in old.items():
-            setattr(ent, k, v)
+            setattr(vec, k, v)
 
 
 def _assert_same_as_literal(model, x, w, shifts):
     h_lit = entropy_fig1_literal(model, x, w, shifts)
-    h_fast = entropy_fast(model, x, w, shifts)
-    np.testing.assert_allclose(h_fast, h_lit, rtol=1e-9, atol=1e-9)
-    u_lit = select_action(h_lit)
-    # same choice, unless another action ties with the minimum to rounding (symmetric cases)
-    assert select_action(h_fast) == u_lit or np.isclose(h_lit[select_action(h_fast)],
-                                                        h_lit[u_lit], rtol=1e-12, atol=1e-15)
+    for fn in (entropy_vectorised, entropy_fast):
+        h_fast = fn(model, x, w, shifts)
+        np.testing.assert_allclose(h_fast, h_lit, rtol=1e-9, atol=1e-9)
+        # the choice rule treats actions within 1e-9 of the minimum as tied: the same choice
+        assert select_action(h_fast) == select_action(h_lit)
 
 
 @pytest.mark.parametrize("path", ["sparse", "dense"])
@@ -206,7 +209,8 @@ def _assert_same_as_literal(model, x, w, shifts):
        no=st.integers(2, 9), j=st.integers(1, 6), n_part=st.integers(1, 30),
        full=st.booleans(), block=st.sampled_from([1, 64, 1 << 16]))
 def test_fast_equals_literal_over_random_sizes(path, seed, nx, ny, no, j, n_part, full, block):
-    """Both exact evaluations (sparse, BLAS) on random grid sizes, J, particle counts, blocks."""
+    """Both numpy paths (sparse, BLAS) and the kernel on random grid sizes, J, particle
+    counts, blocks."""
     j = min(j, nx * ny * no)
     model, ori = _grid_model(nx=nx, ny=ny, no=no, j=j, seed=seed % 11, full_circle=full)
     rng = np.random.default_rng(seed)

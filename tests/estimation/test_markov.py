@@ -266,3 +266,54 @@ def test_benchmark_literal_step_matches_filter():
     slow = literal_step(_lists(f.transitions["F"]), [t.tolist() for t in f.sensor.tables],
                         bel.tolist(), obs)
     np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-14)
+
+
+# ------------------------------------------------------------------ dense and sparse paths
+def _random_filter(n_nodes, seed, path):
+    from repro.benchmarks.markov import grid_neighbors
+
+    rng = np.random.default_rng(seed)
+    rows_ = max(1, int(np.sqrt(n_nodes)))
+    nb = grid_neighbors(rows_, n_nodes // rows_)
+    T = build_action_model(nb)
+    n = 4 * len(nb)
+    tabs = []
+    for m in (3, 5):
+        t = rng.random((m, n)) + 0.01
+        tabs.append(t / t.sum(axis=0))
+    return TopologicalMarkov(T, SensorModel(tabs), path=path), n
+
+
+@pytest.mark.parametrize("n_nodes,seed", [(1, 0), (4, 1), (25, 2), (49, 3), (60, 4)])
+def test_dense_and_sparse_movement_steps_give_the_same_bits(n_nodes, seed):
+    """Every action over a run of steps: the dense product (column-major copy, rows summed
+    in column order) and scipy's sparse product give bit-identical beliefs."""
+    fd, n = _random_filter(n_nodes, seed, "dense")
+    fs, _ = _random_filter(n_nodes, seed, "sparse")
+    assert fd.path == "dense" and set(fd._dense) == set(fd.transitions) and not fs._dense
+    rng = np.random.default_rng(seed)
+    bd = bs = rng.random(n) ** 4  # uneven mass: many partial sums of different sizes
+    for k in range(30):
+        a = ("F", "TL", "TR")[k % 3]
+        obs = (int(rng.integers(3)), None if k % 4 == 0 else int(rng.integers(5)))
+        bd, bs = fd.step(bd, a, obs), fs.step(bs, a, obs)
+        np.testing.assert_array_equal(bd, bs)
+    for a in fd.transitions:  # the products themselves, also for a CSC copy of the matrix
+        np.testing.assert_array_equal(fd.predict(bs, a), fs.predict(bs, a))
+        np.testing.assert_array_equal(fd.predict(bs, a), fs.transitions[a].tocsc() @ bs)
+
+
+def test_path_by_size_and_formats_that_stay_sparse():
+    from repro.estimation.markov import DENSE_MAX_STATES
+
+    small, n_small = _random_filter(4, 0, "auto")
+    big, n_big = _random_filter(DENSE_MAX_STATES // 2, 0, "auto")
+    assert n_small <= DENSE_MAX_STATES < n_big
+    assert small.path == "dense" and big.path == "sparse" and not big._dense
+    coo = {a: t.tocoo() for a, t in small.transitions.items()}  # COO: summed in its own order
+    f = TopologicalMarkov(coo, small.sensor, path="dense")
+    assert not f._dense
+    b = np.full(n_small, 1.0 / n_small)
+    np.testing.assert_allclose(f.predict(b, "F"), small.predict(b, "F"), rtol=1e-15)
+    with pytest.raises(ValueError, match="path"):
+        TopologicalMarkov(small.transitions, small.sensor, path="fast")

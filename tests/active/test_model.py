@@ -1,4 +1,4 @@
-"""The training-set geometry of the entropy model (repro.active.entropy.EntropyModel): which
+"""The training-set geometry of the entropy model (repro.active.model.EntropyModel): which
 snapping path a training set takes (uniform product grid, product grid, general) and that
 every path finds the training pose nearest in the scaled, wrapped distance of Fig. 1."""
 
@@ -7,7 +7,7 @@ import pytest
 
 
 def _model(pos, ori, per=(False, False, True), scale=(0.5, 0.5, 0.3)):
-    from repro.active.entropy import EntropyModel
+    from repro.active.model import EntropyModel
     from repro.appearance.sensor_model import NearestNeighbourSensorModel
 
     pos = np.asarray(pos, float)

@@ -1,8 +1,9 @@
 """Entropy of Fig. 1 (Porta et al. 2003, eq. 4) in nats, on both sides of the sparse / dense
-switch of ``entropy_fast`` at sizes where the switch itself picks the path (no tuning knobs),
-against the literal Fig. 1 loops and against an independent evaluation written here.
+switch of the numpy evaluation ``entropy_vectorised`` at sizes where the switch itself picks
+the path (no tuning knobs), against the literal Fig. 1 loops, the compiled kernel
+(``entropy_fast``) and an independent evaluation written here.
 
-The switch (``repro.active.entropy.entropy_fast``): on a product grid with pure pan shifts the
+The switch (``repro.active.vectorised``): on a product grid with pure pan shifts the
 BLAS path runs when R J > _DENSE_RATIO U N O (R: pairs (u, y in Y_u), J neighbours, U actions,
 N training images, O orientations), i.e. when the particles spread over most views; a few
 concentrated particles take the sparse path."""
@@ -15,12 +16,14 @@ from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import repro.active.entropy as ent
+import repro.active.vectorised as vec
 from repro.active.entropy import (
     EntropyModel,
     entropy_fast,
     entropy_fig1_literal,
     entropy_snapped_fast,
     entropy_snapped_literal,
+    entropy_vectorised,
 )
 from repro.appearance.sensor_model import NearestNeighbourSensorModel
 
@@ -59,18 +62,18 @@ def _independent_entropy(model, x, w, shifts):
 
 
 class _Spy:
-    """Record which exact path entropy_fast takes."""
+    """Record which path entropy_vectorised takes."""
 
     def __init__(self, monkeypatch):
         self.calls = []
         for name in ("_glogg_dense", "_glogg_sparse"):
-            orig = getattr(ent, name)
+            orig = getattr(vec, name)
 
             def wrap(*a, _orig=orig, _name=name, **k):
                 self.calls.append(_name)
                 return _orig(*a, **k)
 
-            monkeypatch.setattr(ent, name, wrap)
+            monkeypatch.setattr(vec, name, wrap)
 
 
 def _case(seed, n_part, spread, now, no=6):
@@ -88,11 +91,12 @@ def _case(seed, n_part, spread, now, no=6):
 
 
 def _check(model, x, w, shifts):
-    h_fast = entropy_fast(model, x, w, shifts)
+    h_fast = entropy_vectorised(model, x, w, shifts)
     h_lit = entropy_fig1_literal(model, x, w, shifts)
     h_ind = _independent_entropy(model, x, w, shifts)
     np.testing.assert_allclose(h_fast, h_lit, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(h_fast, h_ind, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(entropy_fast(model, x, w, shifts), h_lit, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(entropy_snapped_fast(model, x, w, shifts),
                                entropy_snapped_literal(model, x, w, shifts), rtol=1e-9,
                                atol=1e-12)
@@ -126,7 +130,8 @@ def test_entropy_is_in_nats_for_one_particle():
     x = np.array([[0.8, 0.1, 0.2]])
     shifts = np.zeros((2, 3))
     shifts[1, 2] = ori[1] - ori[0]
-    h = entropy_fast(model, x, [1.0], shifts)
+    h = entropy_vectorised(model, x, [1.0], shifts)
+    np.testing.assert_allclose(entropy_fast(model, x, [1.0], shifts), h, rtol=1e-12)
     for u in range(2):
         xs = x + shifts[u]
         diff = xs - model.sensor.poses
@@ -228,9 +233,9 @@ def test_small_blocks_give_the_same_entropy(monkeypatch, spread, n_part, path):
     rows (sizes that do not divide the counts) both paths still equal Fig. 1."""
     model, x, w, shifts = _case(5, n_part, spread, now=1)
     n, no = model.sensor.n_train, len(model.grid_orientations)
-    monkeypatch.setattr(ent, "_BLOCK", 3 * n_part)  # sparse: 16 rows per block at least
-    monkeypatch.setattr(ent, "_DENSE_BLOCK", 5 * len(shifts) * n)  # dense: 5 particles
-    monkeypatch.setattr(ent, "_V_BLOCK", 11 * no * n + 7)  # dense: V for 11 particles
+    monkeypatch.setattr(vec, "_BLOCK", 3 * n_part)  # sparse: 16 rows per block at least
+    monkeypatch.setattr(vec, "_DENSE_BLOCK", 5 * len(shifts) * n)  # dense: 5 particles
+    monkeypatch.setattr(vec, "_V_BLOCK", 11 * no * n + 7)  # dense: V for 11 particles
     spy = _Spy(monkeypatch)
     _check(model, x, w, shifts)
     assert set(spy.calls) == {path}
@@ -263,11 +268,11 @@ def test_grid_plans_are_cached_per_shift_set_and_the_cache_is_bounded():
     model, ori = _grid_model()
     shifts = np.zeros((3, 3))
     shifts[:, 2] = ori[:3]
-    plan = ent._grid_plan(model, shifts)
-    assert ent._grid_plan(model, shifts.copy()) is plan  # same shifts: the cached plan
+    plan = vec._grid_plan(model, shifts)
+    assert vec._grid_plan(model, shifts.copy()) is plan  # same shifts: the cached plan
     for k in range(70):
         s = shifts.copy()
         s[0, 2] += 1e-3 * (k + 1)
-        ent._grid_plan(model, s)
+        vec._grid_plan(model, s)
         assert 1 <= len(model._plans) <= 64
-    assert ent._grid_plan(model, shifts) is not plan  # evicted when the cache was cleared
+    assert vec._grid_plan(model, shifts) is not plan  # evicted when the cache was cleared
