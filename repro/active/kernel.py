@@ -30,16 +30,19 @@ pass is fused with the logarithm (:func:`repro.active.fastmath.log_pos`, vectori
 two sums over the particles. Grouping, shifting and wrapping, snapping to the closest
 training point (Fig. 1, line 4), p(y|u), the row lists and the factor tables are all inside
 the compiled code. Blocks of :data:`TASK` states are independent tasks spread over the cores
-(``prange``) when there is more than one; their partial sums are added in task order, so
+when there is more than one (compiled with ``nogil``, run by a pool of one thread per core,
+each taking the next task when it is free); their partial sums are added in task order, so
 the result does not depend on the number of threads.
 """
 
 from __future__ import annotations
 
 import math
+import os
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
-from numba import njit, prange, uint64
+from numba import njit, uint64
 
 from repro.active.fastmath import TINY, exp_neg, log_pos
 from repro.active.model import EntropyModel, clean_weights, shift_poses
@@ -256,7 +259,7 @@ def _last(src, b, v, kr, s, r, ww, tt, lo, c):
     return a1, a0
 
 
-@njit(cache=True, fastmath={"contract"}, error_model="numpy")
+@njit(cache=True, nogil=True, fastmath={"contract"}, error_model="numpy")
 def _tables(xt, lo, c, pos_shift, grid_pos, sig, peak, offsets, a, b):
     """Factor tables of the states lo .. lo + c - 1 (columns of xt, (3, Q)): a[g, p, :c] =
     peak x position factor for position shift g and grid position p; b[k, :c] = orientation
@@ -282,7 +285,7 @@ def _tables(xt, lo, c, pos_shift, grid_pos, sig, peak, offsets, a, b):
             b[ku, q] = exp_neg(-0.5 * z * z)
 
 
-@njit(cache=True, fastmath={"reassoc", "contract"}, error_model="numpy")
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract"}, error_model="numpy")
 def _grid_task(t, xt, ww, tt, pos_shift, grid_pos, sig, peak, offsets, k_of_um, g_of_u,
                nbr_p, nbr_slot, lam, ms, cnt, row_ptr, row_u, ys_ptr, ys, t1, t0):
     """One task: the distinct states [t TASK, (t + 1) TASK) (columns of xt, (3, Q)) in blocks
@@ -335,15 +338,7 @@ def _grid_task(t, xt, ww, tt, pos_shift, grid_pos, sig, peak, offsets, k_of_um, 
                     t0[t, u, y] += a0
 
 
-@njit(cache=True, parallel=True)
-def _grid_parallel(n_tasks, xt, ww, tt, pos_shift, grid_pos, sig, peak, offsets, k_of_um,
-                   g_of_u, nbr_p, nbr_slot, lam, ms, cnt, row_ptr, row_u, ys_ptr, ys, t1, t0):
-    for t in prange(n_tasks):
-        _grid_task(t, xt, ww, tt, pos_shift, grid_pos, sig, peak, offsets, k_of_um, g_of_u,
-                   nbr_p, nbr_slot, lam, ms, cnt, row_ptr, row_u, ys_ptr, ys, t1, t0)
-
-
-@njit(cache=True, fastmath={"reassoc", "contract"}, error_model="numpy")
+@njit(cache=True, nogil=True, fastmath={"reassoc", "contract"}, error_model="numpy")
 def _general_task(t, phi, ww, tt, nbrs, lam, row_ptr, row_u, ys_ptr, ys, t1, t0):
     """As :func:`_grid_task` with phi tabulated: phi (U, N, Q) = phi(x_q(u) | x_n)."""
     nq = phi.shape[2]
@@ -372,12 +367,6 @@ def _general_task(t, phi, ww, tt, nbrs, lam, row_ptr, row_u, ys_ptr, ys, t1, t0)
                     a0 += x0
                 t1[t, u, y] += a1
                 t0[t, u, y] += a0
-
-
-@njit(cache=True, parallel=True)
-def _general_parallel(n_tasks, phi, ww, tt, nbrs, lam, row_ptr, row_u, ys_ptr, ys, t1, t0):
-    for t in prange(n_tasks):
-        _general_task(t, phi, ww, tt, nbrs, lam, row_ptr, row_u, ys_ptr, ys, t1, t0)
 
 
 @njit(cache=True)
@@ -465,10 +454,33 @@ def _snap(model: EntropyModel, xs: np.ndarray, shifts: np.ndarray) -> np.ndarray
                                 dtype=np.int64)
 
 
-def _padded(xs, ww, tt, multiple: int = 8):
+_POOL: tuple[int, ThreadPoolExecutor] | None = None
+
+
+def _pool() -> ThreadPoolExecutor:
+    """One thread per core, made in this process (a forked worker makes its own)."""
+    global _POOL
+    if _POOL is None or _POOL[0] != os.getpid():
+        _POOL = (os.getpid(), ThreadPoolExecutor(max_workers=os.cpu_count() or 1,
+                                                 thread_name_prefix="entropy-kernel"))
+    return _POOL[1]
+
+
+def _run_tasks(task, n_tasks: int, args: tuple, threads: bool) -> None:
+    """Every task, on the cores when there are several (the compiled tasks release the GIL
+    and write disjoint slices of the partial sums; idle threads take the next task)."""
+    if not threads or n_tasks < 2 or (os.cpu_count() or 1) < 2:
+        for t in range(n_tasks):
+            task(t, *args)
+        return
+    for f in [_pool().submit(task, t, *args) for t in range(n_tasks)]:
+        f.result()
+
+
+def _padded(xs, ww, tt, multiple: int = 16):
     """States as columns (3, Q') and their W, T, padded with copies of the last state of
-    weight 0 to a multiple of the vector width (a padded state adds exactly 0 to both sums,
-    and the vector loops then have no scalar remainder)."""
+    weight 0 to a multiple of 16 (a padded state adds exactly 0 to both sums, and the vector
+    loops, two 8-wide vectors per iteration, then have no partial-vector remainder)."""
     nq = len(ww)
     m = -(-nq // multiple) * multiple
     xt = np.empty((xs.shape[1], m))
@@ -532,20 +544,12 @@ def entropy_exact(model: EntropyModel, particles, weights, shifts, *,
                 np.ascontiguousarray(sen.pose_sigma, dtype=float), float(sen.peak_density),
                 offsets, k_of_um, g_of_u, nbr_p, slot, lam, ms, cnt, row_ptr, row_u, ys_ptr,
                 ys, t1, t0)
-        if threads and n_tasks > 1:
-            _grid_parallel(n_tasks, *args)
-        else:
-            for t in range(n_tasks):
-                _grid_task(t, *args)
+        _run_tasks(_grid_task, n_tasks, args, threads)
     else:
         phi = np.ascontiguousarray(model.phi_to_training(
             shift_poses(xs, shifts, sen.periodic)))  # (U, N, Q)
         args = (phi, ww, tt, np.ascontiguousarray(sen.train_neighbours, dtype=np.int64),
                 np.ascontiguousarray(sen.train_lambdas, dtype=np.float64), row_ptr, row_u,
                 ys_ptr, ys, t1, t0)
-        if threads and n_tasks > 1:
-            _general_parallel(n_tasks, *args)
-        else:
-            for t in range(n_tasks):
-                _general_task(t, *args)
+        _run_tasks(_general_task, n_tasks, args, threads)
     return _entropy(p, t1, t0)

@@ -14,6 +14,24 @@ from repro.active.entropy import (
 from repro.appearance.sensor_model import NearestNeighbourSensorModel
 
 
+def _pan_case(seed, n_pos, n_ori, j, n_part, now):
+    """Training poses on n_pos positions 0.75 m apart in a row x n_ori orientations over the
+    full circle, random features, particles near the row, and the pans from pan ``now``."""
+    rng = np.random.default_rng(seed)
+    ori = np.linspace(-np.pi, np.pi, n_ori, endpoint=False)
+    pos = np.array([(0.75 * i, 0.0) for i in range(n_pos)])
+    poses = np.column_stack([np.repeat(pos, n_ori, 0), np.tile(ori, n_pos)])
+    sen = NearestNeighbourSensorModel.fit(rng.normal(size=(len(poses), 3)), poses, j,
+                                          pose_sigma=[0.375, 0.375, 0.3],
+                                          periodic=[False, False, True])
+    model = EntropyModel.build(sen, [0.75, 0.75, ori[1] - ori[0]])
+    x = np.column_stack([rng.uniform(0, 0.75 * (n_pos - 1), n_part),
+                         rng.uniform(-0.2, 0.2, n_part), rng.uniform(-np.pi, np.pi, n_part)])
+    shifts = np.zeros((n_ori, 3))
+    shifts[:, 2] = ori - ori[now]
+    return model, x, rng.random(n_part), shifts
+
+
 def test_lowest_index_within_the_tolerance_of_the_minimum():
     h = np.array([2.0, 1.0 + 0.5 * SELECT_RTOL, 1.0, 3.0])
     assert select_action(h) == 1 and tied_actions(h).tolist() == [1, 2]
@@ -39,19 +57,7 @@ def test_evaluations_that_tie_to_rounding_choose_the_same_action():
     """Actions with equal H in exact arithmetic (the best pan, and the same pan written 2 pi
     and -4 pi further, which wrap to the same camera orientation up to rounding): every
     evaluation finds the same tied set and chooses its lowest index."""
-    rng = np.random.default_rng(0)
-    ori = np.linspace(-np.pi, np.pi, 8, endpoint=False)
-    pos = np.array([(0.0, 0.0), (0.75, 0.0)])
-    poses = np.column_stack([np.repeat(pos, 8, 0), np.tile(ori, 2)])
-    sen = NearestNeighbourSensorModel.fit(rng.normal(size=(16, 3)), poses, 3,
-                                          pose_sigma=[0.375, 0.375, 0.3],
-                                          periodic=[False, False, True])
-    model = EntropyModel.build(sen, [0.75, 0.75, ori[1] - ori[0]])
-    x = np.column_stack([rng.uniform(0, 0.75, 12), rng.uniform(-0.2, 0.2, 12),
-                         rng.uniform(-np.pi, np.pi, 12)])
-    w = rng.random(12)
-    pans = np.zeros((8, 3))
-    pans[:, 2] = ori - ori[3]
+    model, x, w, pans = _pan_case(0, n_pos=2, n_ori=8, j=3, n_part=12, now=3)
     best = int(np.argmin(entropy_fig1_literal(model, x, w, pans)))
     twin = pans[best] + [0.0, 0.0, 2 * np.pi]
     shifts = np.vstack([pans[:best], twin, pans[best:], pans[best] - [0.0, 0.0, 4 * np.pi]])
@@ -65,18 +71,6 @@ def test_evaluations_that_tie_to_rounding_choose_the_same_action():
 
 
 def test_entropy_fast_is_the_compiled_kernel():
-    rng = np.random.default_rng(3)
-    ori = np.linspace(-np.pi, np.pi, 6, endpoint=False)
-    pos = np.array([(0.75 * i, 0.0) for i in range(3)])
-    poses = np.column_stack([np.repeat(pos, 6, 0), np.tile(ori, 3)])
-    sen = NearestNeighbourSensorModel.fit(rng.normal(size=(18, 3)), poses, 4,
-                                          pose_sigma=[0.375, 0.375, 0.3],
-                                          periodic=[False, False, True])
-    model = EntropyModel.build(sen, [0.75, 0.75, ori[1] - ori[0]])
-    x = np.column_stack([rng.uniform(0, 1.5, 9), rng.uniform(-0.3, 0.3, 9),
-                         rng.uniform(-np.pi, np.pi, 9)])
-    w = rng.random(9)
-    shifts = np.zeros((6, 3))
-    shifts[:, 2] = ori - ori[0]
+    model, x, w, shifts = _pan_case(3, n_pos=3, n_ori=6, j=4, n_part=9, now=0)
     np.testing.assert_array_equal(entropy_fast(model, x, w, shifts),
                                   entropy_exact(model, x, w, shifts))

@@ -72,7 +72,7 @@ def test_kernel_equals_literal_fig1_both_paths(seed, n_part, translate, copies):
 
 
 @settings(max_examples=6, deadline=None)
-@given(seed=st.integers(0, 2**31), n_part=st.integers(257, 1400), translate=st.booleans())
+@given(seed=st.integers(0, 2**31), n_part=st.integers(257, 1100), translate=st.booleans())
 def test_kernel_equals_numpy_across_blocks_and_tasks(seed, n_part, translate):
     """Beyond one block (256 states) and one task (512): the kernel against the numpy
     evaluation (itself equal to the literal Fig. 1 in tests/active/test_entropy.py), with

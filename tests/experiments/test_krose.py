@@ -7,6 +7,9 @@ from repro.experiments.krose import KroseConfig, scene, study
 from repro.world import load_world
 
 CFG = KroseConfig()
+# the small study of test_risk_trial_rows (q <= 2); test_supervised_projection... fits its
+# q = 2 projection, which is the defaults' one (same width), so the trial reuses it
+CFG2 = KroseConfig(q_max=2, markov_q=2)
 
 
 def test_world_file_is_valid_and_names_its_moves():
@@ -61,16 +64,19 @@ def test_kernel_width_choice_uses_the_training_scan():
 
 
 def test_supervised_projection_is_at_most_the_pca_risk_and_orthonormal():
-    fit = study.supervised(CFG, 2)
+    # the width scan of each q does not depend on q_max: the defaults' q = 2 fit
+    assert study.best_h(CFG2)[2] == study.best_h(CFG)[2]
+    fit = study.supervised(CFG2, 2)
     assert fit.risk <= fit.risk_start
     np.testing.assert_allclose(fit.components.T @ fit.components, np.eye(2), atol=1e-9)
 
 
 def test_risk_trial_rows():
-    rows = study.risk_trial(KroseConfig(q_max=2, markov_q=2), 0)
+    rows = study.risk_trial(CFG2, 3)  # the run of seed 3 is rendered by a test above
     assert {(r["q"], r["method"]) for r in rows} == {(q, m) for q in (1, 2)
                                                      for m in study.METHODS}
     assert all(r["test_risk"] > 0 and np.isfinite(r["test_risk"]) for r in rows)
+    assert all(r["h"] == study.best_h(CFG2)[r["q"]] for r in rows)
 
 
 @pytest.mark.parametrize("kw, match", [({"q_max": 40}, "n_components"),

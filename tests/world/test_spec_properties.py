@@ -301,36 +301,45 @@ def _mutate(raw: dict, site: tuple, cat: str, bad) -> tuple[object, str]:
 
 @st.composite
 def mutated_specs(draw):
+    """One valid spec and, for every kind of mistake its fields allow, one single-field
+    mutation of it (a site and a bad value of that kind): every kind equally often."""
     raw = draw(valid_specs())
     by_cat: dict[str, list[tuple]] = {}
     for site, cat in _sites(raw):
         by_cat.setdefault(cat, []).append(site)
-    cat = draw(st.sampled_from(sorted(by_cat)))  # every kind of mistake equally often
-    site = draw(st.sampled_from(by_cat[cat]))
-    bad = draw(st.sampled_from(BAD[cat])) if cat in BAD else None
-    return (raw, site, cat, bad)
+    cases = []
+    for cat in sorted(by_cat):
+        site = draw(st.sampled_from(by_cat[cat]))
+        bad = draw(st.sampled_from(BAD[cat])) if cat in BAD else None
+        cases.append((raw, site, cat, bad))
+    return cases
 
 
-def _check_cli(path: Path) -> tuple[int, str, str]:
+def _check_cli(*paths: Path) -> tuple[int, str, str]:
     out, err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        rc = main(["world", "check", str(path)])
+        rc = main(["world", "check", *map(str, paths)])
     return rc, out.getvalue(), err.getvalue()
 
 
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(case=mutated_specs())
-def test_any_single_invalid_field_is_one_line_and_exit_2(case):
-    raw, site, cat, bad = case
-    doc, field = _mutate(raw, site, cat, bad)
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(cases=mutated_specs())
+def test_any_single_invalid_field_is_one_line_and_exit_2(cases):
+    """Each mutated spec in its own file, all files of one generated spec in one call of
+    ``repro world check`` (one line per file, in order): 30 specs with every kind of mistake
+    their fields allow, 8-21 each (about 500 invalid specs in all)."""
+    docs = [_mutate(*case) for case in cases]
     with tempfile.TemporaryDirectory() as d:
-        path = Path(d) / "w.json"
-        path.write_text(json.dumps(doc))  # NaN/Infinity become JSON literals
-        rc, out, err = _check_cli(path)
-    assert rc == 2, (site, cat, bad, out)
+        paths = [Path(d) / f"w{k}.json" for k in range(len(docs))]
+        for path, (doc, _) in zip(paths, docs, strict=True):
+            path.write_text(json.dumps(doc))  # NaN/Infinity become JSON literals
+        rc, out, err = _check_cli(*paths)
+    assert rc == 2, (cases, out)
     assert out == ""
     lines = err.splitlines()
-    assert len(lines) == 1 and err.endswith("\n"), err
-    assert lines[0].isprintable()
-    assert lines[0].startswith(f"{path}: {field}"), (lines[0], field, site, cat, bad)
-    assert len(lines[0]) < 500
+    assert len(lines) == len(docs) and err.endswith("\n"), err
+    for line, path, (_, field), (_, site, cat, bad) in zip(lines, paths, docs, cases,
+                                                           strict=True):
+        assert line.isprintable()
+        assert line.startswith(f"{path}: {field}"), (line, field, site, cat, bad)
+        assert len(line) < 500
