@@ -70,22 +70,21 @@ def fast_literal_equality(cfg: PortaConfig) -> dict:
 @shared
 def cost_measurements(cfg: PortaConfig) -> dict:
     """Everything P-C2 measures, in one run: ``equality`` (:func:`fast_literal_equality`),
-    ``growth`` (:func:`repro.benchmarks.entropy.growth`), ``rows`` (the bench rows of
-    :func:`repro.benchmarks.entropy.run`, quick) and ``limit``
-    (:func:`repro.benchmarks.entropy_kernel.limit_curve`)."""
+    ``growth`` (:func:`repro.benchmarks.entropy.growth`), ``rows``
+    (:func:`repro.benchmarks.entropy.cost_rows`) and ``limit``
+    (:func:`repro.benchmarks.entropy.limit_curve`)."""
     from repro.benchmarks import entropy as bench_entropy
-    from repro.benchmarks import entropy_kernel as bench_kernel
 
     eq = fast_literal_equality(cfg)
     growth = bench_entropy.growth()
-    rows = bench_entropy.run(quick=True, with_growth=False)
-    lim = bench_kernel.limit_curve()
+    rows = bench_entropy.cost_rows()
+    lim = bench_entropy.limit_curve()
     return {"equality": eq, "growth": growth, "rows": rows, "limit": lim}
 
 
 def cost_summary(m: dict) -> dict:
     """The P-C2 results dict of :func:`cost_measurements`."""
-    from repro.benchmarks import entropy_kernel as bench_kernel
+    from repro.benchmarks import entropy as bench_entropy
 
     rows, growth, lim = m["rows"], m["growth"], m["limit"]
     same = all(e["same_choice"] == 1 and e["max_abs_diff"] <= 1e-9
@@ -95,8 +94,11 @@ def cost_summary(m: dict) -> dict:
           "exact_5000_ms": rows[4].seconds * 1e3, "fast_equals_literal": float(same),
           **{k: v for k, v in growth.items() if k.startswith(("exponent", "sizes", "J_", "I_"))}}
     sizes = list(lim["sizes"])
-    for n in bench_kernel.TARGETS:
+    for n in bench_entropy.TARGETS:
         i = sizes.index(n)
         c2[f"kernel_{n}_ms"] = float(lim["kernel_s"][i] * 1e3)
+        c2[f"kernel_threads_{n}_ms"] = float(lim["kernel_threads_s"][i] * 1e3)
         c2[f"limit_{n}_ms"] = float(lim["limit_s"][i] * 1e3)
+        c2[f"logs_{n}"] = int(lim["ops"][i]["logs"])
+        c2[f"fma_{n}"] = int(lim["ops"][i]["fma"])
     return c2
