@@ -60,21 +60,36 @@ sys.path.insert(0, str(ROOT))
 
 from repro.paths import results_dir  # noqa: E402
 
-#: the algorithm modules under mutation and the tests run against each
+#: the modules under mutation and the tests run against each (glob patterns, relative to the
+#: root, expanded when the run starts: a pattern that matches nothing is an error)
 MODULES = {
     "estimation": ["tests/estimation"],
     "active": ["tests/active"],
     "tracking": ["tests/tracking"],
     "appearance": ["tests/appearance"],
     "sensors": ["tests/sensors"],
+    "humanoid": ["tests/humanoid"],
+    "world": ["tests/world"],
+    "runner": ["tests/runner"],
+    "robustness": ["tests/test_robustness.py", "tests/robustness"],
+    "rules": ["tests/test_rules_*.py", "tests/test_claims.py", "tests/test_claims_pins.py"],
+    "claims": ["tests/test_claims.py", "tests/test_claims_pins.py", "tests/test_rules_*.py"],
+    "reference": ["tests/test_reference.py", "tests/test_reference_pins.py",
+                  "tests/test_claims.py"],
+    "registry": ["tests/test_registry_pins.py"],
+    "experiments": ["tests/experiments"],
 }
+#: modules that are one file, not a package directory repro/<module>/
+FILES = {"rules": "repro/rules.py", "claims": "repro/claims.py",
+         "reference": "repro/reference.py", "registry": "repro/registry.py"}
 #: mutmut exit codes, as in mutmut.stats.status_by_exit_code (kept here so that a mutmut
 #: upgrade that changes them shows up as an "unknown" verdict instead of a wrong score)
 STATUS = {1: "killed", 3: "killed", 0: "survived", 5: "no tests", 33: "no tests",
           34: "skipped", 35: "suspicious", 36: "timeout", 37: "caught by type check",
           24: "timeout", -24: "timeout", 152: "timeout", 255: "timeout", -11: "segfault",
           -9: "segfault", None: "not checked", 2: "interrupted"}
-COPIED = ("repro", "tests", "data")
+#: copied into the scratch directory (results/: the claims tests re-render the shipped table)
+COPIED = ("repro", "tests", "data", "results")
 #: hand-judged equivalent survivors, per module: {name: {"reason": ..., "diff": ...}}
 EQUIVALENT_FILE = ROOT / "tools" / "mutation_equivalent.json"
 README = ROOT / "README.md"
@@ -85,8 +100,29 @@ def _toml_list(items) -> str:
     return "[" + ", ".join(json.dumps(str(i)) for i in items) + "]"
 
 
+def display(module: str) -> str:
+    """The module's path as the table shows it: ``repro/claims.py``, ``repro/humanoid``."""
+    return FILES.get(module, f"repro/{module}")
+
+
+def source_pattern(module: str) -> str:
+    """mutmut's ``only_mutate`` pattern of ``module``: its file, or every file of its package."""
+    return FILES.get(module, f"repro/{module}/*")
+
+
+def expand_tests(patterns: list[str]) -> list[str]:
+    """The test files and directories that ``patterns`` (globs under the root) name."""
+    out = []
+    for pat in patterns:
+        hits = sorted(str(p.relative_to(ROOT)) for p in ROOT.glob(pat))
+        if not hits:
+            raise SystemExit(f"tests: {pat!r} matches no file or directory under {ROOT}")
+        out += [h for h in hits if h not in out]
+    return out
+
+
 def _scratch(module: str, tests: list[str], work: Path) -> Path:
-    """A copy of the project in which mutmut mutates ``repro/<module>`` only."""
+    """A copy of the project in which mutmut mutates ``repro/<module>`` (or its file) only."""
     for name in COPIED:
         shutil.copytree(ROOT / name, work / name,
                         ignore=shutil.ignore_patterns("__pycache__", "*.pyc", ".hypothesis"))
@@ -97,10 +133,10 @@ def _scratch(module: str, tests: list[str], work: Path) -> Path:
     text += (
         "\n[tool.mutmut]\n"
         'source_paths = ["repro"]\n'
-        f'only_mutate = ["repro/{module}/*"]\n'
-        f"pytest_add_cli_args_test_selection = {_toml_list(tests)}\n"
+        f"only_mutate = [{json.dumps(source_pattern(module))}]\n"
+        f"pytest_add_cli_args_test_selection = {_toml_list(expand_tests(tests))}\n"
         'pytest_add_cli_args = ["-p", "no:cacheprovider", "-q"]\n'
-        'also_copy = ["data"]\n'
+        'also_copy = ["data", "results"]\n'
     )
     (work / "pyproject.toml").write_text(text)
     return work
@@ -135,7 +171,9 @@ def _diffs(work: Path, names: list[str], env: dict) -> dict[str, str]:
         return {}
     paths = {}
     for n in names:
-        paths[n] = n.rsplit(".", 1)[0].replace(".", "/") + ".py"  # repro/tracking/x.py
+        mod = n.rsplit(".", 1)[0].replace(".", "/")  # repro/tracking/x
+        pkg = work / mod / "__init__.py"
+        paths[n] = f"{mod}/__init__.py" if pkg.exists() else f"{mod}.py"
     (work / "survivors.json").write_text(json.dumps(paths))
     subprocess.run([sys.executable, "-c", _DIFFS, "survivors.json", "diffs.json"], cwd=work,
                    env=env, capture_output=True, text=True, timeout=1800)
@@ -151,7 +189,9 @@ def _diffs(work: Path, names: list[str], env: dict) -> dict[str, str]:
 def source_digest(module: str) -> str:
     """sha256 over the module's source files: a re-check is valid only for the same code."""
     h = hashlib.sha256()
-    for path in sorted((ROOT / "repro" / module).rglob("*.py")):
+    files = ([ROOT / FILES[module]] if module in FILES
+             else sorted((ROOT / "repro" / module).rglob("*.py")))
+    for path in files:
         h.update(str(path.relative_to(ROOT)).encode() + b"\0" + path.read_bytes())
     return h.hexdigest()
 
@@ -211,14 +251,14 @@ def entry_from_work(module: str, tests: list[str], work: Path, env: dict, log, s
     if previous:
         verdicts = {n: v for n, v in verdicts.items() if n in names}
         if set(verdicts) != set(names):
-            raise SystemExit(f"re-check of repro/{module}: the earlier survivors are not "
+            raise SystemExit(f"re-check of {display(module)}: the earlier survivors are not "
                              "all mutants of the current code; run it in full")
         if only_new:  # passed every earlier test; not reached by the new ones: still alive
             verdicts = {n: "survived" if v == "no tests" else v for n, v in verdicts.items()}
     if not verdicts:
         if log is not None:
             sys.stderr.write(log.stdout[-4000:] + log.stderr[-4000:])
-        raise SystemExit(f"mutmut produced no mutants for repro/{module}")
+        raise SystemExit(f"mutmut produced no mutants for {display(module)}")
     counts = Counter(verdicts.values())
     survivors = _diffs(work, sorted(n for n, v in verdicts.items() if v == "survived"), env)
     if previous:  # earlier verdicts of every mutant that was not run again
@@ -229,7 +269,7 @@ def entry_from_work(module: str, tests: list[str], work: Path, env: dict, log, s
     killed = counts["killed"] + counts["timeout"]
     return {
         "partial": stopped,  # stopped early: "not checked" mutants were never run
-        "module": f"repro/{module}",
+        "module": display(module),
         "tests": tests,
         "mutants": sum(counts.values()),
         "source_sha256": source_digest(module),
@@ -284,9 +324,10 @@ def _pct(x) -> str:
 
 def _secs(e: dict) -> str:
     full = e.get("seconds_full")
+    budget = f" (budget {e['budget']:g})" if e.get("budget") else ""
     if not e.get("rechecked_survivors"):
-        return f"{e['seconds']}"
-    return f"{'not recorded' if full is None else full} / {e['seconds']}"
+        return f"{e['seconds']}{budget}"
+    return f"{'not recorded' if full is None else full}{budget} / {e['seconds']}"
 
 
 def readme_table(data: dict) -> str:
@@ -297,7 +338,7 @@ def readme_table(data: dict) -> str:
     for m in MODULES:
         e = data.get("modules", {}).get(m)
         if e is None:
-            rows.append(f"| repro/{m} | not yet run |  |  |  |  |  |  |  |  |")
+            rows.append(f"| {display(m)} | not yet run |  |  |  |  |  |  |  |  |")
             continue
         c = e["counts"]
         name = e["module"] + (f" (partial: {c.get('not checked', 0)} not run)"
@@ -372,13 +413,13 @@ def main(argv=None) -> int:
             write_readme(data)
         return 0
     for m in args.modules:
-        print(f"== mutation testing repro/{m} against {' '.join(MODULES[m])}", flush=True)
+        print(f"== mutation testing {display(m)} against {' '.join(MODULES[m])}", flush=True)
         previous = None
         if args.recheck:
             old = json.loads(out.read_text()).get("modules", {}) if out.exists() else {}
             previous = old.get(m)
             if previous is None or previous.get("source_sha256") not in (None, source_digest(m)):
-                raise SystemExit(f"--recheck: no earlier run of repro/{m} on this source")
+                raise SystemExit(f"--recheck: no earlier run of {display(m)} on this source")
         if args.harvest is not None:
             env = dict(os.environ, PYTHONHASHSEED="0", MPLBACKEND="Agg")
             started = (args.harvest / "pyproject.toml").stat().st_mtime  # written at the start
@@ -389,6 +430,10 @@ def main(argv=None) -> int:
                              if previous and previous["survived"].get(n) == e["diff"])
             entry = run_module(m, MODULES[m], args.max_children, previous, args.budget,
                                args.only_tests, skip)
+        if args.harvest is None and not args.recheck:
+            entry["budget"] = args.budget  # seconds allowed for this full run (None: no limit)
+        elif previous is not None and "budget" in previous:
+            entry["budget"] = previous["budget"]
         entry = apply_equivalent(entry, judged.get(m, {}))
         # re-read just before writing: other modules may have been written meanwhile
         data = json.loads(out.read_text()) if out.exists() else {}
