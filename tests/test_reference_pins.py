@@ -564,3 +564,98 @@ def test_scaled_count_must_be_the_scaled_count(monkeypatch):
     # the unscaled count still takes the ordinary branch (stored tolerance, no hypot)
     base = np.random.default_rng(11).normal(5.0, 1.0, 12)
     assert check_spread("X-1/s", base, references=refs) == pytest.approx(base.mean())
+
+
+# ------------------------------------------------------------------ survivors of the first run
+
+def test_ceil2_snaps_float_noise_below_one_part_in_1e9_of_the_step():
+    assert R._ceil2(0.12 + 4e-12) == 0.12  # 12.0000000004 steps: noise, not a 13th step
+    assert R._ceil2(0.12 + 4e-11) == 0.13  # 12.000000004 steps: a 13th step
+
+
+def test_stamp_covers_the_rules_of_the_items_own_paper_only(tmp_path):
+    ref = _rules_dir(tmp_path, {"X-1": RULE})
+    (ref / "Y.json").write_text(json.dumps({"_claims": {"Y-1": {**RULE, "reads": ["X-1"]}}}))
+    record("X-1", {"a": 2.0}, directory=tmp_path / "res", reference_dir=ref)
+    got = json.loads((tmp_path / "res" / "X-1.json").read_text())[RULE_KEY]
+    assert set(got) == {"X-1"}
+
+
+def test_stamp_reads_the_letter_before_the_first_dash(tmp_path):
+    from repro.rules import rule_hash
+
+    rule = {**RULE, "reads": ["X-T1-sim"]}
+    ref = _rules_dir(tmp_path, {"X-T1": rule})
+    record("X-T1-sim", {"a": 1.0}, directory=tmp_path / "res", reference_dir=ref)
+    got = json.loads((tmp_path / "res" / "X-T1-sim.json").read_text())
+    assert got[RULE_KEY] == {"X-T1": rule_hash(rule)}
+
+
+def test_statistic_messages_exactly():
+    with pytest.raises(ValueError) as exc:
+        spread_tolerance([1.0, float("nan")])
+    assert str(exc.value) == "values for a spread tolerance must be finite"
+    with pytest.raises(ValueError) as exc:
+        spread_tolerance([1.0])
+    assert str(exc.value) == "need at least 2 independent values for a spread, got 1"
+    with pytest.raises(ValueError) as exc:
+        spread_tolerance([1.0, 2.0], "mode")
+    assert str(exc.value) == "statistic must be one of ['mean', 'median'], got 'mode'"
+    with pytest.raises(ReferenceFileError) as exc:
+        check_spread("X-1/s", V, references={"X-1/s": {"expected": 1.0, "abs_tol": 0.1}})
+    assert str(exc.value) == ("X-1/s: no 'spread' field; derive the entry with "
+                              "repro.reference.spread_tolerance")
+
+
+def test_spread_values_may_be_any_real_numbers():
+    from fractions import Fraction
+
+    frac = [Fraction(1, 3), Fraction(2, 3), Fraction(5, 3), Fraction(7, 3)]
+    assert spread_tolerance(frac) == spread_tolerance([float(f) for f in frac])
+    assert spread_tolerance([1, 2, 4]) == spread_tolerance([1.0, 2.0, 4.0])
+
+
+def test_an_entry_without_resolution_or_k_takes_the_defaults(monkeypatch):
+    """A spread entry written by hand may leave out ``resolution`` (0 then)."""
+    e = spread_tolerance(V)
+    del e["spread"]["resolution"], e["spread"]["k"]
+    assert check_spread("X-1/s", V, references={"X-1/s": e}) == pytest.approx(V.mean())
+    monkeypatch.setenv("REPRO_SCALE", "2")
+    more = np.concatenate([V, V[::-1] + 1e-3])
+    se_now = spread_tolerance(more)["spread"]["se"]
+    tol = SPREAD_K * math.hypot(e["spread"]["se"], se_now)
+    assert tol < 0.9
+    stat = float(more.mean())
+    near = {"X-1/s": {**e, "expected": stat + 0.9 * tol}}
+    assert check_spread("X-1/s", more, references=near) == pytest.approx(stat)
+    far = {"X-1/s": {**e, "expected": stat + (tol + 1.0) / 2}}  # beyond 3 SE, below 1
+    with pytest.raises(ReferenceCheckError, match="REPRO_SCALE"):
+        check_spread("X-1/s", more, references=far)
+
+
+def test_scaled_tolerance_boundary_is_inclusive(monkeypatch):
+    """mean exactly 3.5, tolerance exactly the resolution 0.5: 4.0 is just inside."""
+    base = np.array([3.25, 3.75] * 6)
+    e = spread_tolerance(base, resolution=0.5)
+    monkeypatch.setenv("REPRO_SCALE", "2")
+    more = np.array([3.25, 3.75] * 12)
+    assert float(more.mean()) == 3.5
+    se = spread_tolerance(more)["spread"]["se"]
+    assert SPREAD_K * math.hypot(e["spread"]["se"], se) < 0.5
+    assert check_spread("X-1/s", more, references={"X-1/s": {**e, "expected": 4.0}}) == 3.5
+    with pytest.raises(ReferenceCheckError):
+        check_spread("X-1/s", more, references={"X-1/s": {**e, "expected": 4.0000001}})
+
+
+def test_entries_after_an_underscore_section_still_load(tmp_path):
+    (tmp_path / "A.json").write_text(json.dumps({"_claims": {}, "_notes": "x",
+                                                 "A-1/x": {"min": 0}}))
+    assert load_references(tmp_path) == {"A-1/x": {"min": 0}}
+
+
+def test_a_control_of_a_real_item_is_not_stamped(tmp_path):
+    item = next(iter(__import__("repro.rules", fromlist=["load_rules"]).load_rules("H")))
+    record_control(item, {"a": 1}, directory=tmp_path)
+    assert json.loads(result_path(item, tmp_path / "control").read_text()) == {"a": 1}
+    record(item, {"a": 1}, directory=tmp_path)  # the ordinary results are
+    assert RULE_KEY in json.loads(result_path(item, tmp_path).read_text())
