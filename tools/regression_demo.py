@@ -4,19 +4,24 @@
     .venv/bin/python tools/regression_demo.py --only W-slip    # one of them
     .venv/bin/python tools/regression_demo.py --json out.json
 
-For each mutation (a file, a text to replace, its replacement, the notebook it affects) this
-copies the tracked files of the work tree, as they are now, into a scratch directory (never
-the work tree itself), applies the replacement there and then does what `make reproduce`
-followed by `make nbtest` does to that notebook:
+For each mutation (a file, a text to replace, its replacement, the notebook it affects and,
+optionally, the unit tests of ``make test`` that mirror the mutated module) this copies the
+tracked files of the work tree, as they are now, into a scratch directory (never the work
+tree itself), applies the replacement there and then does what `make reproduce` followed by
+`make test` does to that notebook and that module:
 
-1. executes it in place (jupytext --update, nbconvert --execute --inplace), which rewrites
-   its stored outputs, so the exact comparison of the summary cell no longer helps;
-2. runs nbval on it (--nbval-lax, outputs to a temporary REPRO_OUTPUT_DIR).
+1. executes the notebook in place (jupytext --update, nbconvert --execute --inplace), which
+   rewrites its stored outputs, its results and its table rows, so the exact comparison of
+   the summary cell no longer helps;
+2. ``repro claims --check`` (the table against its rules, as `make reproduce` ends);
+3. runs nbval on the notebook (--nbval-lax, outputs to a temporary REPRO_OUTPUT_DIR);
+4. runs the mutation's unit tests (``pytest -q`` on the listed files, as `make unit` would).
 
-A mutation is *caught* if step 1 stops on a failed check (then `make reproduce` fails; step 2
-is skipped unless --always-nbval) or step 2 fails. The first failing check's message is
-reported. The scratch copy imports its own `repro` (PYTHONPATH), with the work tree's .venv.
-Slow (one or two notebook runs per mutation) and not part of CI.
+A mutation is *caught* if step 1 stops on a failed check (then `make reproduce` fails; steps
+3 and 4 still run only with --always-nbval) or any of steps 2-4 fails. The first failing
+check's message of each step is reported. The scratch copy imports its own `repro`
+(PYTHONPATH), with the work tree's .venv. Slow (one or two notebook runs per mutation) and
+not part of CI.
 """
 
 from __future__ import annotations
@@ -34,7 +39,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 BIN = ROOT / ".venv" / "bin"
 
-# (name, file, old text, new text, notebook): realistic slips of a model constant
+# (name, file, old text, new text, notebook[, unit tests]): realistic slips of a model constant,
+# then a slip in the humanoid's walking frames and one in the table's engine (with the unit
+# tests of make test that mirror the mutated module)
 MUTATIONS = [
     ("W-slip-split", "repro/world/robot.py",
      "heading = theta + th - 0.5 * self.noise.slip * abs(distance)",
@@ -59,6 +66,16 @@ MUTATIONS = [
     ("H-slip-yaw", "repro/humanoid/walk.py",
      "mu_theta: float = np.radians(-1.0)", "mu_theta: float = np.radians(-1.2)",
      "notebooks/05_humanoid_persistent_localization.py"),
+    # the sideways slip applied in the odometry frame (after the slip) instead of the world's
+    ("H-slip-frame", "repro/humanoid/walk.py",
+     "self.slip = compose([shift[0], shift[1], 0.0], compose(turn, self.slip))",
+     "self.slip = compose(compose(turn, self.slip), [shift[0], shift[1], 0.0])",
+     "notebooks/05_humanoid_persistent_localization.py", ["tests/humanoid"]),
+    # a control that gets the same verdict as ours counted as rejected
+    ("claims-control-rank", "repro/claims.py",
+     "VERDICT_RANK[cv] < VERDICT_RANK[verdict]", "VERDICT_RANK[cv] <= VERDICT_RANK[verdict]",
+     "notebooks/02_omnidirectional_appearance.py",
+     ["tests/test_claims.py", "tests/test_claims_pins.py"]),
 ]
 
 _ANSI = re.compile(r"\x1b\[[0-9;]*m")
@@ -76,6 +93,15 @@ def _first_failure(text: str) -> str:
     return f"(no check message found) ...{tail}"
 
 
+def _failed_tests(text: str) -> list[str]:
+    """The ``FAILED tests/...::name`` lines of pytest's short summary (test ids only)."""
+    out = []
+    for line in _ANSI.sub("", text).splitlines():
+        if line.startswith("FAILED "):
+            out.append(line[len("FAILED "):].split(" - ", 1)[0])
+    return out
+
+
 def scratch_copy(dest: Path) -> None:
     """The tracked files of the work tree, as they are now, copied to ``dest``."""
     files = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, check=True,
@@ -87,7 +113,7 @@ def scratch_copy(dest: Path) -> None:
             shutil.copy2(src, dest / f)
 
 
-def run_one(name, file, old, new, notebook, always_nbval=False, keep=False) -> dict:
+def run_one(name, file, old, new, notebook, tests=(), always_nbval=False, keep=False) -> dict:
     scratch = Path(tempfile.mkdtemp(prefix=f"regression-{name}-"))
     try:
         scratch_copy(scratch)
@@ -118,6 +144,12 @@ def run_one(name, file, old, new, notebook, always_nbval=False, keep=False) -> d
                "reproduce": "ok" if rep.returncode == 0 else "failed"}
         if rep.returncode != 0:
             out["reproduce_failure"] = _first_failure(rep.stdout + rep.stderr)
+        if rep.returncode == 0:
+            chk = subprocess.run([str(BIN / "python"), "-m", "repro", "claims", "--check"],
+                                 env=env, cwd=scratch, capture_output=True, text=True)
+            out["claims_check"] = "passed" if chk.returncode == 0 else "failed"
+            if chk.returncode != 0:
+                out["claims_check_failure"] = " ".join((chk.stdout + chk.stderr).split())[:300]
         if rep.returncode == 0 or always_nbval:
             with tempfile.TemporaryDirectory() as tmp:
                 nbv = subprocess.run([str(BIN / "pytest"), "-q", "-p", "no:cacheprovider",
@@ -127,7 +159,16 @@ def run_one(name, file, old, new, notebook, always_nbval=False, keep=False) -> d
             out["nbval"] = "passed" if nbv.returncode == 0 else "failed"
             if nbv.returncode != 0:
                 out["nbval_failure"] = _first_failure(nbv.stdout + nbv.stderr)
-        caught = out["reproduce"] == "failed" or out.get("nbval") == "failed"
+            if tests:
+                unit = subprocess.run([str(BIN / "pytest"), "-q", "-p", "no:cacheprovider",
+                                       *tests], env=env, cwd=scratch, capture_output=True,
+                                      text=True)
+                out["unit_tests"] = list(tests)
+                out["unit"] = "passed" if unit.returncode == 0 else "failed"
+                if unit.returncode != 0:
+                    out["unit_failures"] = _failed_tests(unit.stdout)
+        caught = "failed" in (out["reproduce"], out.get("claims_check"), out.get("nbval"),
+                              out.get("unit"))
         out["result"] = "caught" if caught else "NOT caught"
         return out
     finally:
@@ -141,7 +182,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", action="append", help="run only the named mutation(s)")
     ap.add_argument("--mutations", type=Path,
-                    help="JSON list of [name, file, old, new, notebook] to use instead")
+                    help="JSON list of [name, file, old, new, notebook(, unit tests)] to use "
+                         "instead")
     ap.add_argument("--always-nbval", action="store_true",
                     help="run nbval even when the notebook already failed to execute")
     ap.add_argument("--keep", action="store_true", help="keep the scratch copies")
@@ -157,9 +199,16 @@ def main(argv=None) -> int:
     for m in muts:
         r = run_one(*m, always_nbval=args.always_nbval, keep=args.keep)
         results.append(r)
-        where = r.get("reproduce_failure") or r.get("nbval_failure") or ""
+        where = (r.get("reproduce_failure") or r.get("claims_check_failure")
+                 or r.get("nbval_failure") or "")
+        if r.get("unit_failures"):
+            n = len(r["unit_failures"])
+            where = (where + "; " if where else "") + f"{n} unit tests fail, e.g. " \
+                f"{r['unit_failures'][0]}"
         print(f"| {r['mutation']} | {r['result']} | reproduce {r.get('reproduce', '-')}, "
-              f"nbval {r.get('nbval', 'skipped')} | {where} |", flush=True)
+              f"claims --check {r.get('claims_check', 'skipped')}, "
+              f"nbval {r.get('nbval', 'skipped')}, unit {r.get('unit', 'not listed')} | "
+              f"{where} |", flush=True)
     if args.json:
         args.json.write_text(json.dumps(results, indent=1) + "\n")
     return 0 if all(r["result"] == "caught" for r in results) else 1
