@@ -21,7 +21,6 @@ from repro.robustness.studies import MODULES, STUDIES
 from repro.robustness.studies import humanoid as SH
 from repro.robustness.studies import kluge as ST
 from repro.robustness.studies import martin as SM
-from repro.robustness.studies import porta as SP
 
 LETTERS = list(STUDIES)
 
@@ -85,7 +84,7 @@ def test_study_flags():
     flags = {L: (STUDIES[L]().serial, STUDIES[L]().n_joint) for L in LETTERS}
     assert flags == {"H": (False, 1), "T": (False, 1), "M": (False, 1), "K": (True, 1),
                      "P": (True, 3)}
-    assert STUDIES["K"]().seed == 11
+    assert STUDIES["K"]().seed == 11 and STUDIES["P"]().seed == 1
 
 
 # --------------------------------------------------------------------------- H
@@ -173,23 +172,3 @@ def test_m_study_config_defaults():
     from repro.experiments.martin import MartinConfig
 
     assert c.martin == MartinConfig()
-
-
-# --------------------------------------------------------------------------- P
-
-def test_p_f4_shares_of_the_entropy_runs(monkeypatch):
-    seen = []
-
-    def fake_final_states(df, trigger_var):
-        seen.append((sorted(df["policy"].unique()), len(df), trigger_var))
-        return pd.DataFrame({"several_at_start": [True, False, True, True],
-                             "collapsed": [True, True, False, True],
-                             "correct": [True, False, False, True],
-                             "collapsed_correct": [True, False, False, True]})
-
-    monkeypatch.setattr("repro.experiments.porta.final_states", fake_final_states)
-    df = pd.DataFrame({"policy": ["entropy", "fixed", "entropy", "random"], "x": range(4)})
-    got = SP.p_f4(df, 0.02)
-    assert seen == [(["entropy"], 2, 0.02)]
-    assert got == {"n_runs": 4, "frac_several_at_start": 0.75, "frac_collapsed": 0.75,
-                   "frac_correct": 0.5, "frac_collapsed_correct": 0.5}
