@@ -5,11 +5,12 @@ the executed notebooks and the generated pages; the notebooks are rendered from 
 outputs (nothing is executed) and nothing is fetched from the network.
 """
 
+from importlib.metadata import distribution
+
 project = "repro: five robot-localization and tracking papers, reproduced"
 author = "the repro contributors"
 copyright = "the repro contributors"
 
-from importlib.metadata import distribution
 
 extensions = ["myst_nb"]
 nb_execution_mode = "off"  # show the stored outputs of the executed notebooks

@@ -815,7 +815,15 @@ check("P-C2/fast_equals_literal", c2["fast_equals_literal"])
 check("P-C2/exponent_I_literal", c2["exponent_I_literal"])
 check("P-C2/exponent_J_literal", c2["exponent_J_literal"])
 check("P-C2/exponent_J_snapped", c2["exponent_J_snapped"])
+# the timings the row quotes are context: wide bounds that catch a unit or wiring error only
+for name in ("exponent_I_snapped", "literal_s", "exact_150_ms", "snapped_150_ms",
+             "kernel_150_ms", "kernel_5000_ms", "limit_150_ms", "limit_5000_ms",
+             "I_min", "I_max", "J_min", "J_max"):
+    check(f"P-C2/{name}", c2[name])
 record("P-C2", c2)
+# the negative control: the snapped evaluation timed in the literal Fig. 1's place (the same
+# measurement: only which evaluation the rule reads as Fig. 1 changes)
+record_control("P-C2", registry.compute_control("P-C2"))
 # %% [markdown]
 # ## Reproduction table
 #

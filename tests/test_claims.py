@@ -280,3 +280,16 @@ def test_summary_line_counts_the_causes_of_failing_rows():
                        "cause": ["", "ours: x", "paper: y", "ours: z", ""]})
     assert summary_line(df) == ("5 rows: 1 reproduced, 2 partly, 1 not reproduced, 1 n/a; "
                                 "causes of the 3 that fail: 1 paper, 2 ours")
+
+
+def test_every_passing_row_rejects_its_control_and_every_failing_row_names_a_cause():
+    """Issue 27's standard for the shipped table: a reproduced or partly row shows that its
+    rule rejects a negative control (else a wrong reconstruction would pass it too), and a
+    partly or not-reproduced row says whose failure it is (paper, ours or undecided)."""
+    df = load_claims(REPO_CLAIMS)
+    passing = df[df["verdict"].isin(["reproduced", "partly"])]
+    failing = df[df["verdict"].isin(["partly", "not reproduced"])]
+    assert [i for i, c in zip(passing["item"], passing["control"], strict=True)
+            if not str(c).startswith("rejected")] == []
+    assert [i for i, c in zip(failing["item"], failing["cause"], strict=True)
+            if str(c).split(":")[0] not in ("paper", "ours", "undecided")] == []

@@ -219,3 +219,12 @@ def test_world_check_of_a_repository_path_outside_a_checkout(tmp_path, monkeypat
     rc, err = _main_capture(["world", "check", "data/worlds/corridor.json"])
     lines = err.strip().splitlines()
     assert rc == 2 and len(lines) == 1 and "checkout" in lines[0] and str(tmp_path) in lines[0]
+
+
+@pytest.mark.parametrize("seeds, match", [("0", "must be in"), ("10001", "must be in"),
+                                          ("2.5", "not a whole number")])
+def test_repro_item_seed_count_outside_its_range_is_one_line(seeds, match, capsys):
+    assert main(["item", "P-C1", "--seeds", seeds]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"error: --seeds {seeds}") or err.startswith(f"error: --seeds '{seeds}'")
+    assert match in err and "\n" not in err

@@ -91,11 +91,7 @@ def check_guards(letter: str, pending: set[str], directory: Path = REFERENCE_DIR
 
 #: unguarded when this test was written; to be emptied (see the module doc)
 PENDING: dict[str, set[str]] = {
-    "P": {
-        "P-C2:exact_150_ms", "P-C2:exponent_I_snapped", "P-C2:kernel_150_ms",
-        "P-C2:kernel_5000_ms", "P-C2:limit_150_ms", "P-C2:limit_5000_ms", "P-C2:literal_s",
-        "P-C2:sizes_I", "P-C2:sizes_J", "P-C2:snapped_150_ms",
-    },
+    "P": set(),
     "T": set(),
     "H": set(),
 }

@@ -58,8 +58,10 @@ def _item(args) -> int:
     if it.compute is None:
         raise CLIError(f"{it.id}: has no item function yet; its notebook "
                        f"notebooks/{registry.paper(it.letter).notebook}.py records it")
-    if args.seeds is not None and args.seeds < 1:
-        raise CLIError(f"--seeds {args.seeds}: must be at least 1")
+    if args.seeds is not None:
+        from repro.cli.run import MAX_SEEDS, _whole
+
+        args.seeds = _whole("--seeds", args.seeds, 1, MAX_SEEDS, "")  # one error line
     try:
         cfg = _with_settings(it.default_config(), args.set or ())
     except ValueError as exc:
@@ -110,7 +112,7 @@ def add_parser(sub) -> None:
     p.add_argument("id", nargs="?", metavar="ID", help="an item ID, e.g. P-C1")
     p.add_argument("--list", action="store_true",
                    help="list the items with their seed counts and estimated times")
-    p.add_argument("--seeds", type=int, default=None,
+    p.add_argument("--seeds", default=None, metavar="N",
                    help="seed count (default: the notebook's, times REPRO_SCALE)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE",
                    help="override a field of the item's config (repeatable)")

@@ -38,6 +38,12 @@ def camera_matrix(width: int, height: int, fov_deg: float) -> np.ndarray:
     return np.array([[f, 0, (width - 1) / 2], [0, f, (height - 1) / 2], [0, 0, 1]], float)
 
 
+def to_grey(img: np.ndarray) -> np.ndarray:
+    """An RGB image (``Camera.render``'s uint8 ``(h, w, 3)``) as grey floats: the ITU-R
+    BT.601 luma 0.299 R + 0.587 G + 0.114 B, the grey level both appearance papers use."""
+    return img.astype(np.float64) @ np.array([0.299, 0.587, 0.114])
+
+
 def _texture(names: list[str], idx: np.ndarray, s: np.ndarray, z: np.ndarray) -> np.ndarray:
     """Brightness factor in (0, 1] of each pixel's surface texture at (s along, z up)."""
     out = np.ones(idx.shape)

@@ -96,3 +96,13 @@ def test_vectorised_render_equals_literal_per_pixel_renderer(worlds_dir, world_n
     diff = np.abs(fast - slow).max(axis=2)
     # identical but for rare rounding at .5 or a pixel exactly on a surface's edge
     assert np.mean(diff > 0) < 0.005, f"{np.sum(diff > 0)} pixels differ"
+
+
+def test_to_grey_is_the_bt601_luma_of_each_pixel():
+    from repro.sensors import to_grey
+
+    img = np.array([[[255, 0, 0], [0, 255, 0]], [[0, 0, 255], [10, 20, 30]]], dtype=np.uint8)
+    grey = to_grey(img)
+    assert grey.shape == (2, 2) and grey.dtype == np.float64
+    expect = [[0.299 * 255, 0.587 * 255], [0.114 * 255, 0.299 * 10 + 0.587 * 20 + 0.114 * 30]]
+    np.testing.assert_allclose(grey, expect, rtol=0, atol=1e-12)

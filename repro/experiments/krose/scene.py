@@ -26,10 +26,9 @@ import numpy as np
 
 from repro.estimation.grid_markov import PositionGrid
 from repro.experiments.krose.config import KroseConfig
-from repro.experiments.porta import to_grey
 from repro.geometry import wrap_angle
 from repro.paths import ROOT
-from repro.sensors import Camera
+from repro.sensors import Camera, to_grey
 from repro.world import World, build_world, load_spec
 from repro.world.robot import OdometryNoise, Robot
 

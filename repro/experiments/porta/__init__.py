@@ -81,7 +81,6 @@ from repro.experiments.porta.scene import (
     room_spec,
     test_images,
     test_robot_pose,
-    to_grey,
     training_set,
 )
 from repro.experiments.porta.trials import (
@@ -98,7 +97,7 @@ __all__ = [
     "median_run", "merged_choices", "Appearance", "bandwidths", "camera", "config_space",
     "error_summary", "make_world", "merged_decisions", "pan_shifts", "pans",
     "per_run", "policy_runs", "run_policies", "run_snapshots", "success_after",
-    "success_summary", "test_robot_pose", "test_vs_training", "to_grey", "with_policy", "ROOT",
+    "success_summary", "test_robot_pose", "test_vs_training", "with_policy", "ROOT",
     "_appearance", "_choose", "_data_key", "_eye", "_grid", "_pixels", "_spec", "_test_images",
     "_training_set", "cost_measurements", "cost_summary", "dense_belief",
     "fast_literal_equality", "first_belief", "PROPOSALS", "ROOMS", "collapse_summary",

@@ -93,6 +93,9 @@ def cost_summary(m: dict) -> dict:
           "snapped_150_ms": rows[2].seconds * 1e3, "snapped_5000_ms": rows[3].seconds * 1e3,
           "exact_5000_ms": rows[4].seconds * 1e3, "fast_equals_literal": float(same),
           **{k: v for k, v in growth.items() if k.startswith(("exponent", "sizes", "J_", "I_"))}}
+    for k in ("I", "J"):  # the sweep's ends, as numbers a check can guard
+        sizes = growth[f"sizes_{k}"]
+        c2[f"{k}_min"], c2[f"{k}_max"] = int(min(sizes)), int(max(sizes))
     sizes = list(lim["sizes"])
     for n in bench_entropy.TARGETS:
         i = sizes.index(n)

@@ -222,8 +222,17 @@ def p_c1(cfg: PortaConfig, n_seeds: int) -> dict:
 
 def p_c2(cfg: PortaConfig, n_seeds: int = 1) -> dict:
     """P-C2: the cost of evaluating all 22 actions (:mod:`repro.experiments.porta.cost`;
-    ``n_seeds`` is not used)."""
-    return cost_summary(cost_measurements(cfg))
+    ``n_seeds`` is not used).
+
+    With ``cfg.variant == "snapped"`` (the negative control) the evaluation under test, whose
+    growth the rule reads as ``exponent_*_literal``, is the snapped one: a reconstruction of
+    Fig. 1 that looks eq. (5) up at the closest training point instead of summing over the J
+    neighbours. Both are timed in the same run (one measurement, shared)."""
+    c2 = cost_summary(cost_measurements(replace(cfg, variant="exact")))
+    if cfg.variant == "snapped":
+        c2 = {**c2, "exponent_I_literal": c2["exponent_I_snapped"],
+              "exponent_J_literal": c2["exponent_J_snapped"]}
+    return c2
 
 
 # ------------------------------------------------------------------------------ registry
@@ -273,5 +282,6 @@ ITEMS = (
         figure="P-C2_timing",
         caption=("Porta, text: the cost of evaluating all 22 actions, $O(U I^2 J)$ literal and "
                  "$O(U I^2)$ snapped (< 0.2 s on a Pentium IV)"),
+        control=Control(config=lambda c: replace(c, variant="snapped")),
     ),
 )

@@ -19,12 +19,12 @@ from repro.appearance.sensor_model import NearestNeighbourSensorModel
 from repro.experiments.porta.config import PortaConfig
 from repro.geometry import wrap_angle
 from repro.reference import ROOT
-from repro.sensors import Camera
+from repro.sensors import Camera, to_grey
 from repro.world import build_world, load_spec
 
 __all__ = ["Appearance", "appearance", "camera", "closest_grid_position",
            "closest_training_pose", "config_space", "make_world", "pans", "room_spec",
-           "test_images", "test_robot_pose", "to_grey", "training_set"]
+           "test_images", "test_robot_pose", "training_set"]
 
 
 @functools.lru_cache(maxsize=4)
@@ -68,11 +68,6 @@ def _grid(cfg: PortaConfig) -> dict:
 def pans(cfg: PortaConfig) -> np.ndarray:
     """The 22 pan angles (rad), which are also the candidate actions."""
     return _grid(cfg)["pans"]
-
-
-def to_grey(img: np.ndarray) -> np.ndarray:
-    """RGB uint8 -> grey float (ITU-R 601 luma)."""
-    return img.astype(np.float64) @ np.array([0.299, 0.587, 0.114])
 
 
 def _pixels(cfg: PortaConfig, img: np.ndarray) -> np.ndarray:
