@@ -112,8 +112,7 @@ def test_an_na_check_that_does_not_hold_refuses_the_row(tmp_path):
             "holds": "n == 4"}
     with pytest.raises(ClaimRuleError) as exc:
         _row(tmp_path, rule, {"n": 5})
-    assert str(exc.value) == ("X-1: X-1: its configuration sanity check 'n == 4' does not "
-                              "hold")
+    assert str(exc.value) == "X-1: its configuration sanity check 'n == 4' does not hold"
     with pytest.raises(ClaimRuleError, match="its by construction 'n == 4' does not hold"):
         _row(tmp_path / "b", {**rule, "kind": "by construction"}, {"n": 3})
 
@@ -160,7 +159,8 @@ def test_evaluation_errors_become_one_claim_rule_error_naming_the_item(tmp_path,
     msg = str(exc.value)
     assert msg.startswith("X-1: ") and kind in msg and "\n" not in msg
     if kind[0].isupper():
-        assert msg.startswith(f"X-1: cannot evaluate its rule on the recorded results: {kind}: ")
+        assert msg.startswith("X-1: rule field 'reproduced': ")
+        assert f"{rule_over['reproduced']!r}: {kind}: " in msg
     assert exc.value.__suppress_context__
 
 
@@ -332,14 +332,16 @@ def test_read_results_errors(tmp_path):
         read_results(["X-1", "X-2"], [tmp_path])
     assert str(exc.value) == "X-2: result keys ['v', 'w'] also in another file this rule reads"
     (tmp_path / "X-3.json").write_text("[1, 2]")
-    with pytest.raises(ClaimRuleError, match=r"X-3: its results .* are not a JSON object"):
+    with pytest.raises(ClaimRuleError, match=r"X-3: its results .*X-3\.json: holds a JSON list, "
+                                             "not an object"):
         read_results(["X-3"], [tmp_path])
     (tmp_path / "X-4.json").write_text("{oops")
-    with pytest.raises(ClaimRuleError, match=r"X-4: cannot read its results .*: "
-                                             "JSONDecodeError: "):
+    with pytest.raises(ClaimRuleError, match=r"X-4: its results .*X-4\.json: not valid JSON at "
+                                             "line 1 column 2"):
         read_results(["X-4"], [tmp_path])
     (tmp_path / "X-5.json").write_bytes(b'{"a": "\xff"}')
-    with pytest.raises(ClaimRuleError, match="UnicodeDecodeError"):
+    with pytest.raises(ClaimRuleError, match=r"X-5: its results .*X-5\.json: not UTF-8 text "
+                                             r"\(byte 7\)"):
         read_results(["X-5"], [tmp_path])
 
 

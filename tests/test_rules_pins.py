@@ -10,6 +10,7 @@ import json
 
 import pytest
 
+from repro import expressions as EX
 from repro import rules as RL
 from repro.rules import ClaimRuleError, cause_of, evaluate, load_rules, render, rule_hash
 
@@ -98,8 +99,8 @@ def test_the_allowed_functions(expr, want):
 
 
 def test_median_and_mean_take_any_iterable():
-    assert RL._median((5, 1, 3)) == 3 and RL._mean(iter([1, 2, 6])) == 3
-    assert RL.FUNCTIONS["median"] is RL._median and RL.FUNCTIONS["mean"] is RL._mean
+    assert EX._median((5, 1, 3)) == 3 and EX._mean(iter([1, 2, 6])) == 3
+    assert EX.FUNCTIONS["median"] is EX._median and EX.FUNCTIONS["mean"] is EX._mean
 
 
 @pytest.mark.parametrize("expr", [
@@ -140,15 +141,13 @@ def test_surrounding_whitespace_and_newlines_are_allowed():
     assert evaluate("(a +\n b)", N) == 9
 
 
-def test_errors_of_the_operations_themselves_propagate():
-    with pytest.raises(ZeroDivisionError):
-        evaluate("a / z", N)
-    with pytest.raises(KeyError):
-        evaluate("d['nope']", N)
-    with pytest.raises(IndexError):
-        evaluate("e[0]", N)
-    with pytest.raises(TypeError):
-        evaluate("s + a", N)
+def test_errors_of_the_operations_become_one_line_naming_the_expression_and_the_error():
+    for expr, err in (("a / z", "ZeroDivisionError"), ("d['nope']", "KeyError"),
+                      ("e[0]", "IndexError"), ("s + a", "TypeError")):
+        with pytest.raises(ClaimRuleError) as exc:
+            evaluate(expr, N)
+        assert str(exc.value).startswith(f"{expr!r}: {err}: ")
+        assert "\n" not in str(exc.value) and exc.value.__suppress_context__
 
 
 # --------------------------------------------------------------------------- templates
@@ -170,7 +169,7 @@ def test_render_fills_fields(template, want):
 @pytest.mark.parametrize("template, match", [
     ("{a", "unclosed '{'"), ("text {a", "unclosed '{'"), ("{'}'", "unclosed '{'"),
     ("a}", "single '}'"), ("{a}}", "single '}'"), ("}", "single '}'"),
-    ("{a:q}", "cannot format 'a' = 7 with 'q'"), ("{s:.2f}", "cannot format 's'"),
+    ("{a:q}", "format spec 'q' is not of the form"), ("{s:.2f}", "cannot format 's'"),
     ("{none:d}", "cannot format 'none' = None"), ("{q}", "no recorded result named 'q'"),
     ("{}", "cannot parse"), ("{a.real}", "outside the allowed"),
 ])
@@ -182,7 +181,7 @@ def test_render_refuses(template, match):
 def test_render_messages_name_the_template():
     with pytest.raises(ClaimRuleError) as exc:
         render("x {a:q}", N)
-    assert str(exc.value).startswith("'x {a:q}': cannot format 'a' = 7 with 'q': ")
+    assert str(exc.value).startswith("template 'x {a:q}': field '{a:q}': format spec 'q' ")
     assert exc.value.__suppress_context__
     with pytest.raises(ClaimRuleError) as exc:
         render("x {a", N)
@@ -220,7 +219,6 @@ def _load(tmp_path, rule, item="X-1", letter="X"):
     {**RULE, "reads": ["X-1", "X-2"]}, {**RULE, "control": "a coin"},
     {**RULE, "cause": {"why": "w"}}, {**RULE, "cause": {"why": "w", "ours": "a", "paper": "b"}},
     {**RULE, "explanation": "", "rule_changed": "it was a > 2"},
-    {**RULE, "reproduced": "", "partly": ""},
 ])
 def test_valid_rules_load_unchanged(tmp_path, rule):
     assert _load(tmp_path, rule) == {"X-1": rule}
@@ -257,6 +255,10 @@ def test_valid_rules_load_unchanged(tmp_path, rule):
     ({**RULE, "cause": {"why": 3}}, r"X-1\.cause: expected an object with 'why'"),
     ({**RULE, "cause": {"why": "w", "oops": 1, "also": 2}},
      r"X-1\.cause: unknown fields \['also', 'oops'\]"),
+    ({**RULE, "reproduced": ""}, r"_claims\.X-1\.reproduced: cannot parse ''"),
+    ({**RULE, "partly": "a >"}, r"_claims\.X-1\.partly: cannot parse 'a >'"),
+    ({**RULE, "holds": "a.real"}, r"_claims\.X-1\.holds: .*outside the allowed"),
+    ({**RULE, "ours": "{a"}, r"_claims\.X-1\.ours: .*unclosed"),
     ({**RULE, "cause": {"why": "w", "ours": 1}}, r"X-1\.cause\.ours: expected an expression"),
     ({**RULE, "cause": {"why": "w", "paper": None}}, r"X-1\.cause\.paper: expected an"),
 ])

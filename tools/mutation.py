@@ -72,15 +72,20 @@ MODULES = {
     "world": ["tests/world"],
     "runner": ["tests/runner"],
     "robustness": ["tests/test_robustness.py", "tests/robustness"],
-    "rules": ["tests/test_rules_*.py", "tests/test_claims.py", "tests/test_claims_pins.py"],
-    "claims": ["tests/test_claims.py", "tests/test_claims_pins.py", "tests/test_rules_*.py"],
+    "rules": ["tests/test_rules_*.py", "tests/test_claims.py", "tests/test_claims_pins.py",
+              "tests/test_claims_bad_inputs.py"],
+    "expressions": ["tests/test_rules_*.py", "tests/test_claims.py", "tests/test_claims_pins.py",
+                    "tests/test_claims_bad_inputs.py"],
+    "claims": ["tests/test_claims.py", "tests/test_claims_pins.py", "tests/test_rules_*.py",
+               "tests/test_claims_bad_inputs.py"],
     "reference": ["tests/test_reference.py", "tests/test_reference_pins.py",
                   "tests/test_claims.py"],
     "registry": ["tests/test_registry_pins.py"],
     "experiments": ["tests/experiments"],
 }
 #: modules that are one file, not a package directory repro/<module>/
-FILES = {"rules": "repro/rules.py", "claims": "repro/claims.py",
+FILES = {"rules": "repro/rules.py", "expressions": "repro/expressions.py",
+         "claims": "repro/claims.py",
          "reference": "repro/reference.py", "registry": "repro/registry.py"}
 #: mutmut exit codes, as in mutmut.stats.status_by_exit_code (kept here so that a mutmut
 #: upgrade that changes them shows up as an "unknown" verdict instead of a wrong score)
@@ -121,8 +126,9 @@ def expand_tests(patterns: list[str]) -> list[str]:
     return out
 
 
-def _scratch(module: str, tests: list[str], work: Path) -> Path:
-    """A copy of the project in which mutmut mutates ``repro/<module>`` (or its file) only."""
+def _scratch(module: str, tests: list[str], work: Path, deselect: tuple[str, ...] = ()) -> Path:
+    """A copy of the project in which mutmut mutates ``repro/<module>`` (or its file) only;
+    the tests ``deselect`` names (pytest node ids) are left out of every run."""
     for name in COPIED:
         shutil.copytree(ROOT / name, work / name,
                         ignore=shutil.ignore_patterns("__pycache__", "*.pyc", ".hypothesis"))
@@ -135,11 +141,16 @@ def _scratch(module: str, tests: list[str], work: Path) -> Path:
         'source_paths = ["repro"]\n'
         f"only_mutate = [{json.dumps(source_pattern(module))}]\n"
         f"pytest_add_cli_args_test_selection = {_toml_list(expand_tests(tests))}\n"
-        'pytest_add_cli_args = ["-p", "no:cacheprovider", "-q"]\n'
+        "pytest_add_cli_args = "
+        f"{_toml_list(['-p', 'no:cacheprovider', '-q', *_deselect_args(deselect)])}\n"
         'also_copy = ["data", "results"]\n'
     )
     (work / "pyproject.toml").write_text(text)
     return work
+
+
+def _deselect_args(deselect) -> list[str]:
+    return [a for node in deselect for a in ("--deselect", node)]
 
 
 def _verdicts(work: Path) -> dict[str, str]:
@@ -215,7 +226,8 @@ def _run_mutmut(args: list[str], cwd: Path, env: dict, budget: float | None):
 
 def run_module(module: str, tests: list[str], max_children: int,
                previous: dict | None = None, budget: float | None = None,
-               only_tests: list[str] | None = None, skip: frozenset = frozenset()) -> dict:
+               only_tests: list[str] | None = None, skip: frozenset = frozenset(),
+               deselect: tuple[str, ...] = ()) -> dict:
     """Run mutmut on one module; returns its entry of results/mutation.json.
 
     With ``previous`` (the module's entry of an earlier run on the same source), only its
@@ -230,7 +242,8 @@ def run_module(module: str, tests: list[str], max_children: int,
     env.pop("REPRO_OUTPUT_DIR", None)
     t0 = time.monotonic()
     with tempfile.TemporaryDirectory(prefix=f"repro-mutation-{module}-") as tmp:
-        work = _scratch(module, only_tests if (previous and only_tests) else tests, Path(tmp))
+        work = _scratch(module, only_tests if (previous and only_tests) else tests, Path(tmp),
+                        deselect)
         mutmut = str(Path(sys.executable).parent / "mutmut")
         names = sorted(set(previous["survived"]) - skip) if previous else []
         if previous and not names:
@@ -391,6 +404,10 @@ def main(argv=None) -> int:
     ap.add_argument("--only-tests", nargs="+", default=None,
                     help="with --recheck: run the survivors against these test files only "
                          "(the tests added since the last run)")
+    ap.add_argument("--deselect", nargs="+", default=(), metavar="NODEID",
+                    help="leave these tests (pytest node ids) out of the run, e.g. one that "
+                         "fails on the unmutated code because a shipped output is stale; "
+                         "recorded in the entry")
     ap.add_argument("--recheck", action="store_true",
                     help="run only the survivors of the last run (same source code required)")
     ap.add_argument("--out", type=Path, default=None,
@@ -429,7 +446,8 @@ def main(argv=None) -> int:
             skip = frozenset(n for n, e in judged.get(m, {}).items()
                              if previous and previous["survived"].get(n) == e["diff"])
             entry = run_module(m, MODULES[m], args.max_children, previous, args.budget,
-                               args.only_tests, skip)
+                               args.only_tests, skip, tuple(args.deselect))
+            entry["deselected"] = sorted(args.deselect)
         if args.harvest is None and not args.recheck:
             entry["budget"] = args.budget  # seconds allowed for this full run (None: no limit)
         elif previous is not None and "budget" in previous:
