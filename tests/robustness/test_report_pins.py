@@ -165,7 +165,7 @@ def scripted_main(monkeypatch, tmp_path):
 
     monkeypatch.setattr("repro.robustness.core.run_study", run_study)
     monkeypatch.setattr("repro.plotting.robustness.plot_robustness", lambda rec: "fig")
-    monkeypatch.setattr("repro.plotting.common.savefig", lambda fig, name: saved.append(name))
+    monkeypatch.setattr("repro.plotting.common.savefig", lambda fig, name, **kw: saved.append(name))
     monkeypatch.setattr("repro.robustness.report.robustness_text", lambda item: "txt")
 
     def popen(args):
