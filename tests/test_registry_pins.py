@@ -257,4 +257,4 @@ def test_shared_keeps_the_most_recently_used_sweeps(monkeypatch):
 
 
 def test_shared_size_default():
-    assert G.SHARED_SIZE == 16
+    assert G.SHARED_SIZE == 128
