@@ -597,3 +597,144 @@ def test_the_engine_vocabulary():
     assert C.CLAIM_COLUMNS == ["item", "claim", "paper", "ours", "criterion", "verdict",
                                "control", "cause", "explanation"]
     assert C.RULE_KEY == "_rules" and C.CONTROL_DIR == "control"
+
+
+# --------------------------------------------------------------------------- round 3 survivors
+# (mutants of repro/claims.py that the tests above let live: field names in error messages,
+# the control's and results' error texts, empty tables, paper order, nested output paths)
+
+@pytest.mark.parametrize("over, field", [
+    ({"reproduced": "nope > 1"}, "reproduced"),
+    ({"reproduced": "acc > 5", "partly": "nope > 1"}, "partly"),
+    ({"ours": "{nope}"}, "ours"), ({"criterion": "{nope}"}, "criterion"),
+    ({"explanation": "{nope}"}, "explanation"),
+    ({"reproduced": "acc > 5", "cause": {"why": "w", "ours": "nope"}}, "cause"),
+    ({"reproduced": "acc > 5", "cause": {"why": "{nope}"}}, "cause.why"),
+])
+def test_errors_name_the_rule_field_they_come_from(tmp_path, over, field):
+    with pytest.raises(ClaimRuleError) as exc:
+        _row(tmp_path, {**RULE, **over}, {"acc": 0.5, "tol": 0.1})
+    assert str(exc.value).startswith(f"X-1: rule field {field!r}: ")
+    assert "nope" in str(exc.value)
+
+
+def test_a_holds_error_names_the_holds_field(tmp_path):
+    rule = {"claim": "c", "paper": "4", "kind": "sanity", "criterion": "k", "ours": "{n}",
+            "holds": "nope == 4"}
+    with pytest.raises(ClaimRuleError) as exc:
+        _row(tmp_path, rule, {"n": 4})
+    assert str(exc.value).startswith("X-1: rule field 'holds': ")
+
+
+def test_an_error_on_the_control_says_so(tmp_path):
+    rule = {**RULE, "control": "a coin", "reproduced": "acc * k > 0"}
+    with pytest.raises(ClaimRuleError) as exc:
+        _row(tmp_path, rule, {"acc": 0.8, "tol": 0.1, "k": 1}, control={"acc": 0.5, "tol": 0.1})
+    assert str(exc.value).startswith(
+        "X-1: on its negative control: rule field 'reproduced': ")
+    assert "'k'" in str(exc.value)
+
+
+def test_a_rule_missing_a_text_field_is_one_line_naming_the_error(tmp_path):
+    ref, res = _setup(tmp_path, {"X-1": RULE}, {"X-1": {"acc": 0.8, "tol": 0.1}})
+    rule = {k: v for k, v in RULE.items() if k != "claim"}  # not through load_rules
+    with pytest.raises(ClaimRuleError) as exc:
+        render_row("X-1", rule, [res])
+    assert str(exc.value) == ("X-1: cannot evaluate its rule on the recorded results: "
+                              "KeyError: 'claim'")
+
+
+def test_results_file_errors_name_the_kind_of_file(tmp_path):
+    (tmp_path / "X-3.json").write_text("[1, 2]")
+    with pytest.raises(ClaimRuleError) as exc:
+        read_results(["X-3"], [tmp_path])
+    assert str(exc.value) == (f"X-3: its results {tmp_path / 'X-3.json'}: holds a JSON list, "
+                              "not an object; not a results file")
+
+
+def test_control_and_hash_file_errors_name_their_item(tmp_path):
+    (tmp_path / "control").mkdir()
+    (tmp_path / "control" / "X-1.json").write_text("[1]")
+    with pytest.raises(ClaimRuleError) as exc:
+        read_control("X-1", RULE, [tmp_path])
+    assert str(exc.value).startswith(f"X-1: its results {tmp_path / 'control' / 'X-1.json'}: ")
+    (tmp_path / "X-2.json").write_text("[1]")
+    with pytest.raises(ClaimRuleError) as exc:
+        recorded_rule_hash("X-1", {**RULE, "reads": ["X-2", "X-1"]}, [tmp_path])
+    assert str(exc.value).startswith(f"X-2: its results {tmp_path / 'X-2.json'}: ")
+
+
+def test_control_key_clash_message(tmp_path):
+    record("X-2", {"acc": 1}, directory=tmp_path, stamp=False)
+    record_control("X-1", {"acc": 0.5, "tol": 0.1}, directory=tmp_path)
+    with pytest.raises(ClaimRuleError) as exc:
+        read_control("X-1", {**RULE, "reads": ["X-1", "X-2"]}, [tmp_path])
+    assert str(exc.value) == ("X-1: control keys ['acc'] also in another file this rule "
+                              "reads")
+
+
+def test_render_rows_in_paper_order_and_empty_with_the_columns(tmp_path):
+    vals = {"acc": 0.8, "tol": 0.1}
+    ref, res = _setup(tmp_path, {"X-F10": RULE, "X-F2": RULE, "X-C1": RULE},
+                      {"X-F10": vals, "X-F2": vals, "X-C1": vals})
+    df = render_rows("X", [res], ref)
+    assert list(df["item"]) == ["X-F2", "X-F10", "X-C1"]
+    (ref / "Y.json").write_text(json.dumps({"Y-1/a": {"min": 0}}))
+    empty = render_rows("Y", [res], ref)
+    assert empty.empty and list(empty.columns) == CLAIM_COLUMNS
+
+
+def test_load_claims_of_a_header_only_or_empty_file(tmp_path):
+    p = tmp_path / "claims.csv"
+    p.write_text(",".join(CLAIM_COLUMNS) + "\n")
+    df = load_claims(p)
+    assert df.empty and list(df.columns) == CLAIM_COLUMNS
+    p.write_text("")
+    with pytest.raises(ReferenceFileError) as exc:
+        load_claims(p)
+    assert str(exc.value) == f"{p}: empty, not a reproduction table (no header line)"
+
+
+def _claim_row(item, verdict="reproduced"):
+    return dict(item=item, claim="c", paper="p", ours="o", criterion="k", verdict=verdict,
+                control="", cause="", explanation="")
+
+
+def test_update_claims_makes_missing_directories_and_keeps_the_column_order(tmp_path):
+    p = tmp_path / "a" / "b" / "claims.csv"
+    row = dict(reversed(list(_claim_row("X-1").items())))  # keys in another order
+    update_claims([row], "X", p)
+    assert p.read_text().splitlines()[0] == ",".join(CLAIM_COLUMNS)
+    assert load_claims(p).iloc[0].to_dict() == _claim_row("X-1")
+
+
+def test_verify_table_goes_on_after_a_typed_in_row(tmp_path):
+    ref, res = _setup(tmp_path, {"X-1": RULE}, {"X-1": {"acc": 0.8, "tol": 0.1}})
+    p = tmp_path / "claims.csv"
+    good = render_row("X-1", load_rules("X", ref)["X-1"], [res])
+    pd.DataFrame([_claim_row("X-9"), {**good, "ours": "typed"}],
+                 columns=CLAIM_COLUMNS).to_csv(p, index=False)
+    problems = verify_table(p, [res], ref)
+    assert problems == ["X-9: row has no rule in data/reference (typed in?)",
+                        f"X-1: ours is 'typed' but the rule gives {good['ours']!r}"]
+
+
+def test_write_claims_writes_where_it_is_told(tmp_path, monkeypatch):
+    monkeypatch.setenv("REPRO_OUTPUT_DIR", str(tmp_path / "out"))
+    ref, res = _setup(tmp_path, {"X-1": RULE}, {"X-1": {"acc": 0.8, "tol": 0.1}})
+    monkeypatch.setattr(C, "results_search_path", lambda: [res])
+    target = tmp_path / "here" / "claims.csv"
+    write_claims("X", target, ref)
+    assert list(load_claims(target)["item"]) == ["X-1"]
+    assert not (tmp_path / "out" / "claims.csv").exists()
+
+
+def test_markdown_legend_and_robustness_sentence_literally(tmp_path):
+    p = tmp_path / "claims.csv"
+    update_claims([_claim_row("X-1")], "X", p)
+    legend = "; ".join(f"**{v}**: {C.LEGEND[v]}" for v in C.VERDICTS)
+    plain = claims_markdown(p)
+    assert f"\n\n{legend}. {C.COLUMN_LEGEND}.\n\n| item |" in plain
+    rob = claims_markdown(p, robustness=lambda i: "3 of 3")
+    assert (f"\n\n{legend}. {C.COLUMN_LEGEND}. **robustness**: how many settings of the choices "
+            "the paper leaves open give the same verdict (`make robustness`).\n\n| item |") in rob
