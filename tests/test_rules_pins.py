@@ -369,3 +369,77 @@ def test_cause_of_tries_ours_first_then_paper(cause, names, want):
 def test_cause_of_evaluates_paper_only_when_ours_fails():
     with pytest.raises(ClaimRuleError, match="missing"):
         cause_of({"cause": {"why": "w", "ours": "x > 0", "paper": "missing"}}, {"x": 0})
+
+
+# --------------------------------------------------------------------------- round 3 survivors
+# (mutants of repro/rules.py the tests above let live: whole messages, the cause's and the
+# templates' load-time checks, a file without rules before one with rules)
+
+W = "X.json: _claims.X-1"
+
+
+@pytest.mark.parametrize("rule, message", [
+    ({k: v for k, v in RULE.items() if k != "partly"},
+     f"{W}.partly: a result needs both rules (reproduced and partly)"),
+    ({**NA, "holds": "a", "reproduced": "a > 1"},
+     f"{W}: kind 'method check' has verdict n/a; use 'holds' for its check, not "
+     "'reproduced'/'partly'"),
+    ({**NA, "control": "a coin"},
+     f"{W}.control: only a 'result' rule has a verdict for a negative control to fail"),
+    ({**RULE, "cause": {"ours": "a"}},
+     f"{W}.cause: expected an object with 'why' (a template naming the deciding experiment "
+     "and its number) and optional 'ours' and 'paper' expressions"),
+    ({**RULE, "cause": {"why": "w", "ours": 1}}, f"{W}.cause.ours: expected an expression"),
+    ({**RULE, "cause": {"why": "w", "paper": 2}}, f"{W}.cause.paper: expected an expression"),
+    ({**RULE, "holds": 3}, f"{W}.holds: expected an expression"),
+    ({**RULE, "explanation": 3}, f"{W}.explanation: expected text"),
+    ({**RULE, "rule_changed": ["was"]}, f"{W}.rule_changed: expected text"),
+])
+def test_refusals_word_for_word(tmp_path, rule, message):
+    with pytest.raises(ClaimRuleError) as exc:
+        _load(tmp_path, rule)
+    assert str(exc.value) == message
+
+
+@pytest.mark.parametrize("rule, field", [
+    ({**RULE, "cause": {"why": "w", "ours": "a >"}}, "cause.ours"),
+    ({**RULE, "cause": {"why": "w", "paper": "a >"}}, "cause.paper"),
+    ({**RULE, "cause": {"why": "{a"}}, "cause.why"),
+    ({**RULE, "explanation": "{a"}, "explanation"),
+    ({**RULE, "criterion": "{a"}, "criterion"),
+])
+def test_every_expression_and_template_of_a_rule_is_checked_at_load(tmp_path, rule, field):
+    with pytest.raises(ClaimRuleError) as exc:
+        _load(tmp_path, rule)
+    assert str(exc.value).startswith(f"{W}.{field}: ")
+
+
+def test_the_fields_checked_at_load_literally():
+    full = {**RULE, "holds": "h", "explanation": "e", "criterion": "k",
+            "cause": {"why": "w", "ours": "o", "paper": "p"}}
+    assert RL._rule_expressions(full) == [("reproduced", "a > 1"), ("partly", "a > 0"),
+                                          ("holds", "h"), ("cause.ours", "o"),
+                                          ("cause.paper", "p")]
+    assert RL._rule_templates(full) == [("ours", "{a}"), ("criterion", "k"),
+                                        ("explanation", "e"), ("cause.why", "w")]
+    assert RL._rule_expressions(RULE) == [("reproduced", "a > 1"), ("partly", "a > 0")]
+    assert RL._rule_templates(NA) == [("ours", "{a}"), ("criterion", "k")]
+
+
+def test_load_rules_messages_of_bad_files(tmp_path):
+    (tmp_path / "X.json").write_text("[1]")
+    with pytest.raises(ClaimRuleError) as exc:
+        load_rules("X", tmp_path)
+    assert str(exc.value) == (f"{tmp_path / 'X.json'}: holds a JSON list, not an object; "
+                              "not a reference file")
+    (tmp_path / "X.json").write_text(json.dumps({"_claims": [1]}))
+    with pytest.raises(ClaimRuleError) as exc:
+        load_rules("X", tmp_path)
+    assert str(exc.value) == (f"{tmp_path / 'X.json'}: _claims: expected an object of rules "
+                              "by item, got a list")
+
+
+def test_a_file_with_null_rules_does_not_stop_the_files_after_it(tmp_path):
+    (tmp_path / "A.json").write_text(json.dumps({"_claims": None}))
+    (tmp_path / "B.json").write_text(json.dumps({"_claims": {"B-1": RULE}}))
+    assert list(load_rules(None, tmp_path)) == ["B-1"]
