@@ -447,7 +447,8 @@ def main(argv=None) -> int:
                              if previous and previous["survived"].get(n) == e["diff"])
             entry = run_module(m, MODULES[m], args.max_children, previous, args.budget,
                                args.only_tests, skip, tuple(args.deselect))
-            entry["deselected"] = sorted(args.deselect)
+            entry["deselected"] = sorted(set(args.deselect)
+                                         | set((previous or {}).get("deselected", [])))
         if args.harvest is None and not args.recheck:
             entry["budget"] = args.budget  # seconds allowed for this full run (None: no limit)
         elif previous is not None and "budget" in previous:
