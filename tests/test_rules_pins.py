@@ -10,6 +10,7 @@ import json
 
 import pytest
 
+from repro import expressions as EX
 from repro import rules as RL
 from repro.rules import ClaimRuleError, cause_of, evaluate, load_rules, render, rule_hash
 
@@ -98,8 +99,8 @@ def test_the_allowed_functions(expr, want):
 
 
 def test_median_and_mean_take_any_iterable():
-    assert RL._median((5, 1, 3)) == 3 and RL._mean(iter([1, 2, 6])) == 3
-    assert RL.FUNCTIONS["median"] is RL._median and RL.FUNCTIONS["mean"] is RL._mean
+    assert EX._median((5, 1, 3)) == 3 and EX._mean(iter([1, 2, 6])) == 3
+    assert EX.FUNCTIONS["median"] is EX._median and EX.FUNCTIONS["mean"] is EX._mean
 
 
 @pytest.mark.parametrize("expr", [
@@ -140,15 +141,13 @@ def test_surrounding_whitespace_and_newlines_are_allowed():
     assert evaluate("(a +\n b)", N) == 9
 
 
-def test_errors_of_the_operations_themselves_propagate():
-    with pytest.raises(ZeroDivisionError):
-        evaluate("a / z", N)
-    with pytest.raises(KeyError):
-        evaluate("d['nope']", N)
-    with pytest.raises(IndexError):
-        evaluate("e[0]", N)
-    with pytest.raises(TypeError):
-        evaluate("s + a", N)
+def test_errors_of_the_operations_become_one_line_naming_the_expression_and_the_error():
+    for expr, err in (("a / z", "ZeroDivisionError"), ("d['nope']", "KeyError"),
+                      ("e[0]", "IndexError"), ("s + a", "TypeError")):
+        with pytest.raises(ClaimRuleError) as exc:
+            evaluate(expr, N)
+        assert str(exc.value).startswith(f"{expr!r}: {err}: ")
+        assert "\n" not in str(exc.value) and exc.value.__suppress_context__
 
 
 # --------------------------------------------------------------------------- templates
@@ -170,7 +169,7 @@ def test_render_fills_fields(template, want):
 @pytest.mark.parametrize("template, match", [
     ("{a", "unclosed '{'"), ("text {a", "unclosed '{'"), ("{'}'", "unclosed '{'"),
     ("a}", "single '}'"), ("{a}}", "single '}'"), ("}", "single '}'"),
-    ("{a:q}", "cannot format 'a' = 7 with 'q'"), ("{s:.2f}", "cannot format 's'"),
+    ("{a:q}", "format spec 'q' is not of the form"), ("{s:.2f}", "cannot format 's'"),
     ("{none:d}", "cannot format 'none' = None"), ("{q}", "no recorded result named 'q'"),
     ("{}", "cannot parse"), ("{a.real}", "outside the allowed"),
 ])
@@ -182,7 +181,7 @@ def test_render_refuses(template, match):
 def test_render_messages_name_the_template():
     with pytest.raises(ClaimRuleError) as exc:
         render("x {a:q}", N)
-    assert str(exc.value).startswith("'x {a:q}': cannot format 'a' = 7 with 'q': ")
+    assert str(exc.value).startswith("template 'x {a:q}': field '{a:q}': format spec 'q' ")
     assert exc.value.__suppress_context__
     with pytest.raises(ClaimRuleError) as exc:
         render("x {a", N)
@@ -220,7 +219,6 @@ def _load(tmp_path, rule, item="X-1", letter="X"):
     {**RULE, "reads": ["X-1", "X-2"]}, {**RULE, "control": "a coin"},
     {**RULE, "cause": {"why": "w"}}, {**RULE, "cause": {"why": "w", "ours": "a", "paper": "b"}},
     {**RULE, "explanation": "", "rule_changed": "it was a > 2"},
-    {**RULE, "reproduced": "", "partly": ""},
 ])
 def test_valid_rules_load_unchanged(tmp_path, rule):
     assert _load(tmp_path, rule) == {"X-1": rule}
@@ -257,6 +255,10 @@ def test_valid_rules_load_unchanged(tmp_path, rule):
     ({**RULE, "cause": {"why": 3}}, r"X-1\.cause: expected an object with 'why'"),
     ({**RULE, "cause": {"why": "w", "oops": 1, "also": 2}},
      r"X-1\.cause: unknown fields \['also', 'oops'\]"),
+    ({**RULE, "reproduced": ""}, r"_claims\.X-1\.reproduced: cannot parse ''"),
+    ({**RULE, "partly": "a >"}, r"_claims\.X-1\.partly: cannot parse 'a >'"),
+    ({**RULE, "holds": "a.real"}, r"_claims\.X-1\.holds: .*outside the allowed"),
+    ({**RULE, "ours": "{a"}, r"_claims\.X-1\.ours: .*unclosed"),
     ({**RULE, "cause": {"why": "w", "ours": 1}}, r"X-1\.cause\.ours: expected an expression"),
     ({**RULE, "cause": {"why": "w", "paper": None}}, r"X-1\.cause\.paper: expected an"),
 ])
@@ -367,3 +369,77 @@ def test_cause_of_tries_ours_first_then_paper(cause, names, want):
 def test_cause_of_evaluates_paper_only_when_ours_fails():
     with pytest.raises(ClaimRuleError, match="missing"):
         cause_of({"cause": {"why": "w", "ours": "x > 0", "paper": "missing"}}, {"x": 0})
+
+
+# --------------------------------------------------------------------------- round 3 survivors
+# (mutants of repro/rules.py the tests above let live: whole messages, the cause's and the
+# templates' load-time checks, a file without rules before one with rules)
+
+W = "X.json: _claims.X-1"
+
+
+@pytest.mark.parametrize("rule, message", [
+    ({k: v for k, v in RULE.items() if k != "partly"},
+     f"{W}.partly: a result needs both rules (reproduced and partly)"),
+    ({**NA, "holds": "a", "reproduced": "a > 1"},
+     f"{W}: kind 'method check' has verdict n/a; use 'holds' for its check, not "
+     "'reproduced'/'partly'"),
+    ({**NA, "control": "a coin"},
+     f"{W}.control: only a 'result' rule has a verdict for a negative control to fail"),
+    ({**RULE, "cause": {"ours": "a"}},
+     f"{W}.cause: expected an object with 'why' (a template naming the deciding experiment "
+     "and its number) and optional 'ours' and 'paper' expressions"),
+    ({**RULE, "cause": {"why": "w", "ours": 1}}, f"{W}.cause.ours: expected an expression"),
+    ({**RULE, "cause": {"why": "w", "paper": 2}}, f"{W}.cause.paper: expected an expression"),
+    ({**RULE, "holds": 3}, f"{W}.holds: expected an expression"),
+    ({**RULE, "explanation": 3}, f"{W}.explanation: expected text"),
+    ({**RULE, "rule_changed": ["was"]}, f"{W}.rule_changed: expected text"),
+])
+def test_refusals_word_for_word(tmp_path, rule, message):
+    with pytest.raises(ClaimRuleError) as exc:
+        _load(tmp_path, rule)
+    assert str(exc.value) == message
+
+
+@pytest.mark.parametrize("rule, field", [
+    ({**RULE, "cause": {"why": "w", "ours": "a >"}}, "cause.ours"),
+    ({**RULE, "cause": {"why": "w", "paper": "a >"}}, "cause.paper"),
+    ({**RULE, "cause": {"why": "{a"}}, "cause.why"),
+    ({**RULE, "explanation": "{a"}, "explanation"),
+    ({**RULE, "criterion": "{a"}, "criterion"),
+])
+def test_every_expression_and_template_of_a_rule_is_checked_at_load(tmp_path, rule, field):
+    with pytest.raises(ClaimRuleError) as exc:
+        _load(tmp_path, rule)
+    assert str(exc.value).startswith(f"{W}.{field}: ")
+
+
+def test_the_fields_checked_at_load_literally():
+    full = {**RULE, "holds": "h", "explanation": "e", "criterion": "k",
+            "cause": {"why": "w", "ours": "o", "paper": "p"}}
+    assert RL._rule_expressions(full) == [("reproduced", "a > 1"), ("partly", "a > 0"),
+                                          ("holds", "h"), ("cause.ours", "o"),
+                                          ("cause.paper", "p")]
+    assert RL._rule_templates(full) == [("ours", "{a}"), ("criterion", "k"),
+                                        ("explanation", "e"), ("cause.why", "w")]
+    assert RL._rule_expressions(RULE) == [("reproduced", "a > 1"), ("partly", "a > 0")]
+    assert RL._rule_templates(NA) == [("ours", "{a}"), ("criterion", "k")]
+
+
+def test_load_rules_messages_of_bad_files(tmp_path):
+    (tmp_path / "X.json").write_text("[1]")
+    with pytest.raises(ClaimRuleError) as exc:
+        load_rules("X", tmp_path)
+    assert str(exc.value) == (f"{tmp_path / 'X.json'}: holds a JSON list, not an object; "
+                              "not a reference file")
+    (tmp_path / "X.json").write_text(json.dumps({"_claims": [1]}))
+    with pytest.raises(ClaimRuleError) as exc:
+        load_rules("X", tmp_path)
+    assert str(exc.value) == (f"{tmp_path / 'X.json'}: _claims: expected an object of rules "
+                              "by item, got a list")
+
+
+def test_a_file_with_null_rules_does_not_stop_the_files_after_it(tmp_path):
+    (tmp_path / "A.json").write_text(json.dumps({"_claims": None}))
+    (tmp_path / "B.json").write_text(json.dumps({"_claims": {"B-1": RULE}}))
+    assert list(load_rules(None, tmp_path)) == ["B-1"]
