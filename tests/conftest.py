@@ -48,6 +48,18 @@ def _no_hang(seconds: float):
 
 
 @pytest.fixture
+def sigint_raises():
+    """Ctrl-C raises KeyboardInterrupt in this test, as in a terminal, also when the test run
+    itself was started with SIGINT ignored (``nohup``, ``cmd &`` in a script: Python then
+    leaves SIGINT ignored and a Ctrl-C test could never see its interrupt)."""
+    import signal
+
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
+
+
+@pytest.fixture
 def no_hang():
     """``with no_hang(seconds):`` fails with TimeoutError instead of waiting forever (a hang
     guard for hostile inputs: a FIFO that blocks, an exponent that never ends)."""

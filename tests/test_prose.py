@@ -41,8 +41,10 @@ CONFIG_NUMBERS: dict[str, set[str]] = {
           "500", "0.7", "1.5", "0.45", "0.6", "0.8", "0.35", "0.1", "0.9", "0.85", "0.97"},
     # H: the camera's eye height, the map's point counts, the lost threshold and seed count,
     # the object and its 180-pose approach, the WPG's horizon and timing, the gains, time
-    # limits and rule thresholds, the swept ranges
-    "H": {"0.50", "60", "20", "180", "0.3", "0.6", "230", "2.00", "0.21", "0.2", "90%", "80%",
+    # limits and rule thresholds, the swept ranges, PTAM's found-to-attempted loss ratio
+    # (0.13) and the preview controller's look-ahead (1.6 s)
+    "H": {"0.13", "1.6", "0.50", "60", "20", "180", "0.3", "0.6", "230", "2.00", "0.21",
+          "0.2", "90%", "80%",
           "16", "0.8", "300", "20%", "1.0", "3.0", "25%", "75%",
           "21"},  # the issue number the reconstruction changes cite
 }

@@ -159,7 +159,8 @@ def _write(tmp_path, name, data):
 @pytest.mark.parametrize("entry", [
     {"expected": 1.0, "abs_tol": 0.0}, {"expected": 1, "abs_tol": 2}, {"min": 0},
     {"max": -1.5}, {"min": 0, "max": 1, "what": "w", "paper": "p"},
-    {"expected": 1.0, "abs_tol": 0.1, "spread": {"se": 0.1}},
+    {"expected": 1.0, "abs_tol": 0.1,
+     "spread": {"statistic": "mean", "n": 8, "se": 0.1, "k": 3.0, "resolution": 0.0}},
 ])
 def test_valid_entries_load(tmp_path, entry):
     _write(tmp_path, "A.json", {"A-1/x": entry, "_claims": {"not": "an entry"}})
@@ -174,10 +175,10 @@ def test_valid_entries_load(tmp_path, entry):
     ({"abs_tol": 1.0}, "give either"),
     ({"expected": 1.0, "abs_tol": 0.1, "min": 0}, "give either"),
     ({"expected": 1.0, "abs_tol": 0.1, "max": 2}, "give either"),
-    ({"expected": True, "abs_tol": 0.1}, r"A-1/x\.expected: expected a number"),
-    ({"expected": 1.0, "abs_tol": "0.1"}, r"A-1/x\.abs_tol: expected a number"),
-    ({"min": False}, r"A-1/x\.min: expected a number"),
-    ({"max": None}, r"A-1/x\.max: expected a number"),
+    ({"expected": True, "abs_tol": 0.1}, r"A-1/x\.expected: expected a finite number"),
+    ({"expected": 1.0, "abs_tol": "0.1"}, r"A-1/x\.abs_tol: expected a finite number"),
+    ({"min": False}, r"A-1/x\.min: expected a finite number"),
+    ({"max": None}, r"A-1/x\.max: expected a finite number"),
     ({"expected": 1.0, "abs_tol": -1e-12}, r"A-1/x\.abs_tol: must be >= 0"),
 ])
 def test_malformed_entries_are_refused_naming_the_key(tmp_path, entry, match):
@@ -197,7 +198,8 @@ def test_reference_files_merge_refuse_duplicates_and_bad_top_levels(tmp_path):
         load_references(tmp_path)
     (tmp_path / "C.json").unlink()
     _write(tmp_path, "D.json", [1, 2])
-    with pytest.raises(ReferenceFileError, match=r"D\.json: expected an object of entries"):
+    with pytest.raises(ReferenceFileError, match=r"D\.json: holds a JSON list, not an object; "
+                                                    "not a reference file"):
         load_references(tmp_path)
     _write(tmp_path, "D.json", '{\n "A-2/x": {"min": 0},\n oops\n}')
     with pytest.raises(ReferenceFileError, match=r"D\.json: not valid JSON at line 3"):

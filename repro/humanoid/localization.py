@@ -274,7 +274,8 @@ def _lost_before_pnp(n_visible: int, min_points: int) -> Localization:
 
 def _result(sol: PnPSolution, n_visible: int, min_points: int) -> Localization:
     if not sol.ok:
-        return Localization(True, f"PnP found no solution ({sol.reason})", n_visible, 0,
+        why = f" ({sol.reason})" if sol.reason else ""
+        return Localization(True, f"PnP found no solution{why}", n_visible, 0,
                             np.full(3, np.nan), float("nan"), float("nan"))
     est, height = camera_pose(sol.R, sol.t)
     n_in = len(sol.inliers)

@@ -53,7 +53,7 @@ def test_defaults():
     assert (CP.lam, CP.v_max, CP.lam_theta, CP.omega_max, CP.horizon_time, CP.reach_tol,
             CP.max_time, CP.sigma_px, CP.min_points) == (2.0, 0.1, 0.5, 0.3, 10.0, 0.05, 150.0,
                                                           1.0, 20)
-    assert C.CONTROLLERS == ("persistent", "centroid", "open-loop")
+    assert C.CONTROLLERS == ("persistent", "centroid", "target", "open-loop")
 
 
 @pytest.mark.parametrize("name", ["lam", "v_max", "lam_theta", "omega_max", "horizon_time",
@@ -434,14 +434,17 @@ def test_persistent_records_the_chosen_direction(scripted):
 
 
 def test_the_default_localizer_and_parameters(monkeypatch, scripted):
-    """Without a localizer, run() localizes with the controller's pixel noise and threshold."""
+    """Without a localizer, run() tracks with the controller's pixel noise and threshold."""
     got = {}
 
-    def fake_localize(world, points, pose, camera, rng, *, sigma_px, min_points):
-        got.update(world=world, sigma_px=sigma_px, min_points=min_points, camera=camera)
-        return _loc(pose, lost=True, reason="r")
+    class FakeTracker:
+        def __init__(self, world, points, camera, rng, *, sigma_px, min_points):
+            got.update(world=world, sigma_px=sigma_px, min_points=min_points, camera=camera)
 
-    monkeypatch.setattr(C, "localize", fake_localize)
+        def __call__(self, pose):
+            return _loc(pose, lost=True, reason="r")
+
+    monkeypatch.setattr(C, "Tracker", FakeTracker)
     scripted(ScriptedWalker((0.0, 0.0, 0.0)))
     r = run(Task("reach"), "centroid", "W", np.zeros((3, 3)), (0, 0, 0), NAO,
             np.random.default_rng(0), cp=ControlParams(sigma_px=2.5, min_points=33))

@@ -340,7 +340,7 @@ def interrupting_parent(config, seed):
 
 
 @pytest.mark.parametrize("workers", [1, 2])
-def test_ctrl_c_in_the_parent_stops_the_sweep_with_one_line(tmp_path, workers):
+def test_ctrl_c_in_the_parent_stops_the_sweep_with_one_line(tmp_path, workers, sigint_raises):
     seeds = trial_seeds(6)
     out = tmp_path / "x.csv"
     cfg = {"bad": seeds[3], "child": workers > 1}

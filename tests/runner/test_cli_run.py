@@ -58,7 +58,10 @@ def test_ctrl_c_during_a_sweep_is_one_line_and_the_rerun_resumes(tmp_path):
     cmd = [sys.executable, "-m", "repro", "run", "humanoid", "--trial", "pnp", "--seeds", "400",
            "--workers", "1", "--set", "sigmas=(0.0, 1.0)", "--out", str(out)]
     env = {**os.environ, "REPRO_SCHEDULER": ""}
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    # SIGINT at its default in the child, as a terminal user's process has it, also when
+    # the test run inherited it ignored (nohup, cmd &)
     try:
         deadline = time.monotonic() + 120
         while time.monotonic() < deadline and p.poll() is None:

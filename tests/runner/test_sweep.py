@@ -93,7 +93,7 @@ def test_list_results_become_rows():
     assert len(df) == 6 and set(df["step"]) == {0, 1}
 
 
-def test_interrupted_sweep_resumes_without_repeats(tmp_path):
+def test_interrupted_sweep_resumes_without_repeats(tmp_path, sigint_raises):
     out = tmp_path / "sweep.csv"
     STOP_AT["n"] = 4
     with pytest.raises(KeyboardInterrupt) as info:
