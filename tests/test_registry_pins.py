@@ -258,3 +258,12 @@ def test_shared_keeps_the_most_recently_used_sweeps(monkeypatch):
 
 def test_shared_size_default():
     assert G.SHARED_SIZE == 128
+
+
+def test_item_lookup_splits_at_the_first_dash_and_lists_the_papers_items():
+    assert G.item("H-T1-sim").id == "H-T1-sim"  # a second '-' is part of the ID
+    with pytest.raises(RegistryError) as e:
+        G.item("H-ZZ")
+    ids = [it.id for it in G.paper_items("H")]
+    assert str(e.value) == f"no item 'H-ZZ'; items of H: {', '.join(ids)}"
+    assert ids[:2] == ["H-T1", "H-T1-sim"]

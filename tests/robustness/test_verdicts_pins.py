@@ -39,3 +39,28 @@ def test_show_with_an_integer_scale_keeps_integers_whole():
     assert Choice("x", (1,), scale=2).show(1234) == "2468"
     assert Choice("x", (1,), scale=2, unit="px").show(3) == "6 px"
     assert Choice("x", (1,), scale=2).show(0.25) == "0.5"
+
+
+def test_the_study_table_and_factories_when_called():
+    """MODULES and STUDIES are built at import; their builders are pinned when called."""
+    from repro.robustness.studies import MODULES, _factory, _modules
+
+    assert _modules() == MODULES == {"M": "martin", "K": "krose", "P": "porta", "T": "kluge",
+                                     "H": "humanoid"}
+    make = _factory("K")
+    assert make.__name__ == make.__qualname__ == "study_K"
+    assert make().letter == "K"
+
+
+def test_robustness_text_reads_the_papers_record(monkeypatch, tmp_path):
+    from repro.robustness import report
+
+    asked = []
+
+    def path(letter, directory=None):
+        asked.append(letter)
+        return tmp_path / "none.json"
+
+    monkeypatch.setattr(report, "robustness_path", path)
+    report.robustness_text("H-T1-sim")  # a second '-' is part of the item's name
+    assert asked == ["H"]

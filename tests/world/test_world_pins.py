@@ -239,6 +239,8 @@ def test_discs_shapes():
     c, r = _discs(([1, 2], 0.5))
     assert c.dtype == float and r.dtype == float
     assert c.tolist() == [[1.0, 2.0]] and r.tolist() == [0.5]
+    c, r = _discs(([[1, 2], [3, 4]], [1, 2]))  # integer radii become floats too
+    assert r.dtype == float and r.tolist() == [1.0, 2.0]
     with pytest.raises(ValueError) as e:
         _discs(([[0, 0], [1, 1]], [0.1]))
     assert str(e.value) == "discs: 2 centres but 1 radii"
