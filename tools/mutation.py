@@ -207,10 +207,19 @@ def source_digest(module: str) -> str:
     return h.hexdigest()
 
 
+def _sigint_default() -> None:
+    # a background job of a non-interactive shell (``cmd &``) starts with SIGINT ignored, and
+    # an ignored signal stays ignored across exec: the tests that send themselves SIGINT
+    # (tests/runner: Ctrl-C in a sweep) would then fail the clean run and stop mutmut at once
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _run_mutmut(args: list[str], cwd: Path, env: dict, budget: float | None):
-    """Run mutmut; after ``budget`` seconds stop it (and its forked children)."""
+    """Run mutmut (with SIGINT at its default, see :func:`_sigint_default`); after ``budget``
+    seconds stop it (and its forked children)."""
     proc = subprocess.Popen(args, cwd=cwd, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=_sigint_default)
     try:
         out, err = proc.communicate(timeout=budget)
         return subprocess.CompletedProcess(args, proc.returncode, out, err), False
