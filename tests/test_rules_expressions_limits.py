@@ -239,3 +239,11 @@ def test_split_field_and_check_spec_uncached():
         with pytest.raises(ClaimRuleError) as e:
             check_spec(spec)
         assert str(e.value) == message
+
+
+def test_compile_expression_refuses_what_is_not_text():
+    from repro.expressions import compile_expression
+
+    with pytest.raises(ClaimRuleError) as e:
+        compile_expression(5)
+    assert str(e.value) == "expected an expression (text), got 5"
