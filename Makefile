@@ -17,7 +17,7 @@ export PYTHONHASHSEED := 0
 export OPENBLAS_CORETYPE ?= $(if $(filter x86_64,$(shell uname -m)),Haswell,)
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 
-.PHONY: help venv reproduce notebooks claims test unit nbtest book lint lab lock bench mutation clean robustness
+.PHONY: help venv reproduce notebooks claims test checks unit nbtest book lint lab lock bench mutation clean robustness
 
 ## help: list the targets with their whole descriptions
 help:
@@ -67,10 +67,19 @@ claims: $(PKG)
 robustness: $(PKG)
 	REPRO_PROGRESS=plain $(BIN)/python -m repro.robustness
 
-## test: lint, unit and property tests, every notebook under nbval, then the book (leaves the tree clean)
+## test: lint, unit and property tests and every notebook under nbval (one pytest session over
+## both cores), then the book (leaves the tree clean)
 test: $(PKG)
-	@start=$$(date +%s); $(MAKE) --no-print-directory lint unit nbtest book || exit 1; \
+	@start=$$(date +%s); $(MAKE) --no-print-directory lint checks book || exit 1; \
 	echo "make test: $$(( $$(date +%s) - start )) s wall"
+
+## checks: `unit` and `nbtest` in one pytest session on two workers: the notebooks are
+## collected first, so the longest start first and the unit tests fill the other worker
+## (a test file or a notebook is one unit of work); outputs as in nbtest
+checks: $(PKG)
+	@out=$$(mktemp -d); \
+	REPRO_OUTPUT_DIR=$$out REPRO_PROGRESS=plain $(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile \
+	  --nbval-lax --nbval-current-env notebooks tests; rc=$$?; rm -rf $$out; exit $$rc
 
 ## lint: ruff over the package, the tests and the notebooks' py twins
 lint: $(PKG)
@@ -78,7 +87,7 @@ lint: $(PKG)
 
 ## unit: unit and property tests
 unit: $(PKG)
-	$(BIN)/pytest -q -p no:cacheprovider tests
+	$(BIN)/pytest -q -p no:cacheprovider -n 2 tests
 
 ## nbtest: notebooks under nbval; their figures, results and table rows go to a temporary
 ## directory (REPRO_OUTPUT_DIR), so testing leaves the work tree as it was

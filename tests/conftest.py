@@ -10,6 +10,18 @@ import pytest
 os.environ.setdefault("MPLBACKEND", "Agg")
 ROOT = Path(__file__).resolve().parent.parent
 
+#: set by ``make checks`` for the notebooks that share the pytest session; a unit test sees
+#: the environment of ``make unit``, where they are unset
+NOTEBOOK_ONLY_ENV = ("REPRO_OUTPUT_DIR", "REPRO_PROGRESS")
+
+
+@pytest.fixture(autouse=True)
+def _unit_test_environment(monkeypatch):
+    """Every test under tests/ runs without the notebooks' variables (restored afterwards,
+    so a notebook that the same worker runs next still has them)."""
+    for name in NOTEBOOK_ONLY_ENV:
+        monkeypatch.delenv(name, raising=False)
+
 
 @pytest.fixture
 def worlds_dir() -> Path:

@@ -114,32 +114,47 @@ def _on_segments(o: np.ndarray, a: np.ndarray, e: np.ndarray, length: np.ndarray
 
 
 def _ray_circles(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: np.ndarray,
-                 o_rows: np.ndarray):
+                 o_rows: np.ndarray, need_s: bool = True):
     """Distance t (R, K) along rays to circles (entry point), and arc position s.
 
     An origin within ``EPS`` of a circle (touching a person) is on that surface: every ray
     from it reads 0 there, as pymunk's segment query does. From further inside, a ray meets
     the circle where it leaves it (people are shells; pymunk would read 0): notebook 01 lets
     people walk through the robot, and its results depend on what the sensors see there.
+
+    With one origin (``o_rows`` one row) o - c is formed once per circle, not once per ray;
+    the arc position is computed for the hits only, and not at all with ``need_s=False``
+    (``s`` is then zero): the same floating-point operations per element as the broadcast
+    form, so the same bits (tests/sensors/test_raycast_circles.py).
     """
     with np.errstate(invalid="ignore", over="ignore"):  # far origins (1e300 m): no hit
-        oc = o[:, None, :] - c[None, :, :]  # (R, K, 2)
-        bq = np.einsum("rkj,rj->rk", oc, d)
-        cq = np.einsum("rkj,rkj->rk", oc, oc) - r[None, :] ** 2
+        if len(o_rows) == 1:
+            oc1 = o_rows[0][None, :] - c  # (K, 2)
+            bq = d[:, None, 0] * oc1[None, :, 0] + d[:, None, 1] * oc1[None, :, 1]
+            cq = (oc1[:, 0] * oc1[:, 0] + oc1[:, 1] * oc1[:, 1] - r ** 2)[None, :]
+        else:
+            oc = o[:, None, :] - c[None, :, :]  # (R, K, 2)
+            bq = d[:, None, 0] * oc[..., 0] + d[:, None, 1] * oc[..., 1]
+            cq = oc[..., 0] * oc[..., 0] + oc[..., 1] * oc[..., 1] - r[None, :] ** 2
         disc = bq * bq - cq
         sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
     t0, t1 = -bq - sq, -bq + sq
-    t = np.where(t0 > 0, t0, np.where(t1 > 0, t1, np.nan))  # entry point; from inside: exit
-    t = np.where(np.isfinite(t), t, np.inf)
-    hit = o[:, None, :] + np.where(np.isfinite(t), t, 0.0)[..., None] * d[:, None, :]
-    ang = np.arctan2(hit[..., 1] - c[None, :, 1], hit[..., 0] - c[None, :, 0])
-    s = np.where(np.isfinite(t), (ang + np.pi) * r[None, :], 0.0)
+    t = np.where(t0 > 0, t0, np.where(t1 > 0, t1, np.inf))  # entry point; from inside: exit
+    t[~np.isfinite(t)] = np.inf
+    s = np.zeros(t.shape)
+    if need_s:
+        ri, ki = np.nonzero(np.isfinite(t))
+        tk = t[ri, ki]
+        ang = np.arctan2(o[ri, 1] + tk * d[ri, 1] - c[ki, 1], o[ri, 0] + tk * d[ri, 0] - c[ki, 0])
+        s[ri, ki] = (ang + np.pi) * r[ki]
     oc_rows = o_rows[:, None, :] - c[None, :, :]
     on = np.abs(np.hypot(oc_rows[..., 0], oc_rows[..., 1]) - r[None, :]) <= EPS
     if on.any():
-        ang_o = np.arctan2(oc_rows[..., 1], oc_rows[..., 0])
+        on = np.broadcast_to(on, t.shape)
         t = np.where(on, 0.0, t)
-        s = np.where(on, (ang_o + np.pi) * r[None, :], s)
+        if need_s:
+            ang_o = np.arctan2(oc_rows[..., 1], oc_rows[..., 0])
+            s = np.where(on, (ang_o + np.pi) * r[None, :], s)
     return t, s
 
 
@@ -191,13 +206,14 @@ def intersect_all(world, origins, directions, *, include_circles: bool = True) -
     every direction; from strictly inside a circle it meets the circle where it leaves it. A
     ray through the point two walls share meets them there (see :func:`_join_ends`).
     """
-    h, t_end, s_end = _intersect(world, origins, directions, include_circles)
+    h, t_end, s_end = _intersect(world, origins, directions, include_circles, True)
     t, s = _join_ends(h.t, h.s, t_end, s_end)
     return replace(h, t=t, s=s)
 
 
-def _intersect(world, origins, directions, include_circles):
-    """:func:`intersect_all` before the segment-end hits are joined in, and those hits."""
+def _intersect(world, origins, directions, include_circles, need_s: bool):
+    """:func:`intersect_all` before the segment-end hits are joined in, and those hits
+    (without the circles' arc positions if not ``need_s``: they are zero then)."""
     _check_world(world)
     o, d, o_rows = _rays(origins, directions)
     include_circles = as_bool("include_circles", include_circles)
@@ -209,7 +225,7 @@ def _intersect(world, origins, directions, include_circles):
     if include_circles:
         cir = world.circles()
         if len(cir):
-            t_c, s_c = _ray_circles(o, d, cir.center, cir.radius, o_rows)
+            t_c, s_c = _ray_circles(o, d, cir.center, cir.radius, o_rows, need_s)
             parts_t.append(t_c)
             parts_s.append(s_c)
             bottom.append(cir.bottom)
@@ -257,7 +273,7 @@ def cast_rays(world, origins, directions, max_range: float, *, z: float | None =
     if isinstance(ignore_kinds, str) or not all(isinstance(k, str) for k in ignore_kinds):
         raise TypeError(f"ignore_kinds must be a tuple of surface kinds (strings), "
                         f"got {ignore_kinds!r}")
-    h, t_end, s_end = _intersect(world, origins, directions, include_circles)
+    h, t_end, s_end = _intersect(world, origins, directions, include_circles, False)
     t = h.t.copy()
     mask = np.array([k in ignore_kinds for k in h.kind], bool)
     if z is not None:

@@ -1,5 +1,12 @@
 """Paper H's registry items: ``repro item ID`` writes what ``registry.compute`` returns, and
-every trial ``repro run humanoid`` lists runs from the command line."""
+every trial ``repro run humanoid`` lists runs from the command line.
+
+For the cheapest item (``CHILD``) the command line runs in a child process, so nothing is
+shared with the direct computation but the code (a number that depends on the process fails
+there). The others run the command line in this process, whose shared runs the direct
+computation then reuses: a seed count the command line gets wrong misses the memo, is
+computed afresh and differs. Notebook 05 recomputes every item in a fresh kernel against the
+recorded values."""
 
 import json
 import subprocess
@@ -16,6 +23,7 @@ from repro.rules import load_rules
 RULES = load_rules("H")
 #: small seed counts that keep each item to a few seconds
 SMALL = {"H-F1": 2, "H-F7": 2, "H-C1": 1, "H-M1": 3}  # H-F7 runs 5: both sides by then
+CHILD = "H-F4"
 
 
 def _stored(path):
@@ -32,12 +40,17 @@ def test_every_item_has_its_function_and_config(item_id):
 
 
 @pytest.mark.parametrize("item_id", [i for i, r in RULES.items() if r["kind"] == "result"])
-def test_repro_item_writes_what_registry_compute_returns(item_id, tmp_path):
+def test_repro_item_writes_what_registry_compute_returns(item_id, tmp_path, capsys):
     n = SMALL.get(item_id, 1)
     cli = tmp_path / "cli"
-    proc = subprocess.run([sys.executable, "-m", "repro", "item", item_id, "--seeds", str(n),
-                           "--out", str(cli)], capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, proc.stderr
+    argv = ["item", item_id, "--seeds", str(n), "--out", str(cli)]
+    if item_id == CHILD:
+        proc = subprocess.run([sys.executable, "-m", "repro", *argv], capture_output=True,
+                              text=True, timeout=600)
+        assert proc.returncode == 0, proc.stderr
+    else:
+        assert main(argv) == 0
+        assert f"{item_id}: " in capsys.readouterr().out
     direct = tmp_path / "direct"
     record(item_id, registry.compute(item_id, None, n), directory=direct)
     name = f"{item_id}.json"

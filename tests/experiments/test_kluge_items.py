@@ -22,6 +22,12 @@ SHORT = {
     "T-C1": ["tc1_seconds=3.0", "tc1_seconds_15hz=1.0"],
     "T-C2": ["c2_sizes=(10, 20, 50)"],
 }
+#: items whose second computation starts from empty shared runs (a cheap one): it checks that
+#: recomputing in the same process gives the same numbers. The others reuse the command line's
+#: shared runs, so the second computation checks the command line's config and seed count (a
+#: different config misses the memo, is computed afresh and differs) at half the cost;
+#: notebook 04 recomputes every item in a fresh kernel against the recorded values.
+FRESH = {"T-A1"}
 #: results that are times on this machine (not reproducible run to run)
 TIMES = {"T-C2": {"exp_flow", "exp_networkx", "exp_flow_small", "cycle_ms"}}
 
@@ -56,7 +62,8 @@ def test_repro_item_writes_what_the_item_function_computes(item, tmp_path, capsy
     assert f"{item}: " in out and "wrote" in out
     name = item.replace("/", "_") + ".json"
     cli = _results(tmp_path / "cli" / name)
-    KR._station_run.cache_clear()  # every shared run: recompute, do not reuse the CLI's runs
+    if item in FRESH:
+        KR._station_run.cache_clear()  # every shared run: recompute, not the CLI's runs
     record(item, registry.compute(item, _config(sets), 2), directory=tmp_path / "fn")
     fn = _results(tmp_path / "fn" / name)
     for k in TIMES.get(item, ()):

@@ -1,8 +1,12 @@
 """Kröse et al. (2002) items: ``python -m repro item ID`` writes what ``registry.compute`` gives.
 
 A small config (5 optimiser iterations per supervised fit, 2 test runs) keeps each item to
-seconds; the command line runs in a child process, so nothing is shared with the in-process
-computation but the code.
+seconds. For the cheapest item (``CHILD``) the command line runs in a child process, so nothing
+is shared with the in-process computation but the code (a number that depends on the process,
+e.g. on hash order, fails there). The others run the command line in this process, whose
+shared runs the direct computation then reuses: a config or seed count that the command line
+gets wrong misses the memo, is computed afresh and differs. Notebook 02 recomputes every item
+in a fresh kernel against the recorded values.
 """
 
 import json
@@ -14,6 +18,7 @@ from pathlib import Path
 import pytest
 
 from repro import registry
+from repro.cli import main
 from repro.experiments.krose import KroseConfig
 from repro.paths import ROOT
 from repro.reference import record
@@ -40,6 +45,7 @@ def _load(path: Path) -> dict:
 
 
 RESULT_ITEMS = [i for i, r in load_rules("K").items() if r["kind"] == "result"]
+CHILD = "K-C1"
 
 
 def test_every_item_of_the_paper_has_its_function():
@@ -50,13 +56,18 @@ def test_every_item_of_the_paper_has_its_function():
 
 
 @pytest.mark.parametrize("item", RESULT_ITEMS)
-def test_command_line_writes_what_the_registry_computes(item, tmp_path):
+def test_command_line_writes_what_the_registry_computes(item, tmp_path, monkeypatch, capsys):
     args = ["item", item, "--seeds", str(N), "--out", str(tmp_path / "cli")]
     for s in SMALL:
         args += ["--set", s]
-    proc = _cli(*args, out=tmp_path)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    assert f"{item}:" in proc.stdout
+    if item == CHILD:
+        proc = _cli(*args, out=tmp_path)
+        assert proc.returncode == 0, proc.stderr[-2000:]
+        assert f"{item}:" in proc.stdout
+    else:
+        monkeypatch.setenv("REPRO_OUTPUT_DIR", str(tmp_path / "scratch"))
+        assert main(args) == 0
+        assert f"{item}:" in capsys.readouterr().out
     got = _load(tmp_path / "cli" / f"{item.replace('/', '_')}.json")
     it = registry.item(item)
     record(item, registry.compute(item, _small(), N), directory=tmp_path / "here",

@@ -20,6 +20,12 @@ from repro.rules import load_rules
 SMALL = {"M-F5/F6": (1, {}), "M-C1": (2, {}), "M-F7": (2, {}),
          "M-F9/F10": (2, {"n_per_state": 1}),
          "M-F12/F13": (2, {"n_per_state": 1})}
+#: items whose second computation starts from empty shared runs (the cheapest one): it checks
+#: that recomputing in the same process gives the same numbers. The others reuse the command
+#: line's shared runs, so the second computation checks the command line's config and seed
+#: count (a different config misses the memo, is computed afresh and differs) at half the
+#: cost; notebook 01 recomputes every item in a fresh kernel against the recorded values.
+FRESH = {"M-F5/F6"}
 
 
 def _recorded(path):
@@ -44,7 +50,8 @@ def test_cli_item_writes_what_the_registry_computes(item, tmp_path, capsys):
         argv += ["--set", f"{k}={v!r}"]
     assert main(argv) == 0
     assert f"{item}: " in capsys.readouterr().out
-    registry.shared(lambda: None).cache_clear()  # the second run computes everything again
+    if item in FRESH:
+        registry.shared(lambda: None).cache_clear()  # the second run computes everything again
     values = registry.compute(item, replace(MA.NotebookConfig(), **changes), n)
     record(item, values, directory=tmp_path / "registry")
     name = f"{item.replace('/', '_')}.json"

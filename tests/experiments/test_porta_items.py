@@ -1,5 +1,11 @@
 """Paper P's item functions: the command line writes what the registry computes, and the
-items read the memoised sweeps the notebook plots."""
+items read the memoised sweeps the notebook plots.
+
+For ``CHILD`` the command line runs in a child process, so nothing is shared with the direct
+computation but the code (a number that depends on the process fails there). The others run
+the command line in this process, whose memoised sweeps the direct computation then reuses: a
+seed count the command line gets wrong misses the memo, is computed afresh and differs.
+Notebook 03 recomputes every item in a fresh kernel against the recorded values."""
 
 import json
 import subprocess
@@ -10,6 +16,7 @@ import numpy as np
 import pytest
 
 from repro import registry
+from repro.cli import main
 from repro.experiments import porta
 from repro.experiments.porta import items as P
 from repro.paths import ROOT
@@ -18,6 +25,7 @@ from repro.rules import load_rules
 #: items of kind result whose results are deterministic for a seed count; P-C2 records this
 #: machine's timings (and takes a minute), so only its deterministic part is compared below
 DETERMINISTIC = ("P-F2", "P-F3", "P-F4", "P-C1")
+CHILD = "P-F2"
 N = 2
 
 
@@ -36,11 +44,15 @@ def test_every_item_has_a_function_and_every_result_row_is_covered():
 
 
 @pytest.mark.parametrize("item", DETERMINISTIC)
-def test_repro_item_writes_what_the_registry_computes(item, tmp_path):
-    r = subprocess.run([sys.executable, "-m", "repro", "item", item, "--seeds", str(N),
-                        "--out", str(tmp_path)], cwd=ROOT, capture_output=True, text=True,
-                       timeout=600)
-    assert r.returncode == 0, r.stderr
+def test_repro_item_writes_what_the_registry_computes(item, tmp_path, capsys):
+    argv = ["item", item, "--seeds", str(N), "--out", str(tmp_path)]
+    if item == CHILD:
+        r = subprocess.run([sys.executable, "-m", "repro", *argv], cwd=ROOT,
+                           capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, r.stderr
+    else:
+        assert main(argv) == 0
+        assert f"{item}: " in capsys.readouterr().out
     written = json.loads((tmp_path / f"{item}.json").read_text())
     written.pop("_rules", None)
     direct = _plain(registry.compute(item, None, N))
