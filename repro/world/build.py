@@ -166,6 +166,7 @@ class World:
                             height=p["height"])
         self.map_points = self._make_map_points(spec["map_points"])
         self._segments_cache: SegmentSet | None = None
+        self._circles_static: tuple | None = None  # circles() less the people's positions
 
     # ----------------------------------------------------------------- pymunk space
     @property
@@ -233,6 +234,7 @@ class World:
         self._space_add(shape)
         self.objects[o["name"]] = dict(o, body_shape=shape)
         self._segments_cache = None
+        self._circles_static = None
 
     def _names(self, skip: str | None = None) -> set[str]:
         """Every name in use (surfaces, doors, objects and their faces, people)."""
@@ -286,12 +288,14 @@ class World:
                         goals=[np.asarray(g, float) for g in goals], standing=standing,
                         color=tuple(int(c) for c in color), height=height)
         self.people.append(person)
+        self._circles_static = None
         return person
 
     def remove_person(self, name: str) -> None:
         person = self.person(name)
         self._space_remove(person.body, person.shape)
         self.people.remove(person)
+        self._circles_static = None
 
     def person(self, name: str) -> Person:
         for p in self.people:
@@ -382,20 +386,31 @@ class World:
         return self._segments_cache
 
     def circles(self) -> CircleSet:
-        """Vertical cylinders: round objects and pillars (static) and people (current pose)."""
+        """Vertical cylinders: round objects and pillars (static) and people (current pose).
+
+        Everything but the people's positions is kept between calls (the sensors ask every
+        cycle) and rebuilt when an object or a person is added, moved or removed."""
+        if self._circles_static is None:
+            self._circles_static = self._circle_parts()
+        centres, radius, color, height, bottom, kind, name = self._circles_static
+        xy = [tuple(p.body.position) for p in self.people]
+        return CircleSet(
+            center=np.array(centres + xy, float).reshape(-1, 2),
+            radius=radius.copy(), color=color.copy(), height=height.copy(),
+            bottom=bottom.copy(), kind=list(kind), name=list(name),
+        )
+
+    def _circle_parts(self) -> tuple:
         rows = [(o["center"], o["radius"], o["color"], o["height"], o["bottom"], o["kind"],
                  o["name"]) for o in self.objects.values() if o["shape"] == "circle"]
-        rows += [(tuple(p.body.position), p.radius, p.color, p.height, 0.0, "person", p.name)
+        rows += [(None, p.radius, p.color, p.height, 0.0, "person", p.name)
                  for p in self.people]
-        return CircleSet(
-            center=np.array([r[0] for r in rows], float).reshape(-1, 2),
-            radius=np.array([r[1] for r in rows], float),
-            color=np.array([r[2] for r in rows], np.uint8).reshape(-1, 3),
-            height=np.array([r[3] for r in rows], float),
-            bottom=np.array([r[4] for r in rows], float),
-            kind=[r[5] for r in rows],
-            name=[r[6] for r in rows],
-        )
+        return ([r[0] for r in rows if r[0] is not None],
+                np.array([r[1] for r in rows], float),
+                np.array([r[2] for r in rows], np.uint8).reshape(-1, 3),
+                np.array([r[3] for r in rows], float),
+                np.array([r[4] for r in rows], float),
+                [r[5] for r in rows], [r[6] for r in rows])
 
     def people_positions(self) -> dict[str, np.ndarray]:
         """Ground truth: name -> (x, y) of every person now."""
