@@ -62,6 +62,20 @@ def _texture(names: list[str], idx: np.ndarray, s: np.ndarray, z: np.ndarray) ->
     return out
 
 
+def _met_first(D: np.ndarray) -> np.ndarray:
+    """(W, K) surface indices per column: those at a finite depth in index order, then the
+    others (also in index order) up to K = the largest count of finite depths in a column.
+
+    The nearest covered surface of a pixel is then found among K surfaces instead of all M,
+    with the same result: a surface at infinite depth is never nearer than another, and among
+    equal depths the lowest index still comes first. A pixel that no surface covers gets the
+    column's first listed surface instead of surface 0; its colour is the plane's either way.
+    """
+    finite = np.isfinite(D)
+    k = int(finite.sum(axis=1).max()) if D.size else 0
+    return np.argsort(~finite, axis=1, kind="stable")[:, :max(k, 1) if D.shape[1] else 0]
+
+
 @dataclass(frozen=True)
 class Camera:
     """Image renderer.
@@ -138,15 +152,20 @@ class Camera:
         f = self._focal_v()
         cy = (H - 1) / 2
         D = hits.t * cosa[:, None]  # (W, M) depth used for the vertical projection
+        # per column only the surfaces its ray meets (in index order, then misses as padding):
+        # a missed surface is at depth inf in every pixel, so it is never the nearest
+        order = _met_first(D)  # (W, K), K = the most surfaces one column meets
+        Dk = np.take_along_axis(D, order, axis=1)
         rows = np.arange(H, dtype=float)[:, None, None]
         with np.errstate(invalid="ignore", divide="ignore"):
-            v_top = cy - f * (hits.height[None, :] - eye_height) / D
-            v_bot = cy - f * (hits.bottom[None, :] - eye_height) / D
+            v_top = cy - f * (hits.height[order] - eye_height) / Dk
+            v_bot = cy - f * (hits.bottom[order] - eye_height) / Dk
         covered = (rows >= v_top[None] - 0.5) & (rows <= v_bot[None] + 0.5)
-        zb = np.where(covered, D[None, :, :], np.inf)  # (H, W, M)
+        zb = np.where(covered, Dk[None, :, :], np.inf)  # (H, W, K)
         if zb.shape[2]:
-            idx = np.argmin(zb, axis=2)
-            d_surf = np.take_along_axis(zb, idx[..., None], axis=2)[..., 0]
+            k = np.argmin(zb, axis=2)
+            d_surf = np.take_along_axis(zb, k[..., None], axis=2)[..., 0]
+            idx = order[np.arange(W)[None, :], k]  # (H, W) surface index
         else:
             idx = np.zeros((H, W), int)
             d_surf = np.full((H, W), np.inf)
@@ -179,9 +198,12 @@ class Camera:
         plane_shade = np.where(ceiling, 1.0, 0.85 + 0.15 * tiles) / (1.0 + 0.04 * d_plane)
         plane = plane * plane_shade[..., None]
         if len(world.lights):
-            dl = np.min((px[..., None] - world.lights[:, 0]) ** 2
-                        + (py[..., None] - world.lights[:, 1]) ** 2, axis=-1)
-            lit = ceiling & (dl <= world.light_radius ** 2)
+            shown = ceiling & ~use_surface  # the ceiling pixels no surface hides
+            lit = np.zeros((H, W), bool)
+            dl = np.min((px[shown][:, None] - world.lights[:, 0]) ** 2
+                        + (py[shown][:, None] - world.lights[:, 1]) ** 2, axis=-1,
+                        initial=np.inf)
+            lit[shown] = dl <= world.light_radius ** 2
             plane = np.where(lit[..., None], LIGHT_COLOR, plane)
         img = np.where(use_surface[..., None], img, plane)
         out = np.clip(np.rint(img), 0, 255).astype(np.uint8)
