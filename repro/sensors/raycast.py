@@ -182,7 +182,8 @@ def _rays(origins, directions):
         raise ValueError(f"directions: ray {int(np.flatnonzero(zero)[0])} has direction (0, 0)")
     with np.errstate(over="ignore", under="ignore"):
         n = np.linalg.norm(d, axis=1, keepdims=True)
-    bad = ~np.isfinite(n[:, 0]) | (n[:, 0] == 0)  # |d| overflows or underflows
+    # |d|^2 overflows, or underflows to a subnormal that has lost digits: scale first
+    bad = ~np.isfinite(n[:, 0]) | (n[:, 0] < 1e-150) | (n[:, 0] > 1e150)
     if bad.any():
         big = np.max(np.abs(d[bad]), axis=1, keepdims=True)
         n = n.copy()

@@ -76,9 +76,9 @@ def test_command_line_writes_what_the_registry_computes(item, tmp_path, monkeypa
 
 
 @pytest.mark.parametrize("trial", ["risk", "markov", "change"])
-def test_every_trial_runs_from_the_command_line(trial, tmp_path):
-    proc = _cli("run", "krose", "--trial", trial, "--seeds", "1", "--workers", "1",
-                "--set", "maxiter=2", "--set", "q_max=3", "--set", "markov_q=2",
-                out=tmp_path)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    assert "seed" in proc.stdout
+def test_every_trial_runs_from_the_command_line(trial, tmp_path, monkeypatch, capsys):
+    # in this process: `python -m repro` itself is run by the CHILD item above
+    monkeypatch.setenv("REPRO_OUTPUT_DIR", str(tmp_path / "scratch"))
+    assert main(["run", "krose", "--trial", trial, "--seeds", "1", "--workers", "1",
+                 "--set", "maxiter=2", "--set", "q_max=3", "--set", "markov_q=2"]) == 0
+    assert "seed" in capsys.readouterr().out

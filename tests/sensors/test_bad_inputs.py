@@ -389,3 +389,15 @@ def test_render_and_projection_are_defined_for_any_accepted_pose_and_pan(x, y, t
     uv, vis = project_points(W, PTS, (x, y, th), K, (64, 48), 0.5, pan=pan)
     assert uv.shape == (2, 2) and vis.dtype == bool
     assert np.all(np.isfinite(uv[vis]))
+
+
+@pytest.mark.parametrize("scale", [1.0143769170480022e-158, 1e-200, 1e-305, 1e200, 1e300])
+def test_a_tiny_or_huge_direction_is_normalised_without_losing_digits(scale):
+    """Found by the property above: at a length of 1e-158 the squared length was a subnormal
+    with few digits left, so the unit direction, and the range, came out wrong in the 9th
+    digit (2.402997962853926 for 2.402997961722381)."""
+    w = build_world(BOX)
+    a = 2.0
+    d, hit = cast_rays(w, (1.0, 1.0), [[np.cos(a) * scale, np.sin(a) * scale]], 100.0)
+    ref, ref_hit = cast_rays(w, (1.0, 1.0), [[np.cos(a), np.sin(a)]], 100.0)
+    assert d[0] == pytest.approx(ref[0], rel=1e-12, abs=1e-12) and hit[0] == ref_hit[0]
