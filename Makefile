@@ -78,7 +78,7 @@ test: $(PKG)
 ## (a test file or a notebook is one unit of work); outputs as in nbtest
 checks: $(PKG)
 	@out=$$(mktemp -d); \
-	REPRO_OUTPUT_DIR=$$out REPRO_PROGRESS=plain $(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile \
+	REPRO_OUTPUT_DIR=$$out REPRO_PROGRESS=plain REPRO_ANIMATION_FRAMES=first-last $(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile \
 	  --nbval-lax --nbval-current-env notebooks tests; rc=$$?; rm -rf $$out; exit $$rc
 
 ## lint: ruff over the package, the tests and the notebooks' py twins
@@ -93,7 +93,7 @@ unit: $(PKG)
 ## directory (REPRO_OUTPUT_DIR), so testing leaves the work tree as it was
 nbtest: $(PKG)
 	@out=$$(mktemp -d); \
-	REPRO_OUTPUT_DIR=$$out REPRO_PROGRESS=plain $(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile \
+	REPRO_OUTPUT_DIR=$$out REPRO_PROGRESS=plain REPRO_ANIMATION_FRAMES=first-last $(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile \
 	  --nbval-lax --nbval-current-env notebooks; rc=$$?; rm -rf $$out; exit $$rc
 
 ## book: the HTML book in build/book/ from the notebooks' stored outputs (warnings are errors);

@@ -9,6 +9,7 @@ its content column (:data:`COLUMN_PX`). :func:`smallest_font_px` measures that f
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import matplotlib as mpl
@@ -183,6 +184,23 @@ def animation_path(name: str, directory: Path | None = None) -> Path:
     return (figures_dir() if directory is None else Path(directory)) / f"{name}.gif"
 
 
+#: ``$REPRO_ANIMATION_FRAMES=first-last`` (set by ``make test``, whose outputs are thrown
+#: away): an animation is written with its first and last frame only, so that every update
+#: function and the writer still run, at a tenth of the cost
+ANIMATION_FRAMES_ENV = "REPRO_ANIMATION_FRAMES"
+
+
+def animation_frames(frames: list) -> list:
+    """``frames``, or its first and last only under ``$REPRO_ANIMATION_FRAMES=first-last``
+    (unset or empty: all); any other value is refused with one line."""
+    raw = os.environ.get(ANIMATION_FRAMES_ENV, "").strip()
+    if not raw:
+        return frames
+    if raw != "first-last":
+        raise ValueError(f"{ANIMATION_FRAMES_ENV} must be 'first-last' or empty, got {raw!r}")
+    return frames[:1] + frames[1:][-1:]
+
+
 def save_animation(fig, update, frames, name: str, *, fps: int = 6, dpi: int = 100,
                    directory: Path | None = None) -> Path:
     """Save a small GIF of ``fig`` as ``figures/<name>.gif`` and return its path.
@@ -198,6 +216,7 @@ def save_animation(fig, update, frames, name: str, *, fps: int = 6, dpi: int = 1
     frames = list(frames)
     if not frames:
         raise ValueError(f"save_animation {name!r}: no frames")
+    frames = animation_frames(frames)
     path = animation_path(name, directory)
     path.parent.mkdir(parents=True, exist_ok=True)
     anim = FuncAnimation(fig, update, frames=frames, blit=False, repeat=False)

@@ -25,7 +25,7 @@ from repro.rules import load_rules
 #: items of kind result whose results are deterministic for a seed count; P-C2 records this
 #: machine's timings (and takes a minute), so only its deterministic part is compared below
 DETERMINISTIC = ("P-F2", "P-F3", "P-F4", "P-C1")
-CHILD = "P-F2"
+CHILD = "P-C1"  # last: its direct computation reuses the sweeps P-F3 ran in this process
 N = 2
 
 

@@ -1,6 +1,7 @@
 """The shared figure style and savefig (repro.plotting.common)."""
 
 import matplotlib.pyplot as plt
+import pytest
 from PIL import Image
 
 from repro.plotting import common
@@ -56,3 +57,24 @@ def test_world_legend_names_what_the_worlds_have():
     bare = [h.get_label() for h in common.world_legend_handles([station], people=False,
                                                                lights=False)]
     assert bare == ["wall", "pillar"]
+
+
+def test_make_test_writes_an_animation_with_its_first_and_last_frame_only(tmp_path,
+                                                                          monkeypatch):
+    from PIL import Image
+
+    from repro.plotting.common import ANIMATION_FRAMES_ENV, animation_frames, save_animation
+
+    assert animation_frames([1, 2, 3, 4]) == [1, 2, 3, 4]  # unset: every frame
+    monkeypatch.setenv(ANIMATION_FRAMES_ENV, "first-last")
+    assert animation_frames([1, 2, 3, 4]) == [1, 4] and animation_frames([7]) == [7]
+    drawn = []
+    fig, ax = plt.subplots(figsize=(1, 1))
+    path = save_animation(fig, lambda k: (drawn.append(k), ax.set_title(str(k))), range(5),
+                          "tiny", dpi=20, directory=tmp_path)
+    with Image.open(path) as gif:
+        assert gif.n_frames == 2
+    assert set(drawn) == {0, 4}  # the update function ran on both
+    monkeypatch.setenv(ANIMATION_FRAMES_ENV, "2")
+    with pytest.raises(ValueError, match="REPRO_ANIMATION_FRAMES must be 'first-last'"):
+        animation_frames([1, 2])
