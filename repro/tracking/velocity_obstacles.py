@@ -41,6 +41,10 @@ class VOParams:
     avoid: bool = True  # False: CV is ignored (a controller without velocity obstacles)
 
 
+#: metres of slack in the pruning of far obstacle points (rounding of the distances is ~1e-14)
+PRUNE_MARGIN = 1e-6
+
+
 def reachable_velocities(v_current, p: VOParams) -> np.ndarray:
     """RV: a grid over ``{v : ||v - v_c|| <= a_max dt, ||v|| <= v_max}`` plus ``v_c`` and the
     nearest-to-zero reachable velocity (braking), (K, 2)."""
@@ -74,6 +78,12 @@ def colliding_velocities(cand, robot_pos, obst_pts, obst_vel, radius: float, hor
     if pts.shape[0] == 0:
         return np.zeros(cand.shape[0], dtype=bool)
     d = pts - np.asarray(robot_pos, dtype=float)  # (P,2) relative position
+    # a point further than radius + (|v|max + |v_p|) horizon can be reached by no candidate
+    # within the horizon (|d - w t| >= |d| - |w| t): leaving it out changes no answer
+    reach = (np.sqrt(np.max(np.sum(cand * cand, axis=1), initial=0.0))
+             + np.sqrt(np.sum(vel * vel, axis=1))) * horizon
+    near = np.sqrt(np.sum(d * d, axis=1)) - reach <= radius + PRUNE_MARGIN
+    d, vel = d[near], vel[near]
     w = cand[:, None, :] - vel[None, :, :]  # (K,P,2) relative velocity
     ww = np.einsum("kpi,kpi->kp", w, w)
     dw = np.einsum("kpi,pi->kp", w, d)

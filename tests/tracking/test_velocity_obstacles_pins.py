@@ -5,6 +5,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from repro.tracking.velocity_obstacles import (
     VOParams,
@@ -89,3 +91,37 @@ def test_choose_velocity_nearest_admissible_and_brake_fallback():
     assert info["rav_empty"]
     assert np.linalg.norm(v) == pytest.approx(np.min(np.linalg.norm(info["rv"], axis=1)))
     assert set(info) == {"rv", "cv", "rav_empty"}
+
+
+def _cv_unpruned(cand, robot_pos, pts, vel, radius, horizon):
+    """colliding_velocities before the far points were left out (every point, every pair)."""
+    d = pts - robot_pos
+    w = cand[:, None, :] - vel[None, :, :]
+    ww = np.einsum("kpi,kpi->kp", w, w)
+    dw = np.einsum("kpi,pi->kp", w, d)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        tstar = np.where(ww > 0, dw / ww, 0.0)
+    tstar = np.clip(tstar, 0.0, horizon)
+    closest = d[None, :, :] - w * tstar[..., None]
+    return (np.einsum("kpi,kpi->kp", closest, closest) < radius * radius).any(axis=1)
+
+
+@settings(max_examples=200, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n_pts=st.integers(0, 60), spread=st.floats(0.5, 20.0),
+       horizon=st.floats(0.1, 5.0), radius=st.floats(0.1, 1.0))
+def test_leaving_out_far_points_changes_no_answer(seed, n_pts, spread, horizon, radius):
+    rng = np.random.default_rng(seed)
+    cand = rng.uniform(-1.5, 1.5, (50, 2))
+    pts = rng.uniform(-spread, spread, (n_pts, 2))
+    vel = rng.normal(0.0, 0.8, (n_pts, 2))
+    pos = rng.uniform(-1, 1, 2)
+    got = colliding_velocities(cand, pos, pts, vel, radius, horizon)
+    assert got.tolist() == _cv_unpruned(cand, pos, pts, vel, radius, horizon).tolist()
+
+
+def test_a_point_just_within_reach_is_kept():
+    # the candidate (1, 0) reaches x = radius + 1 * horizon from the origin: a point there collides
+    cand = np.array([[1.0, 0.0], [0.0, 0.0]])
+    pts = np.array([[0.5 + 2.0 - 1e-9, 0.0]])
+    got = colliding_velocities(cand, np.zeros(2), pts, np.zeros((1, 2)), 0.5, 2.0)
+    assert got.tolist() == [True, False]
