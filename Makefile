@@ -67,19 +67,25 @@ claims: $(PKG)
 robustness: $(PKG)
 	REPRO_PROGRESS=plain $(BIN)/python -m repro.robustness
 
-## test: lint, unit and property tests and every notebook under nbval (one pytest session over
-## both cores), then the book (leaves the tree clean)
+## test: lint, then unit and property tests and every notebook under nbval (one pytest session
+## over both cores) beside the book, which reads the stored outputs (leaves the tree clean)
 test: $(PKG)
-	@start=$$(date +%s); $(MAKE) --no-print-directory lint checks book || exit 1; \
+	@start=$$(date +%s); $(MAKE) --no-print-directory lint || exit 1; \
+	$(MAKE) --no-print-directory -j2 --output-sync=target checks book || exit 1; \
 	echo "make test: $$(( $$(date +%s) - start )) s wall"
 
-## checks: `unit` and `nbtest` in one pytest session on two workers: the notebooks are
-## collected first, so the longest start first and the unit tests fill the other worker
-## (a test file or a notebook is one unit of work); outputs as in nbtest
+## checks: `unit` and `nbtest` in one pytest session on two workers; a test file or a notebook
+## is one unit of work, handed out in the order given: the longest notebooks first
+## (CHECKS_FIRST), the other notebooks, then the unit tests, which fill the gaps; outputs as
+## in nbtest
+CHECKS_FIRST := $(addprefix notebooks/,04_tracking_moving_objects.ipynb 01_markov_legged.ipynb \
+  03_entropy_action_selection.ipynb 02_omnidirectional_appearance.ipynb)
+CHECKS_NOTEBOOKS := $(CHECKS_FIRST) $(filter-out $(CHECKS_FIRST),$(sort $(wildcard notebooks/*.ipynb)))
 checks: $(PKG)
 	@out=$$(mktemp -d); \
 	REPRO_OUTPUT_DIR=$$out REPRO_PROGRESS=plain REPRO_ANIMATION_FRAMES=first-last $(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile \
-	  --nbval-lax --nbval-current-env notebooks tests; rc=$$?; rm -rf $$out; exit $$rc
+	  --no-loadscope-reorder --nbval-lax --nbval-current-env $(CHECKS_NOTEBOOKS) tests; \
+	rc=$$?; rm -rf $$out; exit $$rc
 
 ## lint: ruff over the package, the tests and the notebooks' py twins
 lint: $(PKG)
