@@ -1,7 +1,7 @@
 """The spec reader's and checker's messages pinned word for word where mutation testing found
 them loose: how show() renders true, false, null, big integers (also beyond the int-string
 limit), lists and objects of 8 and 9 items, non-JSON values and strings at the cut; key_text;
-an angle beyond 2 pi; the
+an angle beyond 2 pi; meta, wall and texture refusals and the inclusive limits; the
 duplicate key named; a too deeply nested file; a FIFO and a file over the size limit (a
 sparse file, never read); the default map heights of a wall exactly as high as their
 lower end."""
@@ -13,6 +13,7 @@ import sys
 
 import pytest
 
+from repro.world import build_world
 from repro.world.spec import WorldSpecError, validate_object
 from repro.world.spec.checks import DEFAULT_MAP_Z, FILE_BYTES_MAX, key_text, show
 from repro.world.spec.reading import parse_json, read_spec_file
@@ -96,3 +97,70 @@ def test_an_angle_beyond_two_pi_is_refused_as_degrees(angle, shown):
         validate_object(raw)
     assert str(e.value) == ("<object>: objects[0].angle: an angle in radians with |angle| <= "
                             f"2 pi, got {shown} (degrees?)")
+
+
+# ------------------------------------------------------------- sections, word for word
+def _nest_list(n):
+    v = 0
+    for _ in range(n):
+        v = [v]
+    return v
+
+
+def _nest_dict(n):
+    v = 0
+    for _ in range(n):
+        v = {"k": v}
+    return v
+
+
+def _wall(**kw):
+    return {"walls": [{"name": "w", "a": [0, 0], "b": [1, 0], **kw}]}
+
+
+@pytest.mark.parametrize("raw, msg", [
+    ({"meta": [1]}, "<spec>: meta: expected an object, got list [1]"),
+    ({"meta": {1: 2}}, "<spec>: meta: keys must be strings, got number 1"),
+    ({"meta": {"x": float("nan")}}, "<spec>: meta.x: expected a finite number, got nan"),
+    ({"meta": {"x": 2 ** 63}}, "<spec>: meta.x: integer out of range, got 9223372036854775808"),
+    ({"meta": {"x": _nest_list(63)}},
+     "<spec>: meta: nested more than 64 levels deep (at " + ("meta.x" + "[0]" * 18) + "...)"),
+    ({"meta": _nest_dict(64)},
+     "<spec>: meta: nested more than 64 levels deep (at meta" + ".k" * 28 + "...)"),
+    (_wall(bottom=2.0, height=2.0), "<spec>: walls[0].bottom: bottom 2 must be below height 2"),
+    (_wall(bottom=101.0, height=100.0), "<spec>: walls[0].bottom: must be <= 100, got 101.0"),
+    (_wall(kind="poster"), '<spec>: walls[0].kind: a wall cannot be kind "poster": posters are '
+                           "drawn on walls and do not collide, so list it under posters"),
+    (_wall(texture="zzz"), "<spec>: walls[0].texture: must be one of plain, stripes, checker, "
+                           'noise, bricks, got string "zzz"'),
+])
+def test_spec_refusals_word_for_word(raw, msg):
+    with pytest.raises(WorldSpecError) as e:
+        build_world(raw)
+    assert str(e.value) == msg
+
+
+def test_spec_limits_are_inclusive():
+    build_world({"meta": {"x": 2 ** 63 - 1, "t": True, "l": _nest_list(62)}})
+    build_world({"meta": _nest_dict(63)})
+    build_world({"walls": [{"name": "w", "a": [0, 0], "b": [1e-6, 0]}]})  # MIN_LENGTH exactly
+
+
+@pytest.mark.parametrize("raw, msg", [
+    ({"meta": {"x": {1, 2}}}, '<spec>: meta.x: expected plain JSON, got set "{1, 2}"'),
+    ({"people": [{"name": "a", "start": [1, 1]}, {"name": "a", "start": [2, 2]}]},
+     '<spec>: people[1].name: duplicate name "a" (already used by people[0])'),
+    ({"people": [{"name": "person1", "start": [1, 1]}, {"start": [2, 2]}]},
+     '<spec>: people[1].name: duplicate name "person1" (already used by people[0]); this '
+     "entry has it by default, name it"),
+    ({"people": [{"start": [1, 1], "radius": 0}]}, "<spec>: people[0].radius: must be > 0, got 0"),
+])
+def test_people_and_meta_refusals_word_for_word(raw, msg):
+    with pytest.raises(WorldSpecError) as e:
+        build_world(raw)
+    assert str(e.value) == msg
+
+
+def test_a_spec_person_takes_the_default_speed_and_radius():
+    (p,) = build_world({"people": [{"start": [1, 1]}]}).people
+    assert (p.name, p.speed, p.radius) == ("person0", 1.2, 0.25)
