@@ -154,6 +154,8 @@ def test_spec_limits_are_inclusive():
      '<spec>: people[1].name: duplicate name "person1" (already used by people[0]); this '
      "entry has it by default, name it"),
     ({"people": [{"start": [1, 1], "radius": 0}]}, "<spec>: people[0].radius: must be > 0, got 0"),
+    ({"walls": [{"name": "a", "a": [0, 0], "b": [1, 0]}, {"name": "a", "a": [0, 1], "b": [1, 1]}]},
+     '<spec>: walls[1].name: duplicate name "a" (already used by walls[0])'),
 ])
 def test_people_and_meta_refusals_word_for_word(raw, msg):
     with pytest.raises(WorldSpecError) as e:
