@@ -166,3 +166,13 @@ def test_people_and_meta_refusals_word_for_word(raw, msg):
 def test_a_spec_person_takes_the_default_speed_and_radius():
     (p,) = build_world({"people": [{"start": [1, 1]}]}).people
     assert (p.name, p.speed, p.radius) == ("person0", 1.2, 0.25)
+
+
+@pytest.mark.parametrize("key, value", [("wall", "w"), ("count", 3), ("z", [0, 1])])
+def test_map_points_with_points_and_a_wall_key_are_refused(key, value):
+    raw = {"walls": [{"name": "w", "a": [0, 0], "b": [1, 0]}],
+           "map_points": [{"points": [[0, 0, 0]], key: value}]}
+    with pytest.raises(WorldSpecError) as e:
+        build_world(raw)
+    assert str(e.value) == (f"<spec>: map_points[0].{key}: give either points or wall (with "
+                            "count and z), not both")
