@@ -32,10 +32,7 @@ training point (Fig. 1, line 4), p(y|u), the row lists and the factor tables are
 the compiled code. Blocks of :data:`TASK` states are independent tasks spread over the cores
 when there is more than one (compiled with ``nogil``, run by a pool of one thread per core,
 each taking the next task when it is free); their partial sums are added in task order, so
-the result does not depend on the number of threads. A problem of one task (up to TASK
-distinct states, from :data:`SPLIT_VIEWS_FROM`) is split by views y instead, in ranges of
-about equal work (:func:`_view_parts`): each row (u, y) is still summed by one thread over the
-same blocks in the same order, so H is the same to the bit on one core or two.
+the result does not depend on the number of threads.
 """
 
 from __future__ import annotations
@@ -289,11 +286,11 @@ def _tables(xt, lo, c, pos_shift, grid_pos, sig, peak, offsets, a, b):
 
 
 @njit(cache=True, nogil=True, fastmath={"reassoc", "contract"}, error_model="numpy")
-def _grid_task(t, y_lo, y_hi, xt, ww, tt, pos_shift, grid_pos, sig, peak, offsets, k_of_um,
-               g_of_u, nbr_p, nbr_slot, lam, ms, cnt, row_ptr, row_u, ys_ptr, ys, t1, t0):
+def _grid_task(t, xt, ww, tt, pos_shift, grid_pos, sig, peak, offsets, k_of_um, g_of_u,
+               nbr_p, nbr_slot, lam, ms, cnt, row_ptr, row_u, ys_ptr, ys, t1, t0):
     """One task: the distinct states [t TASK, (t + 1) TASK) (columns of xt, (3, Q)) in blocks
-    of BLOCK, for the views ys[y_lo:y_hi]; adds the sums of G (W log G + T) and W G of every
-    row (u, y) of those views to t1[t, u, y], t0[t, u, y]."""
+    of BLOCK; adds the sums of G (W log G + T) and W G of every row (u, y) to t1[t, u, y],
+    t0[t, u, y]."""
     nq = xt.shape[1]
     n_groups, n_pos, n_off = pos_shift.shape[0], grid_pos.shape[0], offsets.shape[0]
     n = cnt.shape[0]
@@ -310,7 +307,7 @@ def _grid_task(t, y_lo, y_hi, xt, ww, tt, pos_shift, grid_pos, sig, peak, offset
         c = min(hi_t, lo + BLOCK) - lo
         _tables(xt, lo, c, pos_shift, grid_pos, sig, peak, offsets, a, b)
         for gi in range(n_groups):
-            for yi in range(max(ys_ptr[gi], y_lo), min(ys_ptr[gi + 1], y_hi)):
+            for yi in range(ys_ptr[gi], ys_ptr[gi + 1]):
                 y = ys[yi]
                 sy = cnt[y]
                 for s in range(sy):  # V[s] = sum of lambda_j a_{p_j} over the slot's neighbours
@@ -469,33 +466,15 @@ def _pool() -> ThreadPoolExecutor:
     return _POOL[1]
 
 
-def _run_tasks(task, tasks: list[tuple], args: tuple, threads: bool) -> None:
-    """Every task (the leading arguments of one call each), on the cores when there are
-    several (the compiled tasks release the GIL and write disjoint cells of the partial sums;
-    idle threads take the next task)."""
-    if not threads or len(tasks) < 2 or (os.cpu_count() or 1) < 2:
-        for head in tasks:
-            task(*head, *args)
+def _run_tasks(task, n_tasks: int, args: tuple, threads: bool) -> None:
+    """Every task, on the cores when there are several (the compiled tasks release the GIL
+    and write disjoint slices of the partial sums; idle threads take the next task)."""
+    if not threads or n_tasks < 2 or (os.cpu_count() or 1) < 2:
+        for t in range(n_tasks):
+            task(t, *args)
         return
-    for f in [_pool().submit(task, *head, *args) for head in tasks]:
+    for f in [_pool().submit(task, t, *args) for t in range(n_tasks)]:
         f.result()
-
-
-#: distinct states from which one task of states is split by views over the cores
-SPLIT_VIEWS_FROM = 96
-
-
-def _view_parts(n_parts: int, row_ptr, ys_ptr, ys, cnt, n: int, jn: int) -> list[tuple]:
-    """``n_parts`` consecutive ranges of ys of about equal work (the neighbour sums of each
-    view, jn terms, and S_y terms per row of it). A view's rows (u, y) are summed by one task
-    over the same blocks of states in the same order, whichever range it falls in: the
-    partial sums, and H, do not depend on the split."""
-    gi = np.repeat(np.arange(len(ys_ptr) - 1), np.diff(ys_ptr))
-    rows = row_ptr[gi * n + ys + 1] - row_ptr[gi * n + ys]
-    work = np.cumsum(jn + rows * cnt[ys])
-    cuts = [0] + [int(np.searchsorted(work, work[-1] * k / n_parts)) + 1
-                  for k in range(1, n_parts)] + [len(ys)]
-    return [(lo, hi) for lo, hi in zip(cuts[:-1], cuts[1:], strict=True) if hi > lo]
 
 
 def _padded(xs, ww, tt, multiple: int = 16):
@@ -565,18 +544,12 @@ def entropy_exact(model: EntropyModel, particles, weights, shifts, *,
                 np.ascontiguousarray(sen.pose_sigma, dtype=float), float(sen.peak_density),
                 offsets, k_of_um, g_of_u, nbr_p, slot, lam, ms, cnt, row_ptr, row_u, ys_ptr,
                 ys, t1, t0)
-        cores = os.cpu_count() or 1
-        if threads and n_tasks == 1 and cores > 1 and len(xs) >= SPLIT_VIEWS_FROM and len(ys):
-            tasks = [(0, lo, hi) for lo, hi in _view_parts(cores, row_ptr, ys_ptr, ys, cnt, n,
-                                                            nbr_p.shape[1])]
-        else:
-            tasks = [(t, 0, len(ys)) for t in range(n_tasks)]
-        _run_tasks(_grid_task, tasks, args, threads)
+        _run_tasks(_grid_task, n_tasks, args, threads)
     else:
         phi = np.ascontiguousarray(model.phi_to_training(
             shift_poses(xs, shifts, sen.periodic)))  # (U, N, Q)
         args = (phi, ww, tt, np.ascontiguousarray(sen.train_neighbours, dtype=np.int64),
                 np.ascontiguousarray(sen.train_lambdas, dtype=np.float64), row_ptr, row_u,
                 ys_ptr, ys, t1, t0)
-        _run_tasks(_general_task, [(t,) for t in range(n_tasks)], args, threads)
+        _run_tasks(_general_task, n_tasks, args, threads)
     return _entropy(p, t1, t0)

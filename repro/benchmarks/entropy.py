@@ -192,21 +192,12 @@ def _rows(quick: bool):
             f"{_same(entropy_vectorised(*small), h_lit)}")
     # the literal loop takes seconds per call: once per round, in the first rounds only
     slow = {"baseline_rounds": 2 if quick else 3, "baseline_min_time": 0.0}
-    # CPU time of one thread: the kernel on one thread (entropy_fast would split the views
-    # of these 150 distinct states over the cores, and the calling thread's CPU time would
-    # then miss the other thread's share); the two-thread row below is wall time
-    one_thread = lambda: entropy_exact(*small, threads=False)  # noqa: E731
-    yield timed_row(f"{exact}, 150 particles, one thread", one_thread, lit,
+    yield timed_row(f"{exact}, 150 particles", lambda: entropy_fast(*small), lit,
                     lambda: entropy_fig1_literal(*small), target_s=TARGETS[150], note=note,
                     rounds=rounds, **slow)
-    yield timed_row(f"{exact}, 150 particles, one thread", one_thread,
+    yield timed_row(f"{exact}, 150 particles", lambda: entropy_fast(*small),
                     "H(u) exact, numpy (entropy_vectorised), 150 particles",
                     lambda: entropy_vectorised(*small), target_s=TARGETS[150], rounds=rounds)
-    yield timed_row(f"{exact}, 150 particles, two threads", lambda: entropy_fast(*small),
-                    "the same kernel on one thread", one_thread, target_s=TARGETS[150],
-                    threads=True, rounds=rounds,
-                    note="wall time (min over rounds): the views split over the cores; "
-                         "ratio = speed-up of the second core")
     yield timed_row("H(u) snapped O(U I^2), 22 actions, 150 particles",
                     lambda: entropy_snapped_fast(*small), lit,
                     lambda: entropy_fig1_literal(*small), target_s=TARGETS[150],
@@ -249,7 +240,7 @@ def cost_rows(rounds: int = 3) -> list[BenchRow]:
         t_lit = time.thread_time() - t0
         lit = "literal Fig. 1, 150 particles"
         exact = "H(u) exact (compiled kernel), 22 actions"
-        k150 = measure(lambda: entropy_exact(*small, threads=False), rounds=rounds)[0].cpu
+        k150 = measure(lambda: entropy_fast(*small), rounds=rounds)[0].cpu
         s150 = measure(lambda: entropy_snapped_fast(*small), rounds=rounds)[0].cpu
         k5000, np5000 = measure(lambda: entropy_exact(*big, threads=False),
                                 lambda: entropy_vectorised(*big), rounds=rounds, min_time=0.0)
@@ -257,8 +248,7 @@ def cost_rows(rounds: int = 3) -> list[BenchRow]:
         return [
             BenchRow(lit, t_lit, target_s=0.2,
                      note="paper: < 0.2 s on a Pentium IV 1.8 GHz (different machine and code)"),
-            BenchRow(f"{exact}, 150 particles, one thread", k150, lit, t_lit,
-                     target_s=TARGETS[150],
+            BenchRow(f"{exact}, 150 particles", k150, lit, t_lit, target_s=TARGETS[150],
                      note=f"same H and choice as literal: {_same(entropy_fast(*small), h_lit)}"),
             BenchRow("H(u) snapped O(U I^2), 22 actions, 150 particles", s150, lit, t_lit,
                      target_s=TARGETS[150]),

@@ -256,35 +256,3 @@ def test_inner_loops_are_vectorised_without_gathers():
                     np.arange(4), t1, t1.copy(), fastmath={"reassoc", "contract"},
                     error_model="numpy")
     assert "gather" not in asm and _vector_fmas(asm) >= 10
-
-
-@settings(max_examples=8, deadline=None)
-@given(seed=st.integers(0, 2**31), n_part=st.integers(96, 500), translate=st.booleans())
-def test_one_task_split_by_views_gives_the_same_bits(seed, n_part, translate):
-    """From SPLIT_VIEWS_FROM distinct states up to one task, the views are split over the
-    cores: each row (u, y) is still summed by one thread over the same blocks, so H is the
-    same to the bit as on one thread."""
-    model, x, w, shifts = _case(seed, n_part, translate)
-    h = entropy_exact(model, x, w, shifts)
-    assert h.tobytes() == entropy_exact(model, x, w, shifts, threads=False).tobytes()
-
-
-def test_view_parts_cover_every_view_once_with_about_equal_work():
-    from repro.active.kernel import _view_parts
-
-    rng = np.random.default_rng(3)
-    n, jn = 12, 4
-    ys_ptr = np.array([0, 7, 12])  # two position-shift groups
-    ys = np.concatenate([np.sort(rng.choice(n, 7, replace=False)),
-                         np.sort(rng.choice(n, 5, replace=False))])
-    cnt = rng.integers(1, 5, n)
-    row_ptr = np.concatenate([[0], np.cumsum(rng.integers(0, 4, 2 * n))])
-    for parts in (1, 2, 3):
-        got = _view_parts(parts, row_ptr, ys_ptr, ys, cnt, n, jn)
-        assert got[0][0] == 0 and got[-1][1] == len(ys)
-        assert all(a[1] == b[0] for a, b in zip(got[:-1], got[1:], strict=True))
-        gi = np.repeat([0, 1], [7, 5])
-        work = jn + (row_ptr[gi * n + ys + 1] - row_ptr[gi * n + ys]) * cnt[ys]
-        shares = [work[lo:hi].sum() for lo, hi in got]
-        assert len(got) == parts and sum(shares) == work.sum()
-        assert max(shares) - min(shares) <= 2 * work.max()  # a cut is off by one view
