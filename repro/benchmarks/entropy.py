@@ -234,9 +234,8 @@ def cost_rows(rounds: int = 3) -> list[BenchRow]:
     particles; at 5000 particles (one thread) the numpy exact evaluation and the kernel."""
     with threadpool_limits(1, user_api="blas"):
         small, big = paper_problem(150), paper_problem(5000, seed=1)
-        h_lit = entropy_fig1_literal(*small)
         t0 = time.thread_time()
-        entropy_fig1_literal(*small)
+        h_lit = entropy_fig1_literal(*small)  # seconds per call: timed once, and compared
         t_lit = time.thread_time() - t0
         lit = "literal Fig. 1, 150 particles"
         exact = "H(u) exact (compiled kernel), 22 actions"
