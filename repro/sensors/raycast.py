@@ -127,15 +127,11 @@ def _ray_circles(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: np.ndarray,
     (``s`` is then zero): the same floating-point operations per element as the broadcast
     form, so the same bits (tests/sensors/test_raycast_circles.py).
     """
+    # (1, K, 2) for one origin, (R, K, 2) for one origin per ray: broadcast over the rays
+    oc_rows = o_rows[:, None, :] - c[None, :, :]
     with np.errstate(invalid="ignore", over="ignore"):  # far origins (1e300 m): no hit
-        if len(o_rows) == 1:
-            oc1 = o_rows[0][None, :] - c  # (K, 2)
-            bq = d[:, None, 0] * oc1[None, :, 0] + d[:, None, 1] * oc1[None, :, 1]
-            cq = (oc1[:, 0] * oc1[:, 0] + oc1[:, 1] * oc1[:, 1] - r ** 2)[None, :]
-        else:
-            oc = o[:, None, :] - c[None, :, :]  # (R, K, 2)
-            bq = d[:, None, 0] * oc[..., 0] + d[:, None, 1] * oc[..., 1]
-            cq = oc[..., 0] * oc[..., 0] + oc[..., 1] * oc[..., 1] - r[None, :] ** 2
+        bq = d[:, None, 0] * oc_rows[..., 0] + d[:, None, 1] * oc_rows[..., 1]
+        cq = oc_rows[..., 0] * oc_rows[..., 0] + oc_rows[..., 1] * oc_rows[..., 1] - r[None, :] ** 2
         disc = bq * bq - cq
         sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
     t0, t1 = -bq - sq, -bq + sq
@@ -147,7 +143,6 @@ def _ray_circles(o: np.ndarray, d: np.ndarray, c: np.ndarray, r: np.ndarray,
         tk = t[ri, ki]
         ang = np.arctan2(o[ri, 1] + tk * d[ri, 1] - c[ki, 1], o[ri, 0] + tk * d[ri, 0] - c[ki, 0])
         s[ri, ki] = (ang + np.pi) * r[ki]
-    oc_rows = o_rows[:, None, :] - c[None, :, :]
     on = np.abs(np.hypot(oc_rows[..., 0], oc_rows[..., 1]) - r[None, :]) <= EPS
     if on.any():
         on = np.broadcast_to(on, t.shape)

@@ -20,6 +20,12 @@ from repro.world.spec.reading import parse_json, read_spec_file
 from repro.world.spec.sections import default_map_z
 
 
+def _refused_word_for_word(raw, msg):
+    with pytest.raises(WorldSpecError) as e:
+        build_world(raw)
+    assert str(e.value) == msg
+
+
 def test_show_renders_json_words_big_integers_and_long_strings():
     assert (show(True), show(False), show(None)) == ("true", "false", "null")
     assert show(2 ** 199) == str(2 ** 199)  # 200 bits: still written out
@@ -135,9 +141,7 @@ def _wall(**kw):
                            'noise, bricks, got string "zzz"'),
 ])
 def test_spec_refusals_word_for_word(raw, msg):
-    with pytest.raises(WorldSpecError) as e:
-        build_world(raw)
-    assert str(e.value) == msg
+    _refused_word_for_word(raw, msg)
 
 
 def test_spec_limits_are_inclusive():
@@ -158,9 +162,7 @@ def test_spec_limits_are_inclusive():
      '<spec>: walls[1].name: duplicate name "a" (already used by walls[0])'),
 ])
 def test_people_and_meta_refusals_word_for_word(raw, msg):
-    with pytest.raises(WorldSpecError) as e:
-        build_world(raw)
-    assert str(e.value) == msg
+    _refused_word_for_word(raw, msg)
 
 
 def test_a_spec_person_takes_the_default_speed_and_radius():
