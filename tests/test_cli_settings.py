@@ -18,12 +18,12 @@ from repro.cli.settings import (
     parse_setting,
     with_settings,
 )
-from repro.experiments import EXPERIMENTS, trial_and_config
+from repro.experiments import EXPERIMENTS, config_type, trial_and_config
 
 LISTED = [(name, trial) for name, (_, trials) in EXPERIMENTS.items() for trial in trials]
-CONFIGS = {}
+CONFIGS = {}  # one trial per config class (its class read off the factory: no config is built)
 for _name, _trial in LISTED:
-    CONFIGS.setdefault(type(trial_and_config(_name, _trial)[1]).__name__, (_name, _trial))
+    CONFIGS.setdefault(config_type(_name, _trial).__name__, (_name, _trial))
 
 
 def _fields(config, prefix=""):
@@ -228,6 +228,7 @@ def test_show_config_lists_every_field_with_type_default_and_description(name, t
     assert rc == 0, err
     lines = out.splitlines()
     config = trial_and_config(name, trial)[1]
+    assert type(config) is config_type(name, trial)
     assert lines[0].startswith(f"{name} --trial {trial}: {type(config).__qualname__}")
     listed = {line.split()[0]: line for line in lines[2:]}
     for key, _hint, _ in _fields(config):
