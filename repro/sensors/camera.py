@@ -44,36 +44,56 @@ def to_grey(img: np.ndarray) -> np.ndarray:
     return img.astype(np.float64) @ np.array([0.299, 0.587, 0.114])
 
 
+#: the textures that change a surface's brightness (any other name is plain)
+TEXTURES = ("stripes", "checker", "bricks", "noise")
+
+
 def _texture(names: list[str], idx: np.ndarray, s: np.ndarray, z: np.ndarray) -> np.ndarray:
     """Brightness factor in (0, 1] of each pixel's surface texture at (s along, z up)."""
     out = np.ones(idx.shape)
-    tex = np.array(names, dtype=object)[idx] if len(names) else np.full(idx.shape, "plain")
-    m = tex == "stripes"
+    if not len(names):
+        return out
+    # each pixel's texture as its number in TEXTURES (-1: plain), gathered from the surfaces
+    tex = np.array([TEXTURES.index(n) if n in TEXTURES else -1 for n in names])[idx]
+    m = tex == 0
     out[m] = np.where(np.floor(s[m] / 0.12) % 2 == 0, 1.0, 0.45)
-    m = tex == "checker"
+    m = tex == 1
     out[m] = np.where((np.floor(s[m] / 0.2) + np.floor(z[m] / 0.2)) % 2 == 0, 1.0, 0.5)
-    m = tex == "bricks"
+    m = tex == 2
     row = np.floor(z[m] / 0.15)
     out[m] = np.where((z[m] % 0.15 < 0.02) | ((s[m] + 0.15 * (row % 2)) % 0.3 < 0.02), 0.55, 1.0)
-    m = tex == "noise"
+    m = tex == 3
     cell = (np.floor(s[m] / 0.08).astype(np.int64) * 73856093) ^ (
         np.floor(z[m] / 0.08).astype(np.int64) * 19349663)
     out[m] = 0.55 + 0.45 * ((cell % 1000) / 999.0)
     return out
 
 
-def _met_first(D: np.ndarray) -> np.ndarray:
-    """(W, K) surface indices per column: those at a finite depth in index order, then the
-    others (also in index order) up to K = the largest count of finite depths in a column.
+def _candidates(D: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """(W, K) surface indices per column that can be the nearest covered surface of one of
+    its pixels: in index order, then the others (also in index order) up to K = the largest
+    count of candidates in a column.
 
-    The nearest covered surface of a pixel is then found among K surfaces instead of all M,
-    with the same result: a surface at infinite depth is never nearer than another, and among
-    equal depths the lowest index still comes first. A pixel that no surface covers gets the
+    Surface m covers the rows r of column w with ``lo[w, m] <= r <= hi[w, m]`` at depth
+    ``D[w, m]``. A surface is no candidate when its depth is infinite (its ray misses it), or
+    when it lies strictly behind the column's nearest surface o and covers no row that o does
+    not (``lo[o] <= lo[m]`` and ``hi[m] <= hi[o]``): in each row it covers, o is nearer. The
+    nearest covered surface of a pixel is then found among K surfaces instead of all M, with
+    the same result (among equal depths the lowest index still comes first, and a surface
+    left out, also as padding, is never the nearest). A pixel that no surface covers gets the
     column's first listed surface instead of surface 0; its colour is the plane's either way.
     """
+    if not D.shape[1]:
+        return np.zeros((len(D), 0), dtype=np.intp)
     finite = np.isfinite(D)
-    k = int(finite.sum(axis=1).max()) if D.size else 0
-    return np.argsort(~finite, axis=1, kind="stable")[:, :max(k, 1) if D.shape[1] else 0]
+    w = np.arange(len(D))
+    o = np.argmin(D, axis=1)  # nearest surface (lowest index among equal depths)
+    with np.errstate(invalid="ignore"):
+        behind = ((D > D[w, o][:, None]) & (lo >= lo[w, o][:, None])
+                  & (hi <= hi[w, o][:, None]))
+    keep = finite & ~behind
+    k = int(keep.sum(axis=1).max())
+    return np.argsort(~keep, axis=1, kind="stable")[:, :max(k, 1)]
 
 
 @dataclass(frozen=True)
@@ -152,15 +172,16 @@ class Camera:
         f = self._focal_v()
         cy = (H - 1) / 2
         D = hits.t * cosa[:, None]  # (W, M) depth used for the vertical projection
-        # per column only the surfaces its ray meets (in index order, then misses as padding):
-        # a missed surface is at depth inf in every pixel, so it is never the nearest
-        order = _met_first(D)  # (W, K), K = the most surfaces one column meets
+        with np.errstate(invalid="ignore", divide="ignore"):
+            lo = (cy - f * (hits.height - eye_height) / D) - 0.5  # rows covered: lo .. hi
+            hi = (cy - f * (hits.bottom - eye_height) / D) + 0.5
+        # per column only the surfaces that can be nearest in one of its pixels (in index
+        # order, then the others as padding, which are never the nearest)
+        order = _candidates(D, lo, hi)  # (W, K)
         Dk = np.take_along_axis(D, order, axis=1)
         rows = np.arange(H, dtype=float)[:, None, None]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            v_top = cy - f * (hits.height[order] - eye_height) / Dk
-            v_bot = cy - f * (hits.bottom[order] - eye_height) / Dk
-        covered = (rows >= v_top[None] - 0.5) & (rows <= v_bot[None] + 0.5)
+        covered = ((rows >= np.take_along_axis(lo, order, axis=1)[None])
+                   & (rows <= np.take_along_axis(hi, order, axis=1)[None]))
         zb = np.where(covered, Dk[None, :, :], np.inf)  # (H, W, K)
         if zb.shape[2]:
             k = np.argmin(zb, axis=2)
@@ -178,22 +199,21 @@ class Camera:
         d_pix = np.where(use_surface, d_surf, d_plane)
         z_pix = eye_height + (cy - np.arange(H, dtype=float))[:, None] * d_pix / f
 
-        img = np.zeros((H, W, 3), float)
+        surf = None
         if zb.shape[2]:
             s_pix = hits.s[np.arange(W)[None, :], idx]
-            base = hits.color[idx].astype(float)
+            base = hits.color.astype(float)[idx]
             tex = _texture(hits.texture, idx, s_pix, z_pix)
             normal_shade = self._orientation_shade(world, hits, az)[np.arange(W)[None, :], idx]
             shade = tex * normal_shade / (1.0 + 0.06 * d_pix)
             surf = base * shade[..., None]
-            img = np.where(use_surface[..., None], surf, img)
         # planes: ceiling with lights, floor with tiles
         t_ray = d_plane / cosa[None, :]
         px = pose[0] + t_ray * np.cos(az)[None, :]
         py = pose[1] + t_ray * np.sin(az)[None, :]
         ceiling = np.broadcast_to(vv < 0, (H, W))
-        plane = np.where(ceiling[..., None], world.ceiling_color.astype(float),
-                         world.floor_color.astype(float))
+        plane = np.where((vv < 0)[..., None], world.ceiling_color.astype(float),
+                         world.floor_color.astype(float))  # (H, 1, 3): one colour per row
         tiles = (np.floor(px / 0.5) + np.floor(py / 0.5)) % 2
         plane_shade = np.where(ceiling, 1.0, 0.85 + 0.15 * tiles) / (1.0 + 0.04 * d_plane)
         plane = plane * plane_shade[..., None]
@@ -205,7 +225,8 @@ class Camera:
                         initial=np.inf)
             lit[shown] = dl <= world.light_radius ** 2
             plane = np.where(lit[..., None], LIGHT_COLOR, plane)
-        img = np.where(use_surface[..., None], img, plane)
+        # no surface is nearer than a plane where there is none (d_surf = inf)
+        img = plane if surf is None else np.where(use_surface[..., None], surf, plane)
         out = np.clip(np.rint(img), 0, 255).astype(np.uint8)
         if depth:
             return out, d_pix
