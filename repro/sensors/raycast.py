@@ -57,7 +57,8 @@ def _ray_segments(o: np.ndarray, d: np.ndarray, a: np.ndarray, b: np.ndarray,
     """
     e = b - a  # (N, 2)
     denom = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]  # cross(d, e)
-    ao = a[None, :, :] - o[:, None, :]  # (R, N, 2)
+    # a - o once per distinct origin ((1, N, 2) for one origin), broadcast over the rays
+    ao = a[None, :, :] - o_rows[:, None, :]
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         t = (ao[..., 0] * e[None, :, 1] - ao[..., 1] * e[None, :, 0]) / denom
         u = (ao[..., 0] * d[:, None, 1] - ao[..., 1] * d[:, None, 0]) / denom
