@@ -81,13 +81,40 @@ def _discs(discs) -> tuple[np.ndarray, np.ndarray]:
     return c, r
 
 
+def _wall_ends(segments) -> tuple[np.ndarray, np.ndarray]:
+    """Ends (W, 2) x 2 of the walls and closed doors among ``segments``, the surfaces people
+    avoid; kept on the segment set (a world builds a new set when a door opens or closes,
+    and no set is changed in place), so that each step need not pick them out again."""
+    store = getattr(segments, "__dict__", None)
+    ends = store.get("_crowd_wall_ends") if store is not None else None
+    if ends is None:
+        walls = [i for i, k in enumerate(segments.kind) if k in ("wall", "door")]
+        ends = (segments.a[walls], segments.b[walls])
+        if store is not None:
+            store["_crowd_wall_ends"] = ends
+    return ends
+
+
 def _step_inputs(people: list[Person], segments, rng: np.random.Generator):
     """Count, positions (n, 2), zero output, wall ends (W, 2) x 2 and the jitter draw."""
     n = len(people)
     pos = np.array([p.body.position for p in people], float).reshape(n, 2)
-    walls = [i for i, k in enumerate(segments.kind) if k in ("wall", "door")]
     jitter = rng.normal(0.0, JITTER, (n, 2))
-    return n, pos, np.zeros((n, 2)), segments.a[walls], segments.b[walls], jitter
+    return (n, pos, np.zeros((n, 2)), *_wall_ends(segments), jitter)
+
+
+#: up to this many people, every ordered pair is tested (cheaper than building a k-d tree)
+ALL_PAIRS_UP_TO = 32
+_ALL_PAIRS: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _all_pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Receivers and sources (n (n - 1),) of every ordered pair of n people, by receiver,
+    then source: the order in which the reference sums a person's neighbours."""
+    if n not in _ALL_PAIRS:
+        recv, src = np.nonzero(~np.eye(n, dtype=bool))
+        _ALL_PAIRS[n] = (recv.astype(np.intp), src.astype(np.intp))
+    return _ALL_PAIRS[n]
 
 
 def crowd_velocities_reference(people: list[Person], segments, rng: np.random.Generator,
@@ -210,17 +237,20 @@ def crowd_velocities(people: list[Person], segments, rng: np.random.Generator,
     v = speed[:, None] * to_goal / np.maximum(dist, 1e-9)[:, None]
     # people: ordered pairs (receiver k in act, source j != act[k]) within the cut-off
     if n > 1:
-        # the tree's radius is slightly generous; the reference's strict test is applied below
-        pairs = cKDTree(pos).query_pairs(PEOPLE_CUTOFF * (1 + 1e-9) + 1e-12,
-                                         output_type="ndarray")
         slot = np.full(n, -1, dtype=np.intp)  # person index -> row in ``act``
         slot[act] = np.arange(len(act))
-        recv = np.concatenate([pairs[:, 0], pairs[:, 1]])
-        src = np.concatenate([pairs[:, 1], pairs[:, 0]])
+        if n <= ALL_PAIRS_UP_TO:
+            recv, src = _all_pairs(n)
+        else:
+            # the tree's radius is slightly generous; the reference's strict test follows
+            pairs = cKDTree(pos).query_pairs(PEOPLE_CUTOFF * (1 + 1e-9) + 1e-12,
+                                             output_type="ndarray")
+            recv = np.concatenate([pairs[:, 0], pairs[:, 1]])
+            src = np.concatenate([pairs[:, 1], pairs[:, 0]])
+            order = np.lexsort((src, recv))  # by receiver, then source: the reference's order
+            recv, src = recv[order], src[order]
         keep = slot[recv] >= 0
         recv, src = recv[keep], src[keep]
-        order = np.lexsort((src, recv))  # by receiver, then source: the reference's order
-        recv, src = recv[order], src[order]
         d = pos[recv] - pos[src]
         r = np.linalg.norm(d, axis=1)
         near = r < PEOPLE_CUTOFF

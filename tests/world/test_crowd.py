@@ -97,3 +97,30 @@ def test_discs_none_or_empty_change_nothing():
     with pytest.raises(ValueError, match="discs"):
         crowd_velocities(w.people, w.segments(), np.random.default_rng(1), w.dt,
                          discs=(np.zeros((2, 2)), np.zeros(3)))
+
+
+@pytest.mark.parametrize("n, seed, area", [(2, 5, 1.0), (12, 6, 1.5), (32, 7, 4.0),
+                                           (40, 8, 1.5)])
+def test_all_pairs_and_tree_give_the_same_bits(n, seed, area, monkeypatch):
+    # small crowds test every ordered pair, large ones ask a k-d tree: both paths must agree
+    import repro.world.crowd as crowd
+
+    monkeypatch.setattr(crowd, "ALL_PAIRS_UP_TO", 10**6)
+    pairs = _run(crowd_world(n, seed=seed, area_per_person=area), crowd_velocities, 30)
+    monkeypatch.setattr(crowd, "ALL_PAIRS_UP_TO", 0)
+    tree = _run(crowd_world(n, seed=seed, area_per_person=area), crowd_velocities, 30)
+    for (v0, x0, g0), (v1, x1, g1) in zip(pairs, tree, strict=True):
+        assert v0.tobytes() == v1.tobytes() and x0.tobytes() == x1.tobytes() and g0 == g1
+
+
+def test_wall_ends_are_the_walls_and_closed_doors_of_the_set_and_kept_on_it(worlds_dir):
+    from repro.world.crowd import _wall_ends
+
+    w = load_world(worlds_dir / "corridor.json", seed=0)
+    seg = w.segments()
+    a, b = _wall_ends(seg)
+    walls = [i for i, k in enumerate(seg.kind) if k in ("wall", "door")]
+    assert 0 < len(walls) < len(seg)  # posters and frames are left out
+    np.testing.assert_array_equal(a, seg.a[walls])
+    np.testing.assert_array_equal(b, seg.b[walls])
+    assert _wall_ends(seg)[0] is a  # the second step reuses them
