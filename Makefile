@@ -83,7 +83,8 @@ CHECKS_FIRST := $(addprefix notebooks/,04_tracking_moving_objects.ipynb 01_marko
 CHECKS_NOTEBOOKS := $(CHECKS_FIRST) $(filter-out $(CHECKS_FIRST),$(sort $(wildcard notebooks/*.ipynb)))
 checks: $(PKG)
 	@out=$$(mktemp -d); \
-	REPRO_OUTPUT_DIR=$$out REPRO_PROGRESS=plain REPRO_ANIMATION_FRAMES=first-last $(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile \
+	REPRO_OUTPUT_DIR=$$out REPRO_PROGRESS=plain REPRO_ANIMATION_FRAMES=first-last REPRO_FIGURE_FILES=off \
+	  $(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile \
 	  --no-loadscope-reorder --nbval-lax --nbval-current-env $(CHECKS_NOTEBOOKS) tests; \
 	rc=$$?; rm -rf $$out; exit $$rc
 
@@ -99,7 +100,8 @@ unit: $(PKG)
 ## directory (REPRO_OUTPUT_DIR), so testing leaves the work tree as it was
 nbtest: $(PKG)
 	@out=$$(mktemp -d); \
-	REPRO_OUTPUT_DIR=$$out REPRO_PROGRESS=plain REPRO_ANIMATION_FRAMES=first-last $(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile \
+	REPRO_OUTPUT_DIR=$$out REPRO_PROGRESS=plain REPRO_ANIMATION_FRAMES=first-last REPRO_FIGURE_FILES=off \
+	  $(BIN)/pytest -q -p no:cacheprovider -n 2 --dist loadfile \
 	  --nbval-lax --nbval-current-env notebooks; rc=$$?; rm -rf $$out; exit $$rc
 
 ## book: the HTML book in build/book/ from the notebooks' stored outputs (warnings are errors);

@@ -12,7 +12,8 @@ ROOT = Path(__file__).resolve().parent.parent
 
 #: set by ``make checks`` for the notebooks that share the pytest session; a unit test sees
 #: the environment of ``make unit``, where they are unset
-NOTEBOOK_ONLY_ENV = ("REPRO_OUTPUT_DIR", "REPRO_PROGRESS", "REPRO_ANIMATION_FRAMES")
+NOTEBOOK_ONLY_ENV = ("REPRO_OUTPUT_DIR", "REPRO_PROGRESS", "REPRO_ANIMATION_FRAMES",
+                     "REPRO_FIGURE_FILES")
 
 
 @pytest.fixture(autouse=True)

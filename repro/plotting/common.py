@@ -68,13 +68,31 @@ def figure_path(name: str, directory: Path | None = None) -> Path:
     return (figures_dir() if directory is None else Path(directory)) / f"{name}.png"
 
 
+FIGURE_FILES_ENV = "REPRO_FIGURE_FILES"
+
+
+def figure_files() -> bool:
+    """Whether :func:`savefig` writes files: yes unless ``$REPRO_FIGURE_FILES=off`` (set by
+    ``make test``, whose figures would go to a temporary directory and be deleted unread);
+    ``on`` or unset: yes; any other value is refused with one line."""
+    raw = os.environ.get(FIGURE_FILES_ENV, "").strip()
+    if raw not in ("", "on", "off"):
+        raise ValueError(f"{FIGURE_FILES_ENV} must be 'on', 'off' or empty, got {raw!r}")
+    return raw != "off"
+
+
 def savefig(fig, name: str, *, dpi: int = MIN_DPI, directory: Path | None = None) -> None:
     """Save ``fig`` as ``figures/<name>.png`` with no timestamp metadata (reproducible bytes).
 
     ``dpi`` below :data:`MIN_DPI` is raised to it: every saved figure has at least 150 dots per
     inch. Returns nothing, so that a notebook cell ending in ``savefig(...)`` shows only the
-    figure; :func:`figure_path` gives the file's path.
+    figure; :func:`figure_path` gives the file's path. Under ``$REPRO_FIGURE_FILES=off``
+    (:func:`figure_files`) every artist of ``fig`` is drawn, without pixels, and no file is
+    written: an artist that cannot draw still fails here.
     """
+    if not figure_files():
+        fig.draw_without_rendering()
+        return
     path = figure_path(name, directory)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=max(dpi, MIN_DPI), bbox_inches="tight", metadata={"Software": None})

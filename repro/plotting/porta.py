@@ -8,7 +8,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Circle
 
-from repro.plotting.common import draw_world, savefig
+from repro.plotting.common import draw_world, figure_files, savefig
 
 MIN_WIDTH_PX = 840  # README shows figures 420 px wide: save them at twice that at least
 MIN_DPI = 150  # the book's figures: >= 150 dpi
@@ -21,6 +21,9 @@ def save(fig, name: str, min_width_px: int = MIN_WIDTH_PX) -> None:
     """:func:`repro.plotting.common.savefig` at a dpi that makes the saved PNG at least
     ``min_width_px`` pixels wide (legible when shown scaled down), and at least
     :data:`MIN_DPI`."""
+    if not figure_files():  # no file: the width that sets the dpi is not needed
+        savefig(fig, name)
+        return
     fig.canvas.draw()
     width_in = fig.get_tightbbox(fig.canvas.get_renderer()).width
     savefig(fig, name, dpi=max(MIN_DPI, math.ceil(min_width_px / width_in)))

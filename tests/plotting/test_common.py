@@ -78,3 +78,30 @@ def test_make_test_writes_an_animation_with_its_first_and_last_frame_only(tmp_pa
     monkeypatch.setenv(ANIMATION_FRAMES_ENV, "2")
     with pytest.raises(ValueError, match="REPRO_ANIMATION_FRAMES must be 'first-last'"):
         animation_frames([1, 2])
+
+
+def test_make_test_draws_every_figure_but_writes_no_file(tmp_path, monkeypatch):
+    from matplotlib.artist import Artist
+
+    from repro.plotting.common import FIGURE_FILES_ENV, figure_files, savefig
+
+    fig, ax = plt.subplots(figsize=(1, 1))
+    ax.plot([0, 1], [0, 1])
+    assert figure_files()  # unset: files are written
+    savefig(fig, "on", directory=tmp_path)
+    assert (tmp_path / "on.png").is_file()
+    monkeypatch.setenv(FIGURE_FILES_ENV, "off")
+    savefig(fig, "off", directory=tmp_path)
+    assert not (tmp_path / "off.png").exists()
+
+    class Broken(Artist):  # an artist that fails to draw still fails with no file written
+        def draw(self, renderer):
+            raise RuntimeError("cannot draw")
+
+    ax.add_artist(Broken())
+    with pytest.raises(RuntimeError, match="cannot draw"):
+        savefig(fig, "broken", directory=tmp_path)
+    plt.close(fig)
+    monkeypatch.setenv(FIGURE_FILES_ENV, "no")
+    with pytest.raises(ValueError, match="REPRO_FIGURE_FILES must be 'on', 'off' or empty"):
+        figure_files()
