@@ -4,9 +4,16 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from sklearn.neighbors import KernelDensity
 
 from repro.appearance.parzen import GridLikelihood, ParzenModel, lse
+
+
+def _kde(**kwargs):
+    # imported here: only these two tests need scikit-learn, whose import takes about a
+    # second that every pytest worker would otherwise spend collecting this file
+    from sklearn.neighbors import KernelDensity
+
+    return KernelDensity(**kwargs)
 
 
 def _data(seed, n=40, q=3):
@@ -20,7 +27,7 @@ def _data(seed, n=40, q=3):
 def test_eq6_equals_sklearn_kernel_density_on_concatenated_vectors(h, q):
     x, y = _data(0, q=q)
     model = ParzenModel(x, y, h)
-    kde = KernelDensity(kernel="gaussian", bandwidth=h).fit(np.hstack([x, y]))
+    kde = _kde(kernel="gaussian", bandwidth=h).fit(np.hstack([x, y]))
     rng = np.random.default_rng(1)
     xq = rng.uniform(-1, 6, (25, 2))
     yq = rng.normal(size=(25, q))
@@ -31,7 +38,7 @@ def test_eq6_equals_sklearn_kernel_density_on_concatenated_vectors(h, q):
 def test_eq7_equals_sklearn_on_positions_and_eq5_is_their_ratio():
     x, y = _data(2)
     model = ParzenModel(x, y, 0.6)
-    kde = KernelDensity(kernel="gaussian", bandwidth=0.6).fit(x)
+    kde = _kde(kernel="gaussian", bandwidth=0.6).fit(x)
     xq = np.random.default_rng(3).uniform(0, 5, (30, 2))
     np.testing.assert_allclose(model.log_marginal_x(xq), kde.score_samples(xq), atol=1e-10)
     yq = y[7]
