@@ -7,6 +7,7 @@ legible when the README shows them 420 px wide.
 from __future__ import annotations
 
 from functools import wraps
+from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -409,5 +410,6 @@ def station_gif(scene, path, method="flow", frames=None, fps=6, dpi=90):
         images.append(Image.fromarray(buf.copy()).quantize(palette=palette,
                                                            dither=Image.Dither.NONE))
     plt.close(fig)
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
     images[0].save(str(path), save_all=True, append_images=images[1:], loop=0,
                    duration=int(round(1000 / fps)), optimize=True)

@@ -30,3 +30,6 @@ def test_station_gif_frames_and_size(tmp_path):
     assert im.size[0] >= 420
     KP.station_gif(sc, path, frames=range(9))
     assert Image.open(path).n_frames == 9
+    fresh = tmp_path / "figures" / "s.gif"  # a figures directory nothing has made yet
+    KP.station_gif(sc, fresh, frames=range(2))
+    assert Image.open(fresh).n_frames == 2
