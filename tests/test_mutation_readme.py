@@ -46,3 +46,62 @@ def test_readme_table_states_every_module():
     rows = tool.readme_table({"modules": {}}).splitlines()
     assert len(rows) == 2 + len(tool.MODULES)
     assert all("not yet run" in r for r in rows[2:])
+
+
+def test_sample_names_is_a_seeded_uniform_draw_without_replacement():
+    tool = _tool()
+    names = [f"repro.m.x_f__mutmut_{i}" for i in range(50)]
+    a = tool.sample_names(reversed(names), 10, seed=3)  # the order given does not matter
+    assert a == tool.sample_names(names, 10, seed=3)
+    assert a == sorted(a) and len(set(a)) == 10 and set(a) <= set(names)
+    assert a != tool.sample_names(names, 10, seed=4)
+    assert tool.sample_names(names, 80) == sorted(names)  # more than there are: all of them
+    # the documented draw: default_rng(seed).choice over the sorted names
+    import numpy as np
+    want = sorted(np.random.default_rng(3).choice(sorted(names), size=10, replace=False))
+    assert a == want
+
+
+def test_wilson_interval_matches_a_hand_worked_value():
+    tool = _tool()
+    # 9 of 10, z = 1.96: centre (0.9 + 0.19208) / 1.38416 = 0.78898,
+    # half 1.96 * sqrt(0.009 + 0.009604) / 1.38416 = 0.19314
+    assert tool.wilson_interval(9, 10, z=1.96) == [0.5958, 0.9821]
+    assert tool.wilson_interval(10, 10, z=1.96)[1] == 1.0
+    assert tool.wilson_interval(0, 10, z=1.96)[0] == 0.0
+    assert tool.wilson_interval(0, 0) is None
+
+
+def _sampled_entry():
+    return {"sample": {"n": 20, "seed": 0, "population": 2229}, "partial": False,
+            "module": "repro/runner", "mutants": 20, "rechecked_survivors": 0,
+            "counts": {"killed": 15, "timeout": 2, "survived": 2, "no tests": 1},
+            "score": 0.8947, "survived": {"a": "-x\n+y", "b": "-u\n+v"}, "seconds": 12.5}
+
+
+def test_a_sampled_entry_gets_intervals_of_both_scores():
+    tool = _tool()
+    e = tool.apply_equivalent(_sampled_entry(), {"a": {"reason": "r", "diff": "-x\n+y"}})
+    assert e["score_without_equivalent"] == round(17 / 18, 4)
+    assert e["score_interval"] == tool.wilson_interval(17, 19)
+    assert e["score_without_equivalent_interval"] == tool.wilson_interval(17, 18)
+    lo, hi = e["score_interval"]
+    assert lo < e["score"] < hi
+    census = dict(_sampled_entry())
+    del census["sample"]
+    assert "score_interval" not in tool.apply_equivalent(census, {})
+
+
+def test_readme_row_of_a_sampled_entry_names_the_sample_and_the_intervals():
+    tool = _tool()
+    e = tool.apply_equivalent(_sampled_entry(), {"a": {"reason": "r", "diff": "-x\n+y"}})
+    row = [r for r in tool.readme_table({"modules": {"runner": e}}).splitlines()
+           if r.startswith("| repro/runner")][0]
+    lo, hi = e["score_interval"]
+    lo2, hi2 = e["score_without_equivalent_interval"]
+    assert row == ("| repro/runner (sample of 20 of 2229, seed 0) | 20 | 15 | 2 | 1 | 2 | 1 | "
+                   f"89.5% ({100 * lo:.1f}% to {100 * hi:.1f}%) | "
+                   f"94.4% ({100 * lo2:.1f}% to {100 * hi2:.1f}%) | 12.5 |")
+    partial = dict(e, partial=True, counts=dict(e["counts"], **{"not checked": 3}))
+    row = tool.readme_table({"modules": {"runner": partial}}).splitlines()[2 + 7]
+    assert row.startswith("| repro/runner (sample of 20 of 2229, seed 0) (partial: 3 not run) |")

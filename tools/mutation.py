@@ -31,6 +31,28 @@ judged equivalent are not run again (they stay survived, which can only understa
 
     python tools/mutation.py active --recheck --only-tests tests/active/test_vectorised.py
 
+``--sample N`` (with ``--seed S``, default 0) runs a uniform random sample of N of the
+module's mutants instead of all of them: mutmut runs mutants in source order, so the verdicts
+of a budget-stopped full run are those of the first files only, a biased sample.  The names
+of all mutants come from mutmut's own generation step alone (:data:`_GENERATE`: the
+``copy_src_dir`` / ``copy_also_copy_files`` / ``setup_source_paths`` / ``create_mutants``
+block that ``mutmut run`` begins with, called in a subprocess in the scratch directory, which
+writes ``mutants/`` and the ``*.py.meta`` files with every verdict unset; reading mutmut
+3.8.1's source: ``mutmut results --all`` only reads meta files that a run has written, and
+``mutmut run`` with a name that matches nothing first collects the stats of the whole test
+suite, a full test run, and only then stops on an assertion).  Of the sorted names N are
+drawn with ``numpy.random.default_rng(seed).choice(..., replace=False)``
+(:func:`sample_names`) and passed to ``mutmut run NAME...``, which keeps the generated files
+(their mtime is newer than the source's) and runs only those.  The entry records ``sample``
+(``n``, ``seed``, ``population``: every mutant generated), counts only the sampled mutants
+(``mutants`` is N), is partial only if a sampled mutant got no verdict, and has a 95% Wilson
+interval (:func:`wilson_interval`) of both scores (``score_interval``,
+``score_without_equivalent_interval``; the finite population correction is left out, which
+only widens it).  ``--recheck`` of a sampled entry runs its sampled survivors again and keeps
+``sample``::
+
+    python tools/mutation.py runner --sample 250 --budget 2400 --max-children 1
+
 After every module the table of scores between the ``<!-- mutation:start -->`` and
 ``<!-- mutation:end -->`` markers of README.md is rewritten from the JSON
 (:func:`readme_table`; ``--readme`` rewrites it without running anything).
@@ -53,6 +75,7 @@ import sys
 import tempfile
 import time
 from collections import Counter
+from math import sqrt
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -197,6 +220,56 @@ def _diffs(work: Path, names: list[str], env: dict) -> dict[str, str]:
             for n in names}
 
 
+_GENERATE = """
+import sys
+from os import makedirs
+from mutmut.__main__ import (copy_also_copy_files, copy_src_dir, create_mutants,
+                             set_mutant_under_test, setup_source_paths,
+                             store_lines_covered_by_tests)
+set_mutant_under_test("mutant_generation")
+makedirs("mutants", exist_ok=True)
+copy_src_dir()
+copy_also_copy_files()
+setup_source_paths()
+store_lines_covered_by_tests()
+create_mutants(int(sys.argv[1]))
+"""
+
+
+def _generate(work: Path, env: dict, max_children: int) -> list[str]:
+    """Let mutmut generate the mutants in ``work`` without running any; their sorted names."""
+    log = subprocess.run([sys.executable, "-c", _GENERATE, str(max_children)], cwd=work,
+                         env=env, capture_output=True, text=True, timeout=1800)
+    names = sorted(_verdicts(work))
+    if log.returncode != 0 or not names:
+        sys.stderr.write(log.stdout[-4000:] + log.stderr[-4000:])
+        raise SystemExit(f"mutmut generated no mutants in {work} (exit {log.returncode})")
+    return names
+
+
+def sample_names(names, n: int, seed: int = 0) -> list[str]:
+    """``n`` of ``names`` drawn uniformly without replacement (all if there are not more),
+    by ``numpy.random.default_rng(seed)`` from the sorted names; returned sorted."""
+    import numpy as np
+
+    population = sorted(names)
+    if n >= len(population):
+        return population
+    rng = np.random.default_rng(seed)
+    return sorted(str(x) for x in rng.choice(population, size=n, replace=False))
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.959964) -> list[float] | None:
+    """The Wilson score interval of a binomial proportion (95% for the default ``z``)."""
+    if n <= 0:
+        return None
+    p = successes / n
+    denom = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z / denom * sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return [round(max(0.0, centre - half), 4), round(min(1.0, centre + half), 4)]
+
+
 def source_digest(module: str) -> str:
     """sha256 over the module's source files: a re-check is valid only for the same code."""
     h = hashlib.sha256()
@@ -236,7 +309,8 @@ def _run_mutmut(args: list[str], cwd: Path, env: dict, budget: float | None):
 def run_module(module: str, tests: list[str], max_children: int,
                previous: dict | None = None, budget: float | None = None,
                only_tests: list[str] | None = None, skip: frozenset = frozenset(),
-               deselect: tuple[str, ...] = ()) -> dict:
+               deselect: tuple[str, ...] = (), sample: int | None = None,
+               seed: int = 0) -> dict:
     """Run mutmut on one module; returns its entry of results/mutation.json.
 
     With ``previous`` (the module's entry of an earlier run on the same source), only its
@@ -245,7 +319,8 @@ def run_module(module: str, tests: list[str], max_children: int,
     are run against those test files only (the tests added since): a survivor already passed
     every other test, so one failing new test kills it, and one that no new test reaches
     ("no tests") stays survived.  Survivors in ``skip`` (judged equivalent) are not run
-    again and stay survived, which can only understate the score.
+    again and stay survived, which can only understate the score.  With ``sample`` (and no
+    ``previous``), only ``sample`` mutants drawn by :func:`sample_names` are run.
     """
     env = dict(os.environ, PYTHONHASHSEED="0", MPLBACKEND="Agg", REPRO_PROGRESS="off")
     env.pop("REPRO_OUTPUT_DIR", None)
@@ -257,19 +332,31 @@ def run_module(module: str, tests: list[str], max_children: int,
         names = sorted(set(previous["survived"]) - skip) if previous else []
         if previous and not names:
             return dict(previous, seconds=0.0)
+        drawn = None
+        if sample is not None and not previous:
+            population = _generate(work, env, max_children)
+            names = sample_names(population, sample, seed)
+            drawn = {"n": len(names), "seed": seed, "population": len(population),
+                     "names": names}
+            (work / "sample.json").write_text(json.dumps(drawn))  # for --harvest
         log, stopped = _run_mutmut([mutmut, "run", "--max-children", str(max_children), *names],
                                    work, env, budget)
         return entry_from_work(module, tests, work, env, log, stopped, previous,
-                               bool(only_tests), time.monotonic() - t0, skip)
+                               bool(only_tests), time.monotonic() - t0, skip, drawn)
 
 
 def entry_from_work(module: str, tests: list[str], work: Path, env: dict, log, stopped: bool,
                     previous: dict | None, only_new: bool, seconds: float,
-                    skip: frozenset = frozenset()) -> dict:
+                    skip: frozenset = frozenset(), drawn: dict | None = None) -> dict:
     """The module's entry from the verdicts mutmut left in the scratch directory ``work``
-    (also of a run that was interrupted: ``--harvest``)."""
+    (also of a run that was interrupted: ``--harvest``); with ``drawn`` (the sample: ``n``,
+    ``seed``, ``population``, ``names``) only the sampled mutants' verdicts count."""
     names = sorted(set(previous["survived"]) - skip) if previous else []
     verdicts = _verdicts(work)
+    if drawn is not None:
+        verdicts = {n: v for n, v in verdicts.items() if n in set(drawn["names"])}
+        if set(verdicts) != set(drawn["names"]):
+            raise SystemExit(f"sample of {display(module)}: sampled names missing from mutants/")
     if previous:
         verdicts = {n: v for n, v in verdicts.items() if n in names}
         if set(verdicts) != set(names):
@@ -289,7 +376,10 @@ def entry_from_work(module: str, tests: list[str], work: Path, env: dict, log, s
     stopped = stopped or counts["not checked"] > 0
     run = sum(c for v, c in counts.items() if v not in ("not checked", "skipped", "no tests"))
     killed = counts["killed"] + counts["timeout"]
+    sample = ({k: drawn[k] for k in ("n", "seed", "population")} if drawn is not None
+              else (previous or {}).get("sample"))
     return {
+        **({"sample": sample} if sample else {}),
         "partial": stopped,  # stopped early: "not checked" mutants were never run
         "module": display(module),
         "tests": tests,
@@ -337,6 +427,9 @@ def apply_equivalent(entry: dict, judged: dict[str, dict]) -> dict:
     killed = counts["killed"] + counts["timeout"]
     entry["score_without_equivalent"] = (round(killed / (run - len(eq)), 4)
                                          if run > len(eq) else None)
+    if entry.get("sample"):  # a sample's score is an estimate: its 95% interval
+        entry["score_interval"] = wilson_interval(killed, run)
+        entry["score_without_equivalent_interval"] = wilson_interval(killed, run - len(eq))
     return entry
 
 
@@ -352,6 +445,12 @@ def _secs(e: dict) -> str:
     return f"{'not recorded' if full is None else full}{budget} / {e['seconds']}"
 
 
+def _pct_ci(score, interval) -> str:
+    if interval is None:
+        return _pct(score)
+    return f"{_pct(score)} ({_pct(interval[0])} to {_pct(interval[1])})"
+
+
 def readme_table(data: dict) -> str:
     """Markdown table of the scores per module in ``data`` (results/mutation.json)."""
     rows = ["| module | mutants | killed | survived | no tests | timeout | equivalent | score "
@@ -363,12 +462,16 @@ def readme_table(data: dict) -> str:
             rows.append(f"| {display(m)} | not yet run |  |  |  |  |  |  |  |  |")
             continue
         c = e["counts"]
-        name = e["module"] + (f" (partial: {c.get('not checked', 0)} not run)"
-                              if e.get("partial") else "")
+        s = e.get("sample")
+        name = e["module"] + (f" (sample of {s['n']} of {s['population']}, seed {s['seed']})"
+                              if s else "") + (f" (partial: {c.get('not checked', 0)} not run)"
+                                               if e.get("partial") else "")
+        eq_ci = e.get("score_without_equivalent_interval")
         rows.append(f"| {name} | {e['mutants']} | {c.get('killed', 0)} | "
                     f"{c.get('survived', 0)} | {c.get('no tests', 0)} | {c.get('timeout', 0)} | "
-                    f"{len(e.get('equivalent', {}))} | {_pct(e['score'])} | "
-                    f"{_pct(e.get('score_without_equivalent', e['score']))} | "
+                    f"{len(e.get('equivalent', {}))} | "
+                    f"{_pct_ci(e['score'], e.get('score_interval'))} | "
+                    f"{_pct_ci(e.get('score_without_equivalent', e['score']), eq_ci)} | "
                     f"{_secs(e)} |")
     return "\n".join(rows) + "\n"
 
@@ -417,6 +520,10 @@ def main(argv=None) -> int:
                     help="leave these tests (pytest node ids) out of the run, e.g. one that "
                          "fails on the unmutated code because a shipped output is stale; "
                          "recorded in the entry")
+    ap.add_argument("--sample", type=int, default=None, metavar="N",
+                    help="run only N mutants drawn uniformly at random from all the module's "
+                         "mutants (recorded with a 95%% interval of the score)")
+    ap.add_argument("--seed", type=int, default=0, help="seed of --sample (default 0)")
     ap.add_argument("--recheck", action="store_true",
                     help="run only the survivors of the last run (same source code required)")
     ap.add_argument("--out", type=Path, default=None,
@@ -428,6 +535,9 @@ def main(argv=None) -> int:
     bad = [m for m in args.modules if m not in MODULES]
     if bad:
         ap.error(f"modules: unknown {bad}; choose from {sorted(MODULES)}")
+    if args.sample is not None and (args.sample < 1 or args.recheck or args.harvest):
+        ap.error("--sample: N >= 1, and not with --recheck (which keeps the sample) or "
+                 "--harvest (which reads it from the scratch directory)")
     out = args.out or results_dir() / "mutation.json"
     judged = load_equivalent()
     if args.readme:
@@ -449,13 +559,16 @@ def main(argv=None) -> int:
         if args.harvest is not None:
             env = dict(os.environ, PYTHONHASHSEED="0", MPLBACKEND="Agg")
             started = (args.harvest / "pyproject.toml").stat().st_mtime  # written at the start
+            drawn_file = args.harvest / "sample.json"
+            drawn = json.loads(drawn_file.read_text()) if drawn_file.exists() else None
             entry = entry_from_work(m, MODULES[m], args.harvest, env, None, True, None, False,
-                                    time.time() - started)
+                                    time.time() - started, drawn=drawn)
         else:
             skip = frozenset(n for n, e in judged.get(m, {}).items()
                              if previous and previous["survived"].get(n) == e["diff"])
             entry = run_module(m, MODULES[m], args.max_children, previous, args.budget,
-                               args.only_tests, skip, tuple(args.deselect))
+                               args.only_tests, skip, tuple(args.deselect), args.sample,
+                               args.seed)
             entry["deselected"] = sorted(set(args.deselect)
                                          | set((previous or {}).get("deselected", [])))
         if args.harvest is None and not args.recheck:
