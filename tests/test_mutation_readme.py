@@ -90,6 +90,10 @@ def test_a_sampled_entry_gets_intervals_of_both_scores():
     census = dict(_sampled_entry())
     del census["sample"]
     assert "score_interval" not in tool.apply_equivalent(census, {})
+    # a judgement of a mutant the sample did not draw is not stale; one whose diff changed is
+    judged = {"zz": {"reason": "r", "diff": "-p\n+q"}, "b": {"reason": "r", "diff": "-old"}}
+    assert tool.apply_equivalent(_sampled_entry(), judged)["equivalent_stale"] == ["b"]
+    assert tool.apply_equivalent(census, judged)["equivalent_stale"] == ["b", "zz"]
 
 
 def test_readme_row_of_a_sampled_entry_names_the_sample_and_the_intervals():

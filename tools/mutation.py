@@ -415,13 +415,17 @@ def apply_equivalent(entry: dict, judged: dict[str, dict]) -> dict:
     """Add ``equivalent``, ``equivalent_stale`` and ``score_without_equivalent`` to ``entry``.
 
     A judgement applies only to a current survivor with the same diff; the score without the
-    equivalent mutants leaves them out of the mutants that were run.
+    equivalent mutants leaves them out of the mutants that were run.  A sampled entry also gets
+    the 95% Wilson interval of both scores.
     """
     survived = entry["survived"]
     eq = {n: e["reason"] for n, e in sorted(judged.items())
           if n in survived and survived[n] == e["diff"]}
-    entry = dict(entry, equivalent=eq,
-                 equivalent_stale=sorted(set(judged) - set(eq)))
+    # of a sample, a judged mutant that is not among the survivors was most likely not drawn:
+    # stale only if it survived with another diff
+    stale = (set(judged) - set(eq) if not entry.get("sample")
+             else {n for n in judged if n in survived and n not in eq})
+    entry = dict(entry, equivalent=eq, equivalent_stale=sorted(stale))
     counts = Counter(entry["counts"])
     run = sum(c for v, c in counts.items() if v not in ("not checked", "skipped", "no tests"))
     killed = counts["killed"] + counts["timeout"]
