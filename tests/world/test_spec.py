@@ -268,6 +268,20 @@ MALFORMED = [
     _case("map points count huge", {"walls": [WALL],
                                     "map_points": [{"wall": "wall0", "count": 10**12}]},
           "map_points[0].count", "[0, 100000]"),
+    _case("map points z not a pair", {"walls": [WALL],
+                                      "map_points": [{"wall": "wall0", "z": [1.0]}]},
+          "map_points[0].z", "expected [low, high], got"),
+    _case("map points z a number", {"walls": [WALL],
+                                    "map_points": [{"wall": "wall0", "z": 1.0}]},
+          "map_points[0].z", "expected [low, high], got"),
+    # the cap is on the map points of all entries together (explicit points count too)
+    _case("map points over the total on walls", {
+        "walls": [WALL], "map_points": [{"wall": "wall0", "count": 100_000}] * 11},
+          "map_points[10].count", "more than 1000000 map points in all"),
+    _case("map points over the total with explicit points", {
+        "walls": [WALL], "map_points": [{"points": [[0, 0, 1.0]]}]
+        + [{"wall": "wall0", "count": 100_000}] * 10},
+          "map_points[10].count", "more than 1000000 map points in all"),
     _case("map points count boolean", {"walls": [WALL],
                                        "map_points": [{"wall": "wall0", "count": True}]},
           "map_points[0].count", "whole number"),

@@ -14,7 +14,7 @@ import sys
 import pytest
 
 from repro.world import build_world
-from repro.world.spec import WorldSpecError, validate_object
+from repro.world.spec import WorldSpecError, validate_object, validate_spec
 from repro.world.spec.checks import DEFAULT_MAP_Z, FILE_BYTES_MAX, key_text, show
 from repro.world.spec.reading import parse_json, read_spec_file
 from repro.world.spec.sections import default_map_z
@@ -160,6 +160,17 @@ def test_spec_limits_are_inclusive():
     ({"people": [{"start": [1, 1], "radius": 0}]}, "<spec>: people[0].radius: must be > 0, got 0"),
     ({"walls": [{"name": "a", "a": [0, 0], "b": [1, 0]}, {"name": "a", "a": [0, 1], "b": [1, 1]}]},
      '<spec>: walls[1].name: duplicate name "a" (already used by walls[0])'),
+    ({"walls": [{"name": "object0", "a": [0, 0], "b": [1, 0]}], "objects": [{"center": [2, 2]}]},
+     '<spec>: objects[0].name: duplicate name "object0" (already used by walls[0]); this '
+     "entry has it by default, name it"),
+    ({"walls": [{"name": "poly0", "a": [0, 0], "b": [1, 0]}],
+      "polylines": [{"points": [[0, 2], [1, 2]]}]},
+     '<spec>: polylines[0].name: duplicate name "poly0" (already used by walls[0]); this '
+     "entry has it by default, name it"),
+    ({"polylines": [{"points": [[0, 0]]}]},
+     "<spec>: polylines[0].points: need at least 2 points for a polyline, got 1"),
+    ({"polylines": [{"points": [[0, 0], [1, 0]], "closed": True}]},
+     "<spec>: polylines[0].points: need at least 3 points for a closed polyline, got 2"),
 ])
 def test_people_and_meta_refusals_word_for_word(raw, msg):
     _refused_word_for_word(raw, msg)
@@ -178,3 +189,49 @@ def test_map_points_with_points_and_a_wall_key_are_refused(key, value):
         build_world(raw)
     assert str(e.value) == (f"<spec>: map_points[0].{key}: give either points or wall (with "
                             "count and z), not both")
+
+
+def test_polyline_points_limit_is_inclusive(monkeypatch):
+    from repro.world.spec import sections
+
+    monkeypatch.setattr(sections, "WALLS_MAX", 4)  # the limit, made small enough to reach
+    square = [[0, 0], [1, 0], [1, 1], [0, 1]]
+    spec = validate_spec({"polylines": [{"points": square[:2]}, {"points": square[2:]}]})
+    assert len(spec["walls"]) == 2  # 4 polyline points in all: exactly the limit, accepted
+    with pytest.raises(WorldSpecError) as e:
+        validate_spec({"polylines": [{"points": square[:2]}, {"points": square[:3]}]})
+    assert str(e.value) == ("<spec>: polylines[1].points: more than 4 walls and polyline "
+                            "points in all")
+    # the plain walls count too: 3 walls and a 2-point polyline are 5
+    walls = [{"a": [0, k], "b": [1, k]} for k in range(3)]
+    validate_spec({"walls": walls[:2], "polylines": [{"points": square[:2]}]})
+    with pytest.raises(WorldSpecError) as e:
+        validate_spec({"walls": walls, "polylines": [{"points": square[:2]}]})
+    assert str(e.value) == ("<spec>: polylines[0].points: more than 4 walls and polyline "
+                            "points in all")
+
+
+def test_doors_and_posters_take_their_default_colours():
+    spec = validate_spec({"doors": [{"a": [0, 0], "b": [1, 0]}],
+                          "posters": [{"a": [0, 1], "b": [1, 1]}]})
+    # the door brown is the colour the Martin door detector looks for
+    # (repro/sensors/detectors_martin.py, repro/experiments/martin/map.py DOOR_COLOR)
+    assert spec["doors"][0]["color"] == [150, 75, 30]
+    assert spec["posters"][0]["color"] == [40, 90, 160]
+
+
+def test_a_numpy_integer_out_of_range_is_refused_like_the_same_python_int():
+    import numpy as np
+
+    for big in (2 ** 60, 2 ** 53 + 1):
+        msgs = []
+        for value in (big, np.int64(big)):
+            with pytest.raises(WorldSpecError) as e:
+                validate_spec({"walls": [{"a": [0, 0], "b": [1, 0], "height": value}]})
+            msgs.append(str(e.value))
+        assert msgs[1] == msgs[0] == f"<spec>: walls[0].height: must be in [0, 100], got {big}"
+
+
+def test_a_spec_without_a_name_is_named_after_its_file():
+    assert validate_spec({}, "data/worlds/corridor.json")["name"] == "corridor"
+    assert validate_spec({"name": "x"}, "data/worlds/corridor.json")["name"] == "x"
