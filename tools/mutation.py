@@ -364,6 +364,8 @@ def entry_from_work(module: str, tests: list[str], work: Path, env: dict, log, s
                              "all mutants of the current code; run it in full")
         if only_new:  # passed every earlier test; not reached by the new ones: still alive
             verdicts = {n: "survived" if v == "no tests" else v for n, v in verdicts.items()}
+        # a re-check stopped by --budget before a survivor was run: it is still a survivor
+        verdicts = {n: "survived" if v == "not checked" else v for n, v in verdicts.items()}
     if not verdicts:
         if log is not None:
             sys.stderr.write(log.stdout[-4000:] + log.stderr[-4000:])
