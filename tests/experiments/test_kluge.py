@@ -220,6 +220,33 @@ def test_tc1_summary_counts_and_medians():
     assert s["mota_flow_3hz"] == pytest.approx(flow3.mota.mean())
 
 
+def test_tc1_summary_a_tie_is_not_fewer_switches_and_objects_per_scan_is_the_mean():
+    df = _fake_tc1(np.random.default_rng(3))
+    hz3 = df.scan_hz == 3.0
+    for seed in (11, 12):  # flow and greedy switch equally often: not fewer
+        sel = hz3 & (df.seed == seed)
+        df.loc[sel & (df.method == "flow"), "num_switches"] = 5.0
+        df.loc[sel & (df.method == "greedy"), "num_switches"] = 5.0
+    df.loc[hz3, "objects_per_scan"] = np.arange(hz3.sum(), dtype=float)
+    s = K.tc1_summary(df)
+    d3 = K.paired_differences(df)
+    d3 = d3[d3.scan_hz == 3.0]
+    assert (d3.num_switches == 0).sum() == 2
+    assert s["seeds_flow_fewer_switches_3hz"] == int((d3.num_switches < 0).sum())
+    assert s["objects_per_scan_3hz"] == pytest.approx(df[hz3].objects_per_scan.mean())
+
+
+def test_tc1_summary_corr_errors_are_the_mean_per_method():
+    df = _fake_tc1(np.random.default_rng(4))
+    df["corr_errors"] = np.arange(len(df), dtype=float)
+    df["corr_wrong"] = 1.0
+    df["corr_due"] = 50.0
+    s = K.tc1_summary(df)
+    for meth in ("flow", "greedy", "greedy_global"):
+        m = df[(df.scan_hz == 3.0) & (df.method == meth)]
+        assert s[f"corr_errors_{meth}_3hz"] == pytest.approx(m.corr_errors.mean())
+
+
 # ----------------------------------------------------------------------- failure cases
 def test_failure_occlusion_loses_track():
     r = K.failure_occlusion()
@@ -256,6 +283,7 @@ def test_obstruction_scenarios():
 def test_guide_trial_short():
     r = K.run_guide(K.SceneConfig(methods=("flow",), n_people=2), seed=0, max_cycles=20)
     assert 0 < r["cycles_tracked"] <= 20
+    assert r["seconds"] == pytest.approx(r["cycles_tracked"] / r["scene"].cfg.scan_hz)
     assert not r["scene"].cfg.guide_reacquire  # Fig. 3: the run ends with the first loss
     st = K.following_stats(r["scene"])
     assert 0 <= st["guide_tracked_frac"] <= 1
@@ -440,3 +468,10 @@ def test_loss_hazard_interval_covers_the_true_hazard():
     # censored runs count their cycles; the interval then widens to 2k + 2 upper dof
     c = loss_hazard([1047, 1047, 1047, 500], [True, True, True, False])
     assert c["n_losses"] == 3 and c["exposure_cycles"] == 3641 and c["mean_ci_high"] > 5080
+
+
+def test_a_plain_guide_run_stops_where_the_guide_trial_does():
+    import inspect
+
+    default = inspect.signature(K.run_guide).parameters["max_cycles"].default
+    assert default == K.GuideConfig().max_cycles == 1500
