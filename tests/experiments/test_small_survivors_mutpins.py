@@ -44,3 +44,33 @@ def test_static_policy_keeps_the_camera_where_it_is():
     cfg = PortaConfig(policy="static")
     assert cfg.fixed_stride != 0
     assert _choose(cfg, None, None, 3, np.random.default_rng(0)) == (3, None)
+
+
+def test_approach_summary_takes_the_last_pose_when_the_population_never_falls():
+    import pandas as pd
+
+    from repro.experiments.humanoid.perception import approach_summary
+
+    df = pd.DataFrame({"e": [0.1, 0.5, 0.2], "d": [0.3, 0.2, 0.9], "e_n": [0.1, 0.9, 0.2],
+                       "d_n": [0.3, 0.2, 0.9], "p": [2.0, 3.0, 4.0],
+                       "distance_m": [3.0, 2.0, 1.0]})
+    out = approach_summary(df)
+    assert out["dist_p_falls"] == 1.0  # the population peaks at the last pose: no fall
+    falls = approach_summary(df.assign(p=[2.0, 4.0, 3.0]))
+    assert falls["dist_p_falls"] == 1.0 and falls["p_max"] == 4.0
+
+
+def test_h_f4_uses_the_plain_dispersion_unless_asked_for_the_covariance(monkeypatch):
+    from dataclasses import replace
+
+    from repro.experiments.humanoid import items_perception as HP
+    from repro.experiments.humanoid.perception import HumanoidConfig
+
+    C = np.array([[0.0, 3.0, 2.0], [0.0, 1.5, 0.5]])
+    monkeypatch.setattr(HP, "evaluate_scenarios",
+                        lambda cfg, where: {1: types.SimpleNamespace(C=C)})
+    monkeypatch.setattr(HP, "f4_summary", lambda d: {"d": d[1].tolist()})
+    cfg = HumanoidConfig()
+    assert cfg.dispersion != "covariance"
+    assert HP.h_f4(cfg)["d"] == [3.0, 1.5]
+    assert HP.h_f4(replace(cfg, dispersion="covariance"))["d"] == [1.5, 1.5]
