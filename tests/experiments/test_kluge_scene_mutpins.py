@@ -69,3 +69,19 @@ def test_t_f4_names_the_person_sized_track_count(monkeypatch):
     out = KI.t_f4(KlugeConfig(f4_method="flow"), 1)
     assert out["person_tracks"] == 4 and out["greedy_person_tracks"] == 6
     assert out["cycles"] == 3 and "greedy_cycles" not in out
+
+
+def test_pedestrian_coverage_leaves_the_guide_out():
+    from repro.experiments.kluge.analysis import pedestrian_coverage
+
+    ns = types.SimpleNamespace
+    circles = ns(name=["guide", "p1"], kind=["person", "person"])
+    log = [ns(extent=np.array([0.5]), gt_names=["guide", "p1"], gt_visible=[True, True],
+              gt_pos=np.array([[0.0, 1.0], [float(k), 2.0]]), cog=np.array([[float(k), 2.0]]),
+              ids={"flow": np.array([7])}, pose=np.array([float(k), 0.0, 0.0]))
+           for k in range(5)]
+    sc = ns(cfg=ns(hyp_max_extent=1.0, mot_max_dist=0.5), world=ns(circles=lambda: circles),
+            log=log, trackers={"flow": ns(tracks={})})
+    out = pedestrian_coverage(sc)
+    assert out["pedestrians_seen"] == 1 and out["pedestrians_tracked"] == 1
+    assert out["pedestrian_classes"] == ["parallel"]  # p1 walks 4 m along the robot's travel
