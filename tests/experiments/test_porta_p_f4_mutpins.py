@@ -37,3 +37,18 @@ def test_policy_runs_numbers_the_rows_of_all_sweeps_in_one_index(monkeypatch):
     assert list(df.index) == list(range(8))
     assert list(df["policy"]) == ["entropy"] * 4 + ["random"] * 4
     assert list(df["test"]) == [0, 0, 1, 1, 0, 0, 1, 1]
+
+
+def test_episode_records_the_camera_at_the_robots_position_turned_by_the_pan():
+    import numpy as np
+
+    from repro.experiments.porta import run_episode, test_robot_pose
+    from repro.geometry import wrap_angle
+
+    cfg = PortaConfig(n_particles=30, n_images=2)
+    robot = test_robot_pose(cfg)
+    assert robot[0] != robot[1]
+    ep = run_episode(cfg, 0)
+    for cam, pan in zip(ep["camera"], ep["pan_deg"], strict=True):
+        np.testing.assert_allclose(cam[:2], robot[:2])
+        assert np.isclose(cam[2], wrap_angle(robot[2] + np.deg2rad(pan)))
