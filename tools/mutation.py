@@ -354,8 +354,9 @@ def entry_from_work(module: str, tests: list[str], work: Path, env: dict, log, s
     names = sorted(set(previous["survived"]) - skip) if previous else []
     verdicts = _verdicts(work)
     if drawn is not None:
-        verdicts = {n: v for n, v in verdicts.items() if n in set(drawn["names"])}
-        if set(verdicts) != set(drawn["names"]):
+        drawn_names = set(drawn["names"])
+        verdicts = {n: v for n, v in verdicts.items() if n in drawn_names}
+        if set(verdicts) != drawn_names:
             raise SystemExit(f"sample of {display(module)}: sampled names missing from mutants/")
     if previous:
         verdicts = {n: v for n, v in verdicts.items() if n in names}

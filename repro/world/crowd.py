@@ -112,8 +112,7 @@ def _all_pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
     """Receivers and sources (n (n - 1),) of every ordered pair of n people, by receiver,
     then source: the order in which the reference sums a person's neighbours."""
     if n not in _ALL_PAIRS:
-        recv, src = np.nonzero(~np.eye(n, dtype=bool))
-        _ALL_PAIRS[n] = (recv.astype(np.intp), src.astype(np.intp))
+        _ALL_PAIRS[n] = np.nonzero(~np.eye(n, dtype=bool))  # row-major: by receiver
     return _ALL_PAIRS[n]
 
 
