@@ -791,11 +791,14 @@ for n, t in bench_entropy.TARGETS.items():
 # per-row and per-view set-up (the lists of $(u, y)$, building $V$, the sums of each row) and
 # the glue around the arithmetic (grouping, snapping, $p(y \mid u)$); at 5000 the passes over
 # $G$, whose two loads per multiply-add make them run at the rate "with loads", not at the
-# register rate. Both cores are used when there is more than one block of 512 states; the
-# partial sums are added in a fixed order, so the result does not depend on the number of
-# threads. On the beliefs the filter actually holds, most particles are copies (the auxiliary
-# filter resamples and a pan adds no noise), so the kernel evaluates far fewer distinct states
-# than particles:
+# register rate. Both cores are used when there is more than one block of 512 states, and
+# within one block when it is worth a hand-over (rows times states above
+# `kernel.SPLIT_WORK`, as at 150 distinct states): its training images are then cut in two
+# with about the same number of rows each. Every row is summed by one task in the same order,
+# and the partial sums are added in a fixed order, so the result does not depend on the
+# number of threads. On the beliefs the filter actually holds, most particles are copies
+# (the auxiliary filter resamples and a pan adds no noise), so the kernel evaluates far fewer
+# distinct states than particles:
 
 # %%
 n_states = len(np.unique(x1, axis=0))

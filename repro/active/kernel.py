@@ -48,10 +48,11 @@ from repro.active.fastmath import TINY, exp_neg, log_pos
 from repro.active.model import EntropyModel, clean_weights, shift_poses
 from repro.geometry import wrap_angle
 
-__all__ = ["BLOCK", "TASK", "entropy_exact", "group_identical", "kernel_path"]
+__all__ = ["BLOCK", "SPLIT_WORK", "TASK", "entropy_exact", "group_identical", "kernel_path"]
 
 BLOCK = 256  # distinct states per block (factor tables of a block: ~130 kB, in L2)
 TASK = 512  # distinct states per parallel task (2 blocks)
+SPLIT_WORK = 100_000  # rows (u, y) x states above which one block's rows are cut over the cores
 _TWO_PI = 2.0 * math.pi
 
 
@@ -105,8 +106,24 @@ def group_identical(particles, weights):
 
 @njit(cache=True)
 def _wrap(a):
-    """repro.geometry.wrap_angle for one number (the same operations)."""
-    r = (a + math.pi) % _TWO_PI - math.pi
+    """repro.geometry.wrap_angle for one number: the same result bit for bit.
+
+    ``y % 2 pi`` is fmod(y, 2 pi) (exact), plus 2 pi when it is negative, and +0.0 for a zero
+    remainder. For y in [2 pi, 4 pi] the subtraction y - 2 pi is exact (Sterbenz), so it is
+    that remainder; on [0, 2 pi) the remainder is y and on [-2 pi, 0) it is y + 2 pi rounded,
+    as % computes it (a zero remainder only changes the sign of a zero, and 0 - pi = -0 - pi).
+    Only other y (far outside one turn, NaN, inf) take the slower fmod.
+    """
+    y = a + math.pi
+    if 0.0 <= y < _TWO_PI:
+        m = y
+    elif _TWO_PI <= y <= 2.0 * _TWO_PI:
+        m = y - _TWO_PI
+    elif -_TWO_PI <= y < 0.0:
+        m = y + _TWO_PI
+    else:
+        m = y % _TWO_PI
+    r = m - math.pi
     return r - _TWO_PI if r >= math.pi else r
 
 
@@ -286,11 +303,11 @@ def _tables(xt, lo, c, pos_shift, grid_pos, sig, peak, offsets, a, b):
 
 
 @njit(cache=True, nogil=True, fastmath={"reassoc", "contract"}, error_model="numpy")
-def _grid_task(t, xt, ww, tt, pos_shift, grid_pos, sig, peak, offsets, k_of_um, g_of_u,
+def _grid_task(t, plan, xt, ww, tt, pos_shift, grid_pos, sig, peak, offsets, k_of_um, g_of_u,
                nbr_p, nbr_slot, lam, ms, cnt, row_ptr, row_u, ys_ptr, ys, t1, t0):
-    """One task: the distinct states [t TASK, (t + 1) TASK) (columns of xt, (3, Q)) in blocks
-    of BLOCK; adds the sums of G (W log G + T) and W G of every row (u, y) to t1[t, u, y],
-    t0[t, u, y]."""
+    """Task t = plan[t] (ts, i0, i1): the distinct states [ts TASK, (ts + 1) TASK) (columns of
+    xt, (3, Q)) in blocks of BLOCK, and the training images ys[i0:i1]; adds the sums of
+    G (W log G + T) and W G of each of their rows (u, y) to t1[t, u, y], t0[t, u, y]."""
     nq = xt.shape[1]
     n_groups, n_pos, n_off = pos_shift.shape[0], grid_pos.shape[0], offsets.shape[0]
     n = cnt.shape[0]
@@ -302,12 +319,13 @@ def _grid_task(t, xt, ww, tt, pos_shift, grid_pos, sig, peak, offsets, k_of_um, 
     g = np.empty(BLOCK)
     zero = np.zeros(BLOCK)
     krow = np.empty(smax + 3, dtype=np.int64)
-    hi_t = min(nq, (t + 1) * TASK)
-    for lo in range(t * TASK, hi_t, BLOCK):
+    ts, i0, i1 = plan[t, 0], plan[t, 1], plan[t, 2]
+    hi_t = min(nq, (ts + 1) * TASK)
+    for lo in range(ts * TASK, hi_t, BLOCK):
         c = min(hi_t, lo + BLOCK) - lo
         _tables(xt, lo, c, pos_shift, grid_pos, sig, peak, offsets, a, b)
         for gi in range(n_groups):
-            for yi in range(ys_ptr[gi], ys_ptr[gi + 1]):
+            for yi in range(max(i0, ys_ptr[gi]), min(i1, ys_ptr[gi + 1])):
                 y = ys[yi]
                 sy = cnt[y]
                 for s in range(sy):  # V[s] = sum of lambda_j a_{p_j} over the slot's neighbours
@@ -461,20 +479,65 @@ def _pool() -> ThreadPoolExecutor:
     """One thread per core, made in this process (a forked worker makes its own)."""
     global _POOL
     if _POOL is None or _POOL[0] != os.getpid():
-        _POOL = (os.getpid(), ThreadPoolExecutor(max_workers=os.cpu_count() or 1,
+        _POOL = (os.getpid(), ThreadPoolExecutor(max_workers=_cores(),
                                                  thread_name_prefix="entropy-kernel"))
     return _POOL[1]
 
 
+_CORES = os.cpu_count() or 1
+
+
+def _cores() -> int:
+    """Cores of this machine (read once: os.cpu_count costs microseconds per call)."""
+    return _CORES
+
+
 def _run_tasks(task, n_tasks: int, args: tuple, threads: bool) -> None:
     """Every task, on the cores when there are several (the compiled tasks release the GIL
-    and write disjoint slices of the partial sums; idle threads take the next task)."""
-    if not threads or n_tasks < 2 or (os.cpu_count() or 1) < 2:
+    and write disjoint slices of the partial sums; idle threads take the next task). With no
+    more tasks than cores the calling thread runs the first one itself (one hand-over less)."""
+    if not threads or n_tasks < 2 or _cores() < 2:
         for t in range(n_tasks):
             task(t, *args)
         return
-    for f in [_pool().submit(task, t, *args) for t in range(n_tasks)]:
+    first = 1 if n_tasks <= _cores() else 0
+    futures = [_pool().submit(task, t, *args) for t in range(first, n_tasks)]
+    if first:
+        task(0, *args)
+    for f in futures:
         f.result()
+
+
+def _plan(n_state_tasks: int, parts: int, row_ptr, ys_ptr, ys, n: int) -> np.ndarray:
+    """Tasks (T, 3) of (state task ts, i0, i1): each block of TASK states, its training images
+    ys[i0:i1] cut into ``parts`` pieces with about the same number of rows (u, y). Every row
+    is in exactly one task, so the sums (and H) do not depend on ``parts``."""
+    return _plan_tasks(n_state_tasks, max(1, min(parts, len(ys))), row_ptr, ys_ptr, ys, n)
+
+
+@njit(cache=True)
+def _plan_tasks(n_state_tasks, parts, row_ptr, ys_ptr, ys, n):
+    m = len(ys)
+    cum = np.zeros(m + 1, dtype=np.int64)  # rows of ys[:i]
+    for gi in range(len(ys_ptr) - 1):
+        for yi in range(ys_ptr[gi], ys_ptr[gi + 1]):
+            c = gi * n + ys[yi]
+            cum[yi + 1] = cum[yi] + row_ptr[c + 1] - row_ptr[c]
+    cuts = np.zeros(parts + 1, dtype=np.int64)
+    cuts[parts] = m
+    yi = 0
+    for k in range(1, parts):  # the first cut with at least k / parts of the rows before it
+        while yi < m and cum[yi] * parts < cum[m] * k:
+            yi += 1
+        cuts[k] = max(yi, cuts[k - 1])
+    plan = np.zeros((max(1, n_state_tasks * parts), 3), dtype=np.int64)
+    t = 0
+    for ts in range(n_state_tasks):
+        for k in range(parts):
+            if cuts[k + 1] > cuts[k] or parts == 1:
+                plan[t, 0], plan[t, 1], plan[t, 2] = ts, cuts[k], cuts[k + 1]
+                t += 1
+    return plan[:max(t, 1)].copy()
 
 
 def _padded(xs, ww, tt, multiple: int = 16):
@@ -536,10 +599,16 @@ def entropy_exact(model: EntropyModel, particles, weights, shifts, *,
     if grid:
         nbr_p, slot, ms, cnt, lam = _neighbour_slots(model)
         xt, ww, tt = _padded(xs, ww, tt)
-        n_tasks = -(-xt.shape[1] // TASK)
+        n_state = -(-xt.shape[1] // TASK)
+        # fewer blocks of states than cores: cut the training images instead, when the work
+        # (rows x states) is worth a hand-over to another thread
+        parts = (_cores() if threads and n_state < _cores()
+                 and row_ptr[-1] * xt.shape[1] >= SPLIT_WORK else 1)
+        plan = _plan(n_state, parts, row_ptr, ys_ptr, ys, n)
+        n_tasks = len(plan)
         t1 = np.zeros((n_tasks, len(shifts), n))
         t0 = np.zeros((n_tasks, len(shifts), n))
-        args = (xt, ww, tt, pos_shift,
+        args = (plan, xt, ww, tt, pos_shift,
                 np.ascontiguousarray(model.grid_positions, dtype=float),
                 np.ascontiguousarray(sen.pose_sigma, dtype=float), float(sen.peak_density),
                 offsets, k_of_um, g_of_u, nbr_p, slot, lam, ms, cnt, row_ptr, row_u, ys_ptr,

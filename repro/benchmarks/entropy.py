@@ -5,10 +5,12 @@ Paper: "the entropy evaluation for all actions takes less than 0.2 seconds in a 
 row against a baseline of the same problem size timed in alternating rounds
 (:func:`repro.bench.measure`):
 
-* the exact H(u) (phi at the shifted particles) compiled (:func:`repro.active.entropy_fast`,
-  the experiments' evaluation) against the literal Fig. 1 loops and against the numpy version
-  (:func:`repro.active.entropy_vectorised`), 150 particles; against numpy with 5000 particles
-  on one thread, and on two threads against one;
+* the exact H(u) (phi at the shifted particles) compiled, on one thread (CPU time) against
+  the literal Fig. 1 loops and against the numpy version
+  (:func:`repro.active.entropy_vectorised`), 150 particles; as the experiments call it
+  (:func:`repro.active.entropy_fast`: the rows of its one block of states cut over the cores)
+  on two threads against one (wall time); against numpy with 5000 particles on one thread,
+  and on two threads against one;
 * the O(U I^2) variant (particles snapped to their closest training point) against the
   literal loops (150) and the exact kernel (5000);
 * the arithmetic limit of the exact H(u) (:mod:`repro.active.limit`: operation counts x this
@@ -192,12 +194,19 @@ def _rows(quick: bool):
             f"{_same(entropy_vectorised(*small), h_lit)}")
     # the literal loop takes seconds per call: once per round, in the first rounds only
     slow = {"baseline_rounds": 2 if quick else 3, "baseline_min_time": 0.0}
-    yield timed_row(f"{exact}, 150 particles", lambda: entropy_fast(*small), lit,
+    one = f"{exact}, 150 particles, one thread"
+    yield timed_row(one, lambda: entropy_exact(*small, threads=False), lit,
                     lambda: entropy_fig1_literal(*small), target_s=TARGETS[150], note=note,
                     rounds=rounds, **slow)
-    yield timed_row(f"{exact}, 150 particles", lambda: entropy_fast(*small),
+    yield timed_row(one, lambda: entropy_exact(*small, threads=False),
                     "H(u) exact, numpy (entropy_vectorised), 150 particles",
                     lambda: entropy_vectorised(*small), target_s=TARGETS[150], rounds=rounds)
+    # the experiments' call: one block of states, its rows cut over the cores (kernel.SPLIT_WORK)
+    yield timed_row(f"{exact}, 150 particles, two threads", lambda: entropy_fast(*small),
+                    "the same kernel on one thread", lambda: entropy_exact(*small, threads=False),
+                    target_s=TARGETS[150], threads=True, rounds=rounds,
+                    note="wall time (min over rounds; the median is the wall column): "
+                         "ratio = speed-up of the second core")
     yield timed_row("H(u) snapped O(U I^2), 22 actions, 150 particles",
                     lambda: entropy_snapped_fast(*small), lit,
                     lambda: entropy_fig1_literal(*small), target_s=TARGETS[150],
@@ -239,7 +248,8 @@ def cost_rows(rounds: int = 3) -> list[BenchRow]:
         t_lit = time.thread_time() - t0
         lit = "literal Fig. 1, 150 particles"
         exact = "H(u) exact (compiled kernel), 22 actions"
-        k150 = measure(lambda: entropy_fast(*small), rounds=rounds)[0].cpu
+        # one thread: the CPU time of the calling thread is then the whole evaluation
+        k150 = measure(lambda: entropy_exact(*small, threads=False), rounds=rounds)[0].cpu
         s150 = measure(lambda: entropy_snapped_fast(*small), rounds=rounds)[0].cpu
         k5000, np5000 = measure(lambda: entropy_exact(*big, threads=False),
                                 lambda: entropy_vectorised(*big), rounds=rounds, min_time=0.0)
@@ -247,7 +257,8 @@ def cost_rows(rounds: int = 3) -> list[BenchRow]:
         return [
             BenchRow(lit, t_lit, target_s=0.2,
                      note="paper: < 0.2 s on a Pentium IV 1.8 GHz (different machine and code)"),
-            BenchRow(f"{exact}, 150 particles", k150, lit, t_lit, target_s=TARGETS[150],
+            BenchRow(f"{exact}, 150 particles, one thread", k150, lit, t_lit,
+                     target_s=TARGETS[150],
                      note=f"same H and choice as literal: {_same(entropy_fast(*small), h_lit)}"),
             BenchRow("H(u) snapped O(U I^2), 22 actions, 150 particles", s150, lit, t_lit,
                      target_s=TARGETS[150]),

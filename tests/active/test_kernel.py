@@ -256,3 +256,123 @@ def test_inner_loops_are_vectorised_without_gathers():
                     np.arange(4), t1, t1.copy(), fastmath={"reassoc", "contract"},
                     error_model="numpy")
     assert "gather" not in asm and _vector_fmas(asm) >= 10
+
+
+@njit
+def _wrap_mod(a):
+    """The form the kernel's _wrap replaced (Python's float %, as wrap_angle)."""
+    r = (a + np.pi) % (2.0 * np.pi) - np.pi
+    return r - 2.0 * np.pi if r >= np.pi else r
+
+
+_TURN = 2.0 * np.pi
+
+
+@settings(max_examples=400, deadline=None)
+@given(a=st.one_of(st.floats(allow_nan=True, allow_infinity=True),
+                   st.floats(-4 * _TURN, 4 * _TURN),
+                   st.sampled_from([np.pi, -np.pi, _TURN - np.pi, -_TURN - np.pi,
+                                    2 * _TURN - np.pi, np.nextafter(_TURN - np.pi, 0.0),
+                                    np.nextafter(2 * _TURN - np.pi, np.inf), -np.pi - 1e-300,
+                                    0.0, -0.0, 3 * np.pi, -3 * np.pi, 5e-324])))
+def test_wrap_without_fmod_equals_the_modulo_bit_for_bit(a):
+    """The branches of kernel._wrap (no fmod within a turn or two) give the bits of the %
+    form everywhere: at the branch edges, their neighbours, zeros, huge values, NaN and inf."""
+    got, want = K._wrap(a), _wrap_mod(a)
+    assert np.array_equal(np.float64(got), np.float64(want), equal_nan=True)
+    assert np.signbit(got) == np.signbit(want) or np.isnan(want)
+
+
+@njit
+def _wrap_mismatches(values):
+    bad = 0
+    for a in values:
+        got, want = K._wrap(a), _wrap_mod(a)
+        if not (got == want or (got != got and want != want)):
+            bad += 1
+    return bad
+
+
+def test_wrap_without_fmod_equals_the_modulo_on_a_million_angles():
+    """A million angles over five turns either side, and the 2000 doubles next to each branch
+    edge (y = a + pi at 0, one and two turns, minus one turn): not one differs from the %."""
+    rng = np.random.default_rng(0)
+    dense = rng.uniform(-5 * _TURN, 5 * _TURN, 1_000_000)
+    edges = [e - np.pi for e in (0.0, _TURN, 2 * _TURN, -_TURN)]
+    near = [np.nextafter(e, d) for e in edges for d in (-np.inf, np.inf)]
+    walk = [np.array([e]) for e in edges]
+    for e in edges:
+        lo = hi = e
+        for _ in range(1000):
+            lo, hi = np.nextafter(lo, -np.inf), np.nextafter(hi, np.inf)
+            walk.append(np.array([lo, hi]))
+    assert _wrap_mismatches(np.concatenate([dense, near, *walk])) == 0
+
+
+def _rows_of(model, x, w, shifts):
+    """(row_ptr, ys_ptr, ys, n) of the grid path, as entropy_exact forms them."""
+    from repro.active.model import clean_weights
+    xx, ww = clean_weights(x, w)
+    xs, ww, _ = K._group(np.ascontiguousarray(xx), ww)
+    k = K._snap(model, xs, shifts)
+    pos_shift, g_of_u = K.shift_keys(model, shifts)[:2]
+    n = model.sensor.n_train
+    _, row_ptr, _ = K._rows(k, ww, g_of_u, len(pos_shift), n)
+    ys_ptr, ys = K._ys(row_ptr, len(pos_shift), n)
+    return row_ptr, ys_ptr, ys, n
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**31), n_part=st.integers(1, 80), translate=st.booleans(),
+       n_state=st.integers(1, 3), parts=st.integers(1, 5))
+def test_task_plan_covers_every_row_once_in_balanced_pieces(seed, n_part, translate, n_state,
+                                                            parts):
+    """Each block of states gets the training images ys cut into at most ``parts`` contiguous,
+    non-empty, in-order pieces that cover ys exactly once; the pieces hold about the same
+    number of rows (u, y): none more than 1/parts of them plus one image's rows."""
+    model, x, w, shifts = _case(seed, n_part, translate)
+    row_ptr, ys_ptr, ys, n = _rows_of(model, x, w, shifts)
+    plan = K._plan(n_state, parts, row_ptr, ys_ptr, ys, n)
+    group = np.repeat(np.arange(len(ys_ptr) - 1), np.diff(ys_ptr))
+    rows = row_ptr[group * n + ys + 1] - row_ptr[group * n + ys]
+    assert plan.dtype == np.int64 and plan.shape[1] == 3
+    for ts in range(n_state):
+        mine = plan[plan[:, 0] == ts]
+        assert 1 <= len(mine) <= max(1, min(parts, len(ys)))
+        assert mine[0, 1] == 0 and mine[-1, 2] == len(ys)
+        assert np.all(mine[1:, 1] == mine[:-1, 2]) and np.all(mine[:, 2] > mine[:, 1])
+        sizes = [rows[i0:i1].sum() for _, i0, i1 in mine]
+        assert max(sizes) <= rows.sum() / len(mine) + rows.max()
+    assert list(plan[:, 0]) == sorted(plan[:, 0])
+
+
+@settings(max_examples=8, deadline=None)
+@given(seed=st.integers(0, 2**31), n_part=st.integers(1, 300), translate=st.booleans(),
+       cores=st.integers(2, 4))
+def test_rows_cut_over_the_cores_give_the_same_bits(seed, n_part, translate, cores):
+    """With one block of states the rows are cut over the cores (here forced: SPLIT_WORK 0, a
+    machine of 2-4 cores); H is the same bits as on one thread and equal to numpy."""
+    model, x, w, shifts = _case(seed, n_part, translate)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(K, "SPLIT_WORK", 0)
+        mp.setattr(K, "_cores", lambda: cores)
+        h = entropy_exact(model, x, w, shifts)
+    np.testing.assert_array_equal(h, entropy_exact(model, x, w, shifts, threads=False))
+    np.testing.assert_allclose(h, entropy_vectorised(model, x, w, shifts), rtol=1e-9,
+                               atol=1e-9)
+
+
+def test_the_paper_sized_problem_is_cut_over_two_cores(monkeypatch):
+    """150 distinct particles, the paper's 352 training images: above SPLIT_WORK, so on two
+    cores the rows are cut in two tasks (and the same bits come out as on one thread)."""
+    from repro.benchmarks.entropy import paper_problem
+    model, x, w, shifts = paper_problem(150)
+    seen = []
+    run = K._run_tasks
+    monkeypatch.setattr(K, "_cores", lambda: 2)
+    monkeypatch.setattr(K, "_run_tasks", lambda task, n, args, threads: (
+        seen.append((n, threads)), run(task, n, args, threads)))
+    h = entropy_exact(model, x, w, shifts)
+    h1 = entropy_exact(model, x, w, shifts, threads=False)
+    assert seen == [(2, True), (1, False)]
+    np.testing.assert_array_equal(h, h1)
