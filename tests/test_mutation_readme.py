@@ -5,6 +5,8 @@ import importlib.util
 import json
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -109,3 +111,24 @@ def test_readme_row_of_a_sampled_entry_names_the_sample_and_the_intervals():
     partial = dict(e, partial=True, counts=dict(e["counts"], **{"not checked": 3}))
     row = tool.readme_table({"modules": {"runner": partial}}).splitlines()[2 + 7]
     assert row.startswith("| repro/runner (sample of 20 of 2229, seed 0) (partial: 3 not run) |")
+
+
+def test_timeout_multiplier_reaches_mutmut_and_the_readme(tmp_path):
+    """--timeout-multiplier is written into the scratch copy's [tool.mutmut] (mutmut's own
+    key), only when given, and the README row of an entry that records it says so."""
+    tool = _tool()
+    for given, line in ((None, None), (4, "timeout_multiplier = 4.0")):
+        work = tmp_path / f"w{given}"
+        work.mkdir()
+        text = tool._scratch("claims", ["tests/test_claims.py"], work,
+                             timeout_multiplier=given).joinpath("pyproject.toml").read_text()
+        section = text.split("[tool.mutmut]", 1)[1]
+        assert ("timeout_multiplier" in section) == (line is not None)
+        assert line is None or line in section.splitlines()
+    e = dict(tool.apply_equivalent(_sampled_entry(), {}), timeout_multiplier=4.0)
+    row = [r for r in tool.readme_table({"modules": {"runner": e}}).splitlines()
+           if r.startswith("| repro/runner")][0]
+    assert row.startswith("| repro/runner (sample of 20 of 2229, seed 0) (timeout at 4 x the "
+                          "tests' time) |")
+    with pytest.raises(SystemExit):
+        tool.main(["runner", "--timeout-multiplier", "0.5"])

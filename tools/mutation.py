@@ -149,9 +149,12 @@ def expand_tests(patterns: list[str]) -> list[str]:
     return out
 
 
-def _scratch(module: str, tests: list[str], work: Path, deselect: tuple[str, ...] = ()) -> Path:
+def _scratch(module: str, tests: list[str], work: Path, deselect: tuple[str, ...] = (),
+             timeout_multiplier: float | None = None) -> Path:
     """A copy of the project in which mutmut mutates ``repro/<module>`` (or its file) only;
-    the tests ``deselect`` names (pytest node ids) are left out of every run."""
+    the tests ``deselect`` names (pytest node ids) are left out of every run.
+    ``timeout_multiplier``: mutmut's (its default 15): a mutant's run is stopped as a timeout
+    after (estimated seconds of its tests + 1) x this much wall time (twice that in CPU)."""
     for name in COPIED:
         shutil.copytree(ROOT / name, work / name,
                         ignore=shutil.ignore_patterns("__pycache__", "*.pyc", ".hypothesis"))
@@ -167,6 +170,8 @@ def _scratch(module: str, tests: list[str], work: Path, deselect: tuple[str, ...
         "pytest_add_cli_args = "
         f"{_toml_list(['-p', 'no:cacheprovider', '-q', *_deselect_args(deselect)])}\n"
         'also_copy = ["data", "results"]\n'
+        + (f"timeout_multiplier = {float(timeout_multiplier)!r}\n"
+           if timeout_multiplier is not None else "")
     )
     (work / "pyproject.toml").write_text(text)
     return work
@@ -310,7 +315,7 @@ def run_module(module: str, tests: list[str], max_children: int,
                previous: dict | None = None, budget: float | None = None,
                only_tests: list[str] | None = None, skip: frozenset = frozenset(),
                deselect: tuple[str, ...] = (), sample: int | None = None,
-               seed: int = 0) -> dict:
+               seed: int = 0, timeout_multiplier: float | None = None) -> dict:
     """Run mutmut on one module; returns its entry of results/mutation.json.
 
     With ``previous`` (the module's entry of an earlier run on the same source), only its
@@ -321,13 +326,17 @@ def run_module(module: str, tests: list[str], max_children: int,
     ("no tests") stays survived.  Survivors in ``skip`` (judged equivalent) are not run
     again and stay survived, which can only understate the score.  With ``sample`` (and no
     ``previous``), only ``sample`` mutants drawn by :func:`sample_names` are run.
+    ``timeout_multiplier`` is passed to mutmut (:func:`_scratch`) and recorded in the entry;
+    a re-check uses the earlier run's unless another is given.
     """
     env = dict(os.environ, PYTHONHASHSEED="0", MPLBACKEND="Agg", REPRO_PROGRESS="off")
     env.pop("REPRO_OUTPUT_DIR", None)
     t0 = time.monotonic()
     with tempfile.TemporaryDirectory(prefix=f"repro-mutation-{module}-") as tmp:
+        if timeout_multiplier is None and previous:
+            timeout_multiplier = previous.get("timeout_multiplier")
         work = _scratch(module, only_tests if (previous and only_tests) else tests, Path(tmp),
-                        deselect)
+                        deselect, timeout_multiplier)
         mutmut = str(Path(sys.executable).parent / "mutmut")
         names = sorted(set(previous["survived"]) - skip) if previous else []
         if previous and not names:
@@ -341,8 +350,11 @@ def run_module(module: str, tests: list[str], max_children: int,
             (work / "sample.json").write_text(json.dumps(drawn))  # for --harvest
         log, stopped = _run_mutmut([mutmut, "run", "--max-children", str(max_children), *names],
                                    work, env, budget)
-        return entry_from_work(module, tests, work, env, log, stopped, previous,
-                               bool(only_tests), time.monotonic() - t0, skip, drawn)
+        entry = entry_from_work(module, tests, work, env, log, stopped, previous,
+                                bool(only_tests), time.monotonic() - t0, skip, drawn)
+        if timeout_multiplier is not None:
+            entry["timeout_multiplier"] = float(timeout_multiplier)
+        return entry
 
 
 def entry_from_work(module: str, tests: list[str], work: Path, env: dict, log, stopped: bool,
@@ -472,7 +484,9 @@ def readme_table(data: dict) -> str:
         s = e.get("sample")
         name = e["module"] + (f" (sample of {s['n']} of {s['population']}, seed {s['seed']})"
                               if s else "") + (f" (partial: {c.get('not checked', 0)} not run)"
-                                               if e.get("partial") else "")
+                                               if e.get("partial") else "") + (
+            f" (timeout at {e['timeout_multiplier']:g} x the tests' time)"
+            if e.get("timeout_multiplier") else "")
         eq_ci = e.get("score_without_equivalent_interval")
         rows.append(f"| {name} | {e['mutants']} | {c.get('killed', 0)} | "
                     f"{c.get('survived', 0)} | {c.get('no tests', 0)} | {c.get('timeout', 0)} | "
@@ -531,6 +545,10 @@ def main(argv=None) -> int:
                     help="run only N mutants drawn uniformly at random from all the module's "
                          "mutants (recorded with a 95%% interval of the score)")
     ap.add_argument("--seed", type=int, default=0, help="seed of --sample (default 0)")
+    ap.add_argument("--timeout-multiplier", type=float, default=None, metavar="X",
+                    help="stop a mutant's run as a timeout (counted as killed) after "
+                         "(estimated seconds of its tests + 1) x X of wall time; mutmut's "
+                         "default is 15 (recorded in the entry)")
     ap.add_argument("--recheck", action="store_true",
                     help="run only the survivors of the last run (same source code required)")
     ap.add_argument("--out", type=Path, default=None,
@@ -542,6 +560,8 @@ def main(argv=None) -> int:
     bad = [m for m in args.modules if m not in MODULES]
     if bad:
         ap.error(f"modules: unknown {bad}; choose from {sorted(MODULES)}")
+    if args.timeout_multiplier is not None and not args.timeout_multiplier >= 1:
+        ap.error(f"--timeout-multiplier: X >= 1 expected, got {args.timeout_multiplier}")
     if args.sample is not None and (args.sample < 1 or args.recheck or args.harvest):
         ap.error("--sample: N >= 1, and not with --recheck (which keeps the sample) or "
                  "--harvest (which reads it from the scratch directory)")
@@ -575,7 +595,7 @@ def main(argv=None) -> int:
                              if previous and previous["survived"].get(n) == e["diff"])
             entry = run_module(m, MODULES[m], args.max_children, previous, args.budget,
                                args.only_tests, skip, tuple(args.deselect), args.sample,
-                               args.seed)
+                               args.seed, args.timeout_multiplier)
             entry["deselected"] = sorted(set(args.deselect)
                                          | set((previous or {}).get("deselected", [])))
         if args.harvest is None and not args.recheck:
