@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pymunk
+import pymunk.batch
 
 from repro.world.crowd import Person, crowd_velocities
 from repro.world.spec import (
@@ -23,6 +24,9 @@ from repro.world.spec import (
 )
 
 DOOR_FRAME = 0.06  # m; the frame posts stay visible when a door is open
+#: what World.people_xy reads of every body: its id (int buffer) and position (float
+#: buffer, x y per body: pymunk.batch.get_body_layout gives offset 0, stride 2 for these)
+_BATCH_FIELDS = pymunk.batch.BodyFields.BODY_ID | pymunk.batch.BodyFields.POSITION
 
 
 @dataclass(frozen=True)
@@ -167,6 +171,8 @@ class World:
         self.map_points = self._make_map_points(spec["map_points"])
         self._segments_cache: SegmentSet | None = None
         self._circles_static: tuple | None = None  # circles() less the people's positions
+        self._batch = pymunk.batch.Buffer()
+        self._batch_rows: tuple[np.ndarray, np.ndarray] | None = None  # (space's ids, rows)
 
     # ----------------------------------------------------------------- pymunk space
     @property
@@ -346,7 +352,7 @@ class World:
                     discs = (np.array([b.position for b, _ in self.crowd_avoids], float),
                              np.array([r for _, r in self.crowd_avoids], float))
                 vel = crowd_velocities(self.people, self.segments(), self.rng, self.dt,
-                                       discs=discs)
+                                       discs=discs, positions=self.people_xy())
                 for p, v in zip(self.people, vel, strict=True):
                     p.body.velocity = (float(v[0]), float(v[1]))
             self.space.step(self.dt)
@@ -393,12 +399,39 @@ class World:
         if self._circles_static is None:
             self._circles_static = self._circle_parts()
         centres, radius, color, height, bottom, kind, name = self._circles_static
-        xy = [tuple(p.body.position) for p in self.people]
         return CircleSet(
-            center=np.array(centres + xy, float).reshape(-1, 2),
+            center=np.concatenate([np.array(centres, float).reshape(-1, 2),
+                                   self.people_xy()]),
             radius=radius.copy(), color=color.copy(), height=height.copy(),
             bottom=bottom.copy(), kind=list(kind), name=list(name),
         )
+
+    def people_xy(self) -> np.ndarray:
+        """(n, 2) positions of ``people``, in order: the doubles ``body.position`` holds.
+
+        Read for every body of the space in one ``pymunk.batch`` call (one ``body.position``
+        per person costs about 1.5 us, 40 times per step in a station crowd). The rows of the
+        people among the space's bodies are kept while the space holds the same bodies in the
+        same order (checked on every call by their ids); before the space is built (queued
+        additions), or for a person whose body is not in it, each position is read alone.
+        """
+        n = len(self.people)
+        if n == 0:
+            return np.zeros((0, 2))
+        if self._pending is None:
+            buf = self._batch
+            buf.clear()
+            pymunk.batch.get_space_bodies(self._space, _BATCH_FIELDS, buf)
+            ids = np.frombuffer(buf.int_buf(), dtype=np.uintp)
+            rows = self._batch_rows
+            if rows is None or not np.array_equal(rows[0], ids):
+                where = {int(i): k for k, i in enumerate(ids)}
+                rows = (ids.copy(), np.array([where.get(p.body.id, -1) for p in self.people],
+                                             dtype=np.intp))
+                self._batch_rows = rows
+            if rows[1].min() >= 0:
+                return np.frombuffer(buf.float_buf(), dtype=np.float64).reshape(-1, 2)[rows[1]]
+        return np.array([tuple(p.body.position) for p in self.people], float).reshape(n, 2)
 
     def _circle_parts(self) -> tuple:
         rows = [(o["center"], o["radius"], o["color"], o["height"], o["bottom"], o["kind"],

@@ -95,10 +95,16 @@ def _wall_ends(segments) -> tuple[np.ndarray, np.ndarray]:
     return ends
 
 
-def _step_inputs(people: list[Person], segments, rng: np.random.Generator):
-    """Count, positions (n, 2), zero output, wall ends (W, 2) x 2 and the jitter draw."""
+def _step_inputs(people: list[Person], segments, rng: np.random.Generator, positions=None):
+    """Count, positions (n, 2) (read from the bodies unless given), zero output, wall ends
+    (W, 2) x 2 and the jitter draw."""
     n = len(people)
-    pos = np.array([p.body.position for p in people], float).reshape(n, 2)
+    if positions is None:
+        pos = np.array([p.body.position for p in people], float).reshape(n, 2)
+    else:
+        pos = np.asarray(positions, dtype=float)
+        if pos.shape != (n, 2):
+            raise ValueError(f"positions: ({n}, 2) expected for {n} people, got {pos.shape}")
     jitter = rng.normal(0.0, JITTER, (n, 2))
     return (n, pos, np.zeros((n, 2)), *_wall_ends(segments), jitter)
 
@@ -198,7 +204,7 @@ def _add_rows(v: np.ndarray, idx: np.ndarray, f: np.ndarray) -> None:
 
 
 def crowd_velocities(people: list[Person], segments, rng: np.random.Generator,
-                     dt: float, discs=None) -> np.ndarray:
+                     dt: float, discs=None, *, positions=None) -> np.ndarray:
     """Velocities (n, 2) for all people for the next step, computed with arrays.
 
     The same model and floating-point operations as :func:`crowd_velocities_reference`
@@ -207,9 +213,10 @@ def crowd_velocities(people: list[Person], segments, rng: np.random.Generator,
     person pairs found by a k-d tree: cost O(n log n + pairs) instead of O(n^2) Python work.
 
     Parameters are those of :func:`crowd_velocities_reference`; ``rng`` is drawn from once,
-    (n, 2) normals, as there.
+    (n, 2) normals, as there. ``positions`` (n, 2): the people's body positions, when the
+    caller has read them already (:meth:`repro.world.World.people_xy`).
     """
-    n, pos, out, wa, wb, jitter = _step_inputs(people, segments, rng)
+    n, pos, out, wa, wb, jitter = _step_inputs(people, segments, rng, positions)
     dc, dr = _discs(discs)
     active = []
     for i, p in enumerate(people):
