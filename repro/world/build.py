@@ -27,6 +27,7 @@ DOOR_FRAME = 0.06  # m; the frame posts stay visible when a door is open
 #: what World.people_xy reads of every body: its id (int buffer) and position (float
 #: buffer, x y per body: pymunk.batch.get_body_layout gives offset 0, stride 2 for these)
 _BATCH_FIELDS = pymunk.batch.BodyFields.BODY_ID | pymunk.batch.BodyFields.POSITION
+_SET_VELOCITY = pymunk.Body.velocity.fset
 
 
 @dataclass(frozen=True)
@@ -353,8 +354,9 @@ class World:
                              np.array([r for _, r in self.crowd_avoids], float))
                 vel = crowd_velocities(self.people, self.segments(), self.rng, self.dt,
                                        discs=discs, positions=self.people_xy())
-                for p, v in zip(self.people, vel, strict=True):
-                    p.body.velocity = (float(v[0]), float(v[1]))
+                # the property's setter itself (pymunk's __setattr__ hook costs more than it)
+                for p, v in zip(self.people, vel.tolist(), strict=True):
+                    _SET_VELOCITY(p.body, v)
             self.space.step(self.dt)
             self.steps += 1
             self.time = self.steps * self.dt
