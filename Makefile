@@ -16,6 +16,11 @@ export PYTHONHASHSEED := 0
 # simulations (repro/__init__.py sets the same default for commands run outside make).
 export OPENBLAS_CORETYPE ?= $(if $(filter x86_64,$(shell uname -m)),Haswell,)
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
+# Bytecode caches (__pycache__, ignored by git) are written even where the environment sets
+# PYTHONDONTWRITEBYTECODE: otherwise every process of a run (pytest's workers, each notebook's
+# kernel, each command a test starts) compiles the package's modules again, about 0.5 s for
+# the experiments, and pytest rewrites the test modules' assertions again in every worker.
+unexport PYTHONDONTWRITEBYTECODE
 
 .PHONY: help venv reproduce notebooks claims test checks unit nbtest book lint lab lock bench mutation clean robustness
 

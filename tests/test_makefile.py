@@ -69,3 +69,12 @@ def test_notebooks_prints_the_time_of_each_notebook(tmp_path):
     assert run.returncode == 0, run.stdout + run.stderr
     assert re.search(rf"^   {re.escape(str(nb))}: \d+ s$", run.stdout, re.M), run.stdout
     assert (tmp_path / "99_tiny.ipynb").is_file()
+
+
+def test_recipes_write_bytecode_caches_even_where_the_environment_forbids_them():
+    """PYTHONDONTWRITEBYTECODE set outside make does not reach a recipe's commands (each test
+    process would compile the package again); the rest of the environment does."""
+    probe = "probe: ; @echo \"[$${PYTHONDONTWRITEBYTECODE-unset}] [$${REPRO_PROBE-unset}]\""
+    out = make("--eval", probe, "probe",
+               env={"PYTHONDONTWRITEBYTECODE": "1", "REPRO_PROBE": "kept"}).stdout
+    assert out.strip() == "[unset] [kept]"
