@@ -60,7 +60,7 @@ import numpy as np
 from repro.checks import as_array, as_callable, as_int, as_real, as_rng, show
 from repro.geometry import wrap_angle
 
-__all__ = ["AuxiliaryParticleFilter", "StepInfo", "uniform_poses"]
+__all__ = ["AuxiliaryParticleFilter", "StepInfo", "distinct_rows", "uniform_poses"]
 
 #: first-stage weight sums below this are normalised in log space (subnormal products lose
 #: their relative precision)
@@ -83,6 +83,17 @@ def uniform_poses(n: int, low, high, rng: np.random.Generator, periodic=None) ->
     if periodic is not None and np.any(per):
         out[:, per] = wrap_angle(out[:, per])
     return out
+
+
+def distinct_rows(x: np.ndarray) -> int:
+    """The number of distinct rows of ``x`` (R, D): ``len(np.unique(x, axis=0))``, with its
+    equality (column by column ``==``: 0.0 equals -0.0, NaN equals nothing), at a fraction of
+    its cost: the rows sorted by all columns, then neighbours compared."""
+    x = np.asarray(x)
+    if len(x) == 0:
+        return 0
+    s = x[np.lexsort(x.T[::-1])]
+    return 1 + int(np.count_nonzero((s[1:] != s[:-1]).any(axis=1)))
 
 
 def _check_box(low, high) -> tuple[np.ndarray, np.ndarray]:
@@ -465,4 +476,4 @@ class AuxiliaryParticleFilter:
         self.weights = np.full(self.n, 1.0 / self.n)
 
     def _distinct(self) -> int:
-        return int(len(np.unique(self.particles, axis=0)))
+        return distinct_rows(self.particles)

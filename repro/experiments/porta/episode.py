@@ -12,7 +12,7 @@ from repro.active.entropy import (
     select_action,
     should_trigger,
 )
-from repro.estimation.particle import AuxiliaryParticleFilter, uniform_poses
+from repro.estimation.particle import AuxiliaryParticleFilter, distinct_rows, uniform_poses
 from repro.experiments.porta.config import PortaConfig
 from repro.experiments.porta.scene import (
     Appearance,
@@ -130,7 +130,7 @@ def run_episode(cfg: PortaConfig, seed: int, keep_particles: bool = False) -> di
         out["pan_deg"].append(float(np.rad2deg(p[pan_idx])))
         out["pan_index"].append(pan_idx)
         out["collapsed"].append(collapsed)
-        out["n_distinct"].append(int(len(np.unique(pf.particles, axis=0))))
+        out["n_distinct"].append(distinct_rows(pf.particles))
         out["estimate"].append(est)
         out["camera"].append(cam_pose)
         if keep_particles:
