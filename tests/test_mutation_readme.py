@@ -132,3 +132,16 @@ def test_timeout_multiplier_reaches_mutmut_and_the_readme(tmp_path):
                           "tests' time) |")
     with pytest.raises(SystemExit):
         tool.main(["runner", "--timeout-multiplier", "0.5"])
+
+
+def test_a_harvested_entry_records_the_timeout_multiplier_of_its_run(tmp_path, monkeypatch):
+    """--harvest reads the multiplier from the scratch copy's [tool.mutmut], where the run
+    that was interrupted had it."""
+    tool = _tool()
+    (tmp_path / "w").mkdir()
+    work = tool._scratch("claims", ["tests/test_claims.py"], tmp_path / "w", timeout_multiplier=3)
+    seen = {}
+    monkeypatch.setattr(tool, "entry_from_work", lambda *a, **k: dict(_sampled_entry()))
+    monkeypatch.setattr(tool, "write_atomic", lambda path, data: seen.update(data))
+    tool.main(["claims", "--harvest", str(work), "--out", str(tmp_path / "m.json")])
+    assert seen["modules"]["claims"]["timeout_multiplier"] == 3.0

@@ -74,6 +74,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import tomllib
 from collections import Counter
 from math import sqrt
 from pathlib import Path
@@ -590,6 +591,10 @@ def main(argv=None) -> int:
             drawn = json.loads(drawn_file.read_text()) if drawn_file.exists() else None
             entry = entry_from_work(m, MODULES[m], args.harvest, env, None, True, None, False,
                                     time.time() - started, drawn=drawn)
+            used = tomllib.loads((args.harvest / "pyproject.toml").read_text())
+            multiplier = used.get("tool", {}).get("mutmut", {}).get("timeout_multiplier")
+            if multiplier is not None:  # the one the interrupted run used
+                entry["timeout_multiplier"] = float(multiplier)
         else:
             skip = frozenset(n for n, e in judged.get(m, {}).items()
                              if previous and previous["survived"].get(n) == e["diff"])
