@@ -1,0 +1,49 @@
+"""More pins for survivors of the fresh mutation sample of repro/experiments (see
+test_fresh_sample_mutpins.py)."""
+
+from __future__ import annotations
+
+import types
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+
+def test_the_model_key_tells_random_seeds_apart():
+    """Models trained with another random seed are other models (krose.study
+    model_key_22): the key keeps random_seed and drops what models do not read."""
+    from repro.experiments.krose.config import KroseConfig
+    from repro.experiments.krose.study import model_key
+
+    cfg = KroseConfig()
+    assert model_key(cfg) != model_key(replace(cfg, random_seed=cfg.random_seed + 1))
+    assert model_key(cfg).random_seed == cfg.random_seed
+    assert model_key(cfg) == model_key(replace(cfg, markov_q=cfg.markov_q + 2))
+
+
+def test_doors_open_at_the_rate_that_keeps_p_door_open_in_the_long_run():
+    """Closed doors open at close_rate p / (1 - p) (martin.scene OfficeSim __init___93)."""
+    from repro.experiments.martin.scene import OfficeSim
+    from repro.experiments.martin.trials import MartinConfig
+
+    cfg = replace(MartinConfig(), n_people=0, p_door_open=0.25)
+    sim = OfficeSim(cfg, np.random.default_rng(0), (1.0, 1.0, 0.0))
+    assert sim.door_rate_open == pytest.approx(cfg.door_close_rate * 0.25 / 0.75, rel=1e-12)
+
+
+def test_a_straight_walks_lateral_end_is_the_last_step_across_the_start_heading():
+    """lateral_end_m: the last position's offset across the first heading (left positive),
+    yaw_end_deg the turn since the start (humanoid.walking _summary_69)."""
+    from repro.experiments.humanoid.walking import WalkConfig, _summary
+
+    h0 = 0.3
+    pts = [(0.0, 0.0), (0.5, 0.1), (1.0, 0.6)]
+    steps = [{"x": x, "y": y, "theta": h0 + 0.05 * k, "n_visible": 30}
+             for k, (x, y) in enumerate(pts)]
+    r = types.SimpleNamespace(steps=steps, outcome="done", t=3.0, distance=1.2,
+                              lost_distance=float("nan"))
+    out = _summary(r, replace(WalkConfig(), task="straight"))
+    assert out["lateral_end_m"] == pytest.approx(-np.sin(h0) * 1.0 + np.cos(h0) * 0.6)
+    assert out["yaw_end_deg"] == pytest.approx(np.degrees(0.1))
+    assert out["net_m"] == pytest.approx(np.hypot(1.0, 0.6))
