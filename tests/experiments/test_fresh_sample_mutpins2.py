@@ -47,3 +47,31 @@ def test_a_straight_walks_lateral_end_is_the_last_step_across_the_start_heading(
     assert out["lateral_end_m"] == pytest.approx(-np.sin(h0) * 1.0 + np.cos(h0) * 0.6)
     assert out["yaw_end_deg"] == pytest.approx(np.degrees(0.1))
     assert out["net_m"] == pytest.approx(np.hypot(1.0, 0.6))
+
+
+def test_the_guide_is_indicated_only_strictly_within_the_radius():
+    """A track exactly at guide_indicate_radius is not indicated, one inside it is
+    (kluge.scene _indicate_guide_18)."""
+    from repro.experiments.kluge.scene import Scene
+
+    me = types.SimpleNamespace(guide=types.SimpleNamespace(position=np.array([1.0, 2.0])),
+                               cfg=types.SimpleNamespace(guide_indicate_radius=0.5))
+    at = np.array([[1.5, 2.0], [3.0, 2.0]])
+    assert Scene._indicate_guide(me, np.array([7, 9]), at) == -1
+    inside = np.array([[1.4999, 2.0], [3.0, 2.0]])
+    assert Scene._indicate_guide(me, np.array([7, 9]), inside) == 7
+    assert Scene._indicate_guide(me, np.array([], dtype=int), np.zeros((0, 2))) == -1
+
+
+def test_features_for_variance_is_the_first_count_reaching_the_fraction():
+    """The number of PCA features whose cumulative variance first reaches ``fraction``
+    (porta.analysis features_for_variance_8)."""
+    from repro.experiments.porta import PortaConfig
+    from repro.experiments.porta.analysis import features_for_variance
+    from repro.experiments.porta.scene import appearance
+
+    cfg = PortaConfig(n_particles=30, n_images=2)
+    curve = np.asarray(appearance(cfg).pca.variance_curve())
+    for f in (0.5, 0.7, 0.9):
+        k = features_for_variance(cfg, f)
+        assert curve[k - 1] >= f and (k == 1 or curve[k - 2] < f)
