@@ -75,3 +75,45 @@ def test_features_for_variance_is_the_first_count_reaching_the_fraction():
     for f in (0.5, 0.7, 0.9):
         k = features_for_variance(cfg, f)
         assert curve[k - 1] >= f and (k == 1 or curve[k - 2] < f)
+
+
+def test_correspondence_summary_rates_and_paired_counts_by_hand():
+    """The per-method error rate per due link, and the paired counts (kluge.analysis
+    _correspondence_summary_14)."""
+    import pandas as pd
+
+    from repro.experiments.kluge.analysis import _correspondence_summary
+
+    sub = pd.DataFrame({"method": ["flow", "flow", "greedy", "greedy"], "seed": [0, 1, 0, 1],
+                        "corr_errors": [1, 3, 4, 4], "corr_wrong": [0, 1, 2, 2],
+                        "corr_due": [100, 100, 80, 120]})
+    g = pd.DataFrame({"corr_errors": [-3.0, -1.0]})
+    out = _correspondence_summary(sub, g, "3hz", "flow")
+    assert out["corr_error_rate_flow_3hz"] == pytest.approx(4 / 200)
+    assert out["corr_error_rate_greedy_3hz"] == pytest.approx(8 / 200)
+    assert out["corr_errors_flow_3hz"] == 2.0 and out["corr_wrong_greedy_3hz"] == 2.0
+    assert out["seeds_flow_fewer_corr_3hz"] == 2 and out["seeds_flow_more_corr_3hz"] == 0
+    assert out["corr_error_reduction_3hz"] == pytest.approx(0.5)
+    assert "corr_errors_greedy_global_3hz" not in out
+
+
+def test_heading_keeps_track_zero_as_the_guide_in_view():
+    """keep_guide_in_view turns towards a guide whose track id is 0 as towards any other
+    (kluge.scene _heading_update_17): the guide 90 deg to the left, at most 60 deg off."""
+    from repro.experiments.kluge.scene import Scene
+
+    def scene(track):
+        tracks = {track: types.SimpleNamespace(position=np.array([0.0, 5.0]))}
+        return types.SimpleNamespace(
+            vel=np.array([0.5, 0.0]), pose=np.array([0.0, 0.0, 0.0]), guide=object(),
+            guide_track=track, lead_method="flow",
+            trackers={"flow": types.SimpleNamespace(tracks=tracks)},
+            cfg=types.SimpleNamespace(keep_guide_in_view=True))
+
+    for track in (0, 3):
+        me = scene(track)
+        Scene._heading_update(me, 1.0)
+        assert me.pose[2] == pytest.approx(np.radians(30.0))
+    me = scene(-1)
+    Scene._heading_update(me, 1.0)
+    assert me.pose[2] == 0.0
