@@ -117,3 +117,34 @@ def test_heading_keeps_track_zero_as_the_guide_in_view():
     me = scene(-1)
     Scene._heading_update(me, 1.0)
     assert me.pose[2] == 0.0
+
+
+def test_walkers_start_at_least_1_5_m_from_the_point_to_avoid():
+    """Every walker's start lies >= 1.5 m from ``avoid`` (the robot's start), its goals
+    anywhere free (krose.scene _add_people_24)."""
+    from repro.experiments.krose.config import KroseConfig
+    from repro.experiments.krose.scene import _add_people, make_world
+
+    cfg = replace(KroseConfig(), n_people=25)
+    world = make_world(cfg)
+    world.people.clear()
+    lo, hi = np.array(world.bounds()[:2]), np.array(world.bounds()[2:])
+    avoid = (lo + hi) / 2
+    _add_people(world, cfg, np.random.default_rng(3), avoid)
+    starts = world.people_xy()
+    assert len(starts) == 25
+    assert np.linalg.norm(starts - avoid, axis=1).min() >= 1.5
+
+
+def test_best_h_passes_its_tolerance_to_the_holdout_selection(monkeypatch):
+    """With model_selection = "holdout" the explicit tolerance reaches selected_h (krose.study
+    best_h_5)."""
+    from repro.experiments.krose import selection
+    from repro.experiments.krose.config import KroseConfig
+    from repro.experiments.krose.study import best_h
+
+    seen = []
+    monkeypatch.setattr(selection, "selected_h", lambda cfg, tol=None: seen.append(tol) or {})
+    best_h(replace(KroseConfig(), model_selection="holdout"), 0.0)
+    best_h(replace(KroseConfig(), model_selection="holdout"))
+    assert seen == [0.0, None]
