@@ -148,3 +148,55 @@ def test_best_h_passes_its_tolerance_to_the_holdout_selection(monkeypatch):
     best_h(replace(KroseConfig(), model_selection="holdout"), 0.0)
     best_h(replace(KroseConfig(), model_selection="holdout"))
     assert seen == [0.0, None]
+
+
+def test_scenario_2_points_fill_the_box_asked_for():
+    """With box "near" / "far" the added points lie in that box's x and y ranges
+    (humanoid.perception scenario_points_26)."""
+    from repro.experiments.humanoid.perception import S2_BOXES, room, scenario_points
+
+    w = room()
+    n0 = len(scenario_points(w, 1))
+    for box in ("near", "far"):
+        extra = scenario_points(w, 2, box=box)[n0:]
+        (x0, x1), (y0, y1) = S2_BOXES[box]
+        assert len(extra) == w.spec["meta"]["scenario2"]["count"]
+        assert extra[:, 0].min() >= x0 and extra[:, 0].max() <= x1
+        assert extra[:, 1].min() >= y0 and extra[:, 1].max() <= y1
+
+
+def _coverage_scene(robot_step, pillar_track):
+    """One pedestrian walking 4 m along x, one pillar tracked by ``pillar_track``, the robot
+    moving ``robot_step`` m per cycle along x; five cycles."""
+    ns = types.SimpleNamespace
+    circles = ns(name=["guide", "p1", "pillar0"], kind=["person", "person", "pillar"])
+    log = [ns(extent=np.array([0.5, 0.5]), gt_names=["guide", "p1", "pillar0"],
+              gt_visible=[True, True, True],
+              gt_pos=np.array([[0.0, 1.0], [float(k), 2.0], [5.0, 5.0]]),
+              cog=np.array([[float(k), 2.0], [5.0, 5.0 + 0.01 * k]]),
+              ids={"flow": np.array([7, pillar_track])},
+              pose=np.array([robot_step * k, 0.0, 0.0]))
+           for k in range(5)]
+    tracks = {pillar_track: ns(cog=[[5.0, 5.0 + 0.01 * k] for k in range(5)])}
+    return ns(cfg=ns(hyp_max_extent=1.0, mot_max_dist=0.5), world=ns(circles=lambda: circles),
+              log=log, trackers={"flow": ns(tracks=tracks)})
+
+
+def test_coverage_classifies_against_the_unit_direction_of_a_short_travel():
+    """The robot travels 0.4 m: its direction is still a unit vector, so a pedestrian walking
+    along it is parallel (kluge.analysis pedestrian_coverage_79)."""
+    from repro.experiments.kluge.analysis import pedestrian_coverage
+
+    out = pedestrian_coverage(_coverage_scene(0.1, 3))
+    assert out["pedestrian_classes"] == ["parallel"]
+
+
+def test_coverage_counts_the_drift_of_a_pillar_track_with_id_zero():
+    """Track ids start at 0: a pillar tracked by track 0 has its drift counted
+    (kluge.analysis pedestrian_coverage_165)."""
+    from repro.experiments.kluge.analysis import pedestrian_coverage
+
+    for tid in (0, 4):
+        out = pedestrian_coverage(_coverage_scene(1.0, tid))
+        assert out["pillar_tracks"] == 1
+        assert out["pillar_drift_m"] == [pytest.approx(0.04)]
