@@ -200,3 +200,21 @@ def test_coverage_counts_the_drift_of_a_pillar_track_with_id_zero():
         out = pedestrian_coverage(_coverage_scene(1.0, tid))
         assert out["pillar_tracks"] == 1
         assert out["pillar_drift_m"] == [pytest.approx(0.04)]
+
+
+def test_p_f3_reports_every_policys_median_curve(monkeypatch):
+    """median_cm_<policy>: the per-image medians of that policy's runs (porta.items
+    p_f3_19), from fake runs."""
+    import pandas as pd
+
+    from repro.experiments.porta import items as PI
+    from repro.experiments.porta.config import POLICIES, PortaConfig
+
+    rows = [{"policy": p, "test": 0, "trial": s, "seed": s, "image": k,
+             "error_cm": 10.0 * (j + 1) / k + s}
+            for j, p in enumerate(POLICIES) for s in range(3) for k in range(1, 5)]
+    monkeypatch.setattr(PI, "main_runs", lambda cfg, n, *a, **k: pd.DataFrame(rows))
+    out = PI.p_f3(PortaConfig(deciding=False), 3)
+    for j, p in enumerate(POLICIES):
+        assert out[f"median_cm_{p}"] == pytest.approx([10.0 * (j + 1) / k + 1 for k in range(1, 5)])
+        assert out[f"mean_img4_cm_{p}"] == pytest.approx(10.0 * (j + 1) / 4 + 1)
