@@ -218,3 +218,26 @@ def test_p_f3_reports_every_policys_median_curve(monkeypatch):
     for j, p in enumerate(POLICIES):
         assert out[f"median_cm_{p}"] == pytest.approx([10.0 * (j + 1) / k + 1 for k in range(1, 5)])
         assert out[f"mean_img4_cm_{p}"] == pytest.approx(10.0 * (j + 1) / 4 + 1)
+
+
+def test_m_f9_f10_names_the_ablations_first_step_within_one_node(monkeypatch):
+    """abl_first_below1: the first step at which the landmarks-only filter's mean error over
+    seeds is <= 1 node, under its name (martin.analysis m_f9_f10_80); fake walks."""
+    import pandas as pd
+
+    from repro.experiments.martin import analysis as MA
+    from repro.experiments.martin import metrics as MM
+
+    stats = {"convergence_median": 2.0, "exp_entropy_step2": 3.0, "conv": None}
+    walks = pd.DataFrame({"step": [0, 1, 2, 3] * 2, "error": [3, 2, 1, 0, 3, 2, 2, 0],
+                          "n_states_90": [9, 8, 7, 6] * 2})
+    monkeypatch.setattr(MA, "localization_walks", lambda c, n: walks)
+    monkeypatch.setattr(MA, "slip_walks", lambda c, n: walks)
+    monkeypatch.setattr(MA, "variant", lambda df, name: df)
+    monkeypatch.setattr(MA, "n_states", lambda c: 120)
+    monkeypatch.setattr(MM, "unknown_start_stats", lambda df, ns: dict(stats))
+    c = MA.NotebookConfig()
+    assert c.ablations and c.filter == "markov"
+    out = MA.m_f9_f10(c, 2)
+    assert out["abl_first_below1"] == MM.first_below(pd.Series([3.0, 2.0, 1.5, 0.0]), 1.0) == 3
+    assert out["abl_convergence_median"] == 2.0 and out["n_states_90_step2"] == 7
