@@ -241,3 +241,56 @@ def test_m_f9_f10_names_the_ablations_first_step_within_one_node(monkeypatch):
     out = MA.m_f9_f10(c, 2)
     assert out["abl_first_below1"] == MM.first_below(pd.Series([3.0, 2.0, 1.5, 0.0]), 1.0) == 3
     assert out["abl_convergence_median"] == 2.0 and out["n_states_90_step2"] == 7
+
+
+def test_desk_view_ratios_by_hand_when_the_other_views_do_not_change(monkeypatch):
+    """same_pose_ratio = change at the desk / max(median change elsewhere, 1e-9): with the
+    other views unchanged (median 0) the floor is 1e-9 (porta.analysis
+    desk_view_differences_112); fake images, four pans."""
+    from repro.experiments.porta import analysis as PA
+    from repro.experiments.porta.config import PortaConfig
+
+    cfg = replace(PortaConfig(), initial_pan_deg=(0.0,) * len(PortaConfig().initial_pan_deg))
+    p = np.deg2rad([-30.0, 0.0, 30.0, 60.0])
+    train = np.zeros((4, 2, 2))
+    test = np.zeros((4, 2, 2)) + np.array([4.0, 2.0, 2.0, 6.0])[:, None, None]
+    same = test.copy()
+    same[1] -= 0.25  # the moved items change the desk view (pan 0) only
+    monkeypatch.setattr(PA, "training_set", lambda c: (train, None))
+    monkeypatch.setattr(PA, "appearance", lambda c: types.SimpleNamespace(
+        entropy=types.SimpleNamespace(snap=lambda cams: np.arange(len(cams)))))
+    monkeypatch.setattr(PA, "pans", lambda c: p)
+    monkeypatch.setattr(PA, "test_robot_pose", lambda c: np.array([1.0, 2.0, 0.0]))
+    monkeypatch.setattr(PA, "test_images", lambda c: test if c.desk_changed else same)
+    out = PA.desk_view_differences(cfg)
+    assert out["k_desk"] == 1 and out["change_other_median"] == 0.0
+    assert out["same_pose_ratio"] == pytest.approx(0.25 / 1e-9)
+    assert out["train_ratio"] == pytest.approx(2.0 / 4.0) and out["pans_changed"] == 0
+
+
+def test_lateral_error_ignores_a_reading_at_the_infrared_range():
+    """A right reading at ir_range - 1e-6 (no return) is not a wall (martin.scene
+    _lateral_error_24); just inside it is."""
+    from repro.experiments.martin.scene import OfficeSim
+
+    cfg = types.SimpleNamespace(ir_range=1.5, corridor_width=2.0)
+    far = cfg.ir_range - 1e-6
+    me = types.SimpleNamespace(cfg=cfg, ir_side={+1: cfg.ir_range, -1: far})
+    assert OfficeSim._lateral_error(me) == 0.0
+    me.ir_side[-1] = 0.75
+    assert OfficeSim._lateral_error(me) == pytest.approx(1.0 - 0.75)
+    me.ir_side = {+1: 0.5, -1: far}
+    assert OfficeSim._lateral_error(me) == pytest.approx(0.5 - 1.0)
+
+
+def test_scenario_2_box_replaces_the_specs_x_range_too():
+    """In a world whose scenario2 x range is not the box's, the box's x range is used
+    (humanoid.perception scenario_points_26)."""
+    from repro.experiments.humanoid.perception import S2_BOXES, scenario_points
+
+    s2 = {"count": 50, "x": [0.0, 1.0], "y": [0.0, 1.0], "z": [0.1, 1.0], "seed": 4}
+    w = types.SimpleNamespace(spec={"meta": {"scenario2": s2}}, map_points=np.zeros((3, 3)))
+    extra = scenario_points(w, 2, box="near")[3:]
+    (x0, x1), (y0, y1) = S2_BOXES["near"]
+    assert extra[:, 0].min() >= x0 and extra[:, 0].max() <= x1
+    assert extra[:, 1].min() >= y0 and extra[:, 1].max() <= y1
