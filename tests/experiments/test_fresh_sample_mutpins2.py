@@ -294,3 +294,23 @@ def test_scenario_2_box_replaces_the_specs_x_range_too():
     (x0, x1), (y0, y1) = S2_BOXES["near"]
     assert extra[:, 0].min() >= x0 and extra[:, 0].max() <= x1
     assert extra[:, 1].min() >= y0 and extra[:, 1].max() <= y1
+
+
+def test_the_localization_trial_builds_its_action_model_from_the_configs_tables(monkeypatch):
+    """The filter's p(s' | s, a) comes from cfg.turn_probs and cfg.forward_probs, whatever
+    they are (martin.trials trial_localization_107): the call is caught before any walk."""
+    from repro.experiments.martin import trials as MT
+
+    class Built(Exception):
+        pass
+
+    def build(neighbors, turn, forward=None):
+        raise Built(turn, forward)
+
+    monkeypatch.setattr(MT, "build_action_model", build)
+    fwd, turn = (0.1, 0.5, 0.3, 0.1), (0.2, 0.6, 0.2, 0.0)
+    cfg = replace(MT.MartinConfig(), forward_probs=fwd, turn_probs=turn, n_people=0,
+                  sensor_tables=((np.ones((2, 2)) / 2,) * 3))
+    with pytest.raises(Built) as got:
+        MT.trial_localization(cfg, 0)
+    assert got.value.args == (turn, fwd)
