@@ -314,3 +314,21 @@ def test_the_localization_trial_builds_its_action_model_from_the_configs_tables(
     with pytest.raises(Built) as got:
         MT.trial_localization(cfg, 0)
     assert got.value.args == (turn, fwd)
+
+
+def test_correspondence_errors_count_every_person_seen_in_both_scans(monkeypatch):
+    """A person missing from the first scan is skipped, the others after it still count
+    (kluge.analysis correspondence_errors_19); fake scans."""
+    from repro.experiments.kluge import analysis as KA
+
+    ns = types.SimpleNamespace
+    log = [ns(ids={"flow": np.array([5, 6])}), ns(ids={"flow": np.array([5, 9, 6])}),
+           ns(ids={"flow": np.array([6, 5])})]
+    seen = [{"b": 0, "c": 1}, {"a": 1, "b": 0, "c": 2}, {"b": 1, "c": 0}]
+    at = {id(c): k for k, c in enumerate(log)}
+    monkeypatch.setattr(KA, "_unambiguous_objects", lambda c, names, cfg: seen[at[id(c)]])
+    sc = ns(world=ns(people=[ns(name=n) for n in "abc"]), log=log, cfg=None)
+    out = KA.correspondence_errors(sc)
+    # scan 1 -> 2: a is new (skipped), b 5 -> 5, c 6 -> 6; scan 2 -> 3: a gone, b 5 -> 5,
+    # c 6 -> 6 (ids swapped in position, not in track): 4 links, no error
+    assert out == {"corr_due": 4, "corr_errors": 0, "corr_wrong": 0, "corr_broken": 0}
