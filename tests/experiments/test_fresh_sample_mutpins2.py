@@ -332,3 +332,24 @@ def test_correspondence_errors_count_every_person_seen_in_both_scans(monkeypatch
     # scan 1 -> 2: a is new (skipped), b 5 -> 5, c 6 -> 6; scan 2 -> 3: a gone, b 5 -> 5,
     # c 6 -> 6 (ids swapped in position, not in track): 4 links, no error
     assert out == {"corr_due": 4, "corr_errors": 0, "corr_wrong": 0, "corr_broken": 0}
+
+
+def test_the_passers_scene_has_one_person_standing_in_the_robots_lane(monkeypatch):
+    """T-A1's passers: ten crossers and two walkers move, the stander at (14, -3.2) stands
+    (kluge.trials run_obstruction_163); the scene is caught as it is built."""
+    from repro.experiments.kluge import trials as KT
+
+    class Built(Exception):
+        pass
+
+    def scene(cfg, spec, seed, pose):
+        raise Built(spec)
+
+    monkeypatch.setattr(KT, "Scene", scene)
+    with pytest.raises(Built) as got:
+        KT.run_obstruction("passers", 0)
+    people = got.value.args[0]["people"]
+    standing = [p["name"] for p in people if p["standing"]]
+    assert standing == ["stander"] and len(people) == 13
+    stander = next(p for p in people if p["name"] == "stander")
+    assert stander["start"] == [14.0, -3.2] and stander["goals"] == []
