@@ -353,3 +353,19 @@ def test_the_passers_scene_has_one_person_standing_in_the_robots_lane(monkeypatc
     assert standing == ["stander"] and len(people) == 13
     stander = next(p for p in people if p["name"] == "stander")
     assert stander["start"] == [14.0, -3.2] and stander["goals"] == []
+
+
+def test_reappearances_count_people_who_come_back_into_view():
+    """A person visible, hidden, then visible again reappears once; one seen for the first
+    time does not (kluge.trials scale_summary_27); a fake log."""
+    from repro.experiments.kluge import trials as KT
+
+    ns = types.SimpleNamespace
+    vis = [[True, False], [False, False], [True, True], [True, True]]
+    cost = {k: 0.001 for k in (*KT.COST_PARTS, "total")}
+    log = [ns(cost=cost, gt_visible=np.array(v), cog=np.zeros((0, 2))) for v in vis]
+    sc = ns(log=log, cfg=ns(n_people=2, gate=1.0),
+            trackers={"flow": ns(tracks={})}, mot=lambda method: {})
+    out = KT.scale_summary(sc)
+    assert out["reappearances"] == 1 and out["n_cycles"] == 4
+    assert out["total_ms"] == pytest.approx(1.0)
