@@ -369,3 +369,20 @@ def test_reappearances_count_people_who_come_back_into_view():
     out = KT.scale_summary(sc)
     assert out["reappearances"] == 1 and out["n_cycles"] == 4
     assert out["total_ms"] == pytest.approx(1.0)
+
+
+def test_doors_before_are_counted_with_the_old_wide_aspect_rule(monkeypatch):
+    """doors_before counts the doors ahead with min_aspect = WIDE_ASPECT, the rule before
+    issue 27 (martin.sensor labelled_observations_89); caught at the first count."""
+    from repro.experiments.martin import sensor as MSe
+
+    class Counted(Exception):
+        pass
+
+    def count(img, **kw):
+        raise Counted(kw)
+
+    monkeypatch.setattr(MSe, "detect_doors", count)
+    with pytest.raises(Counted) as got:
+        MSe.labelled_observations(MSe.MartinConfig(), 1, 0)
+    assert got.value.args[0] == {"min_aspect": MSe.WIDE_ASPECT} and MSe.WIDE_ASPECT == 0.4
