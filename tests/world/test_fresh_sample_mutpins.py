@@ -27,7 +27,7 @@ def test_a_colour_channel_of_256_is_refused_and_255_accepted():
 
 
 def test_negative_coordinates_are_points_like_any_other():
-    """A wall from (-3, -2.5) to (4, -10000) is valid and kept exactly (spec.checks Checker.point_20)."""
+    """A wall from (-3, -2.5) to (4, -10000) is valid and kept exactly."""
     spec = validate_spec({"walls": [{"a": [-3, -2.5], "b": [4.0, -1e4]}]})
     assert spec["walls"][0]["a"] == [-3.0, -2.5] and spec["walls"][0]["b"] == [4.0, -1e4]
 
