@@ -145,3 +145,17 @@ def test_a_harvested_entry_records_the_timeout_multiplier_of_its_run(tmp_path, m
     monkeypatch.setattr(tool, "write_atomic", lambda path, data: seen.update(data))
     tool.main(["claims", "--harvest", str(work), "--out", str(tmp_path / "m.json")])
     assert seen["modules"]["claims"]["timeout_multiplier"] == 3.0
+
+
+def test_a_harvested_entry_is_partial_only_if_a_mutant_has_no_verdict(tmp_path, monkeypatch):
+    """An interrupted run resumed to the end (every sampled mutant has a verdict) is not
+    partial; with one mutant left unchecked it is."""
+    tool = _tool()
+    monkeypatch.setattr(tool, "_diffs", lambda work, names, env: {n: "-a\\n+b" for n in names})
+    drawn = {"n": 3, "seed": 0, "population": 9, "names": ["m1", "m2", "m3"]}
+    for last, partial in (("killed", False), ("not checked", True)):
+        monkeypatch.setattr(tool, "_verdicts", lambda work, last=last: {
+            "m1": "killed", "m2": "survived", "m3": last, "other": "killed"})
+        e = tool.entry_from_work("claims", ["tests/test_claims.py"], tmp_path, {}, None, False,
+                                 None, False, 1.0, drawn=drawn)
+        assert e["partial"] is partial and e["mutants"] == 3

@@ -534,7 +534,8 @@ def main(argv=None) -> int:
                          "verdicts so far (the rest 'not checked', the entry marked partial)")
     ap.add_argument("--harvest", type=Path, default=None,
                     help="record the verdicts left in the scratch directory of an interrupted "
-                         "run of one module (partial), instead of running mutmut")
+                         "run of one module (partial if a mutant has none), instead of running "
+                         "mutmut")
     ap.add_argument("--only-tests", nargs="+", default=None,
                     help="with --recheck: run the survivors against these test files only "
                          "(the tests added since the last run)")
@@ -589,7 +590,8 @@ def main(argv=None) -> int:
             started = (args.harvest / "pyproject.toml").stat().st_mtime  # written at the start
             drawn_file = args.harvest / "sample.json"
             drawn = json.loads(drawn_file.read_text()) if drawn_file.exists() else None
-            entry = entry_from_work(m, MODULES[m], args.harvest, env, None, True, None, False,
+            # partial only if a mutant (of the sample) got no verdict before the interruption
+            entry = entry_from_work(m, MODULES[m], args.harvest, env, None, False, None, False,
                                     time.time() - started, drawn=drawn)
             used = tomllib.loads((args.harvest / "pyproject.toml").read_text())
             multiplier = used.get("tool", {}).get("mutmut", {}).get("timeout_multiplier")
