@@ -31,8 +31,10 @@ two sums over the particles. Grouping, shifting and wrapping, snapping to the cl
 training point (Fig. 1, line 4), p(y|u), the row lists and the factor tables are all inside
 the compiled code. Blocks of :data:`TASK` states are independent tasks spread over the cores
 when there is more than one (compiled with ``nogil``, run by a pool of one thread per core,
-each taking the next task when it is free); their partial sums are added in task order, so
-the result does not depend on the number of threads.
+each taking the next task when it is free); with fewer blocks than cores and enough work
+(:data:`SPLIT_WORK`), each block's training images are cut into one piece per core instead
+(:func:`_plan`). Every row (u, y) is summed by one task in the same order and the partial sums
+are added in task order, so the result does not depend on the number of threads.
 """
 
 from __future__ import annotations
