@@ -595,9 +595,6 @@ def entropy_exact(model: EntropyModel, particles, weights, shifts, *,
         pos_shift, g_of_u = np.zeros((1, 2)), np.zeros(len(shifts), dtype=np.int64)
     p, row_ptr, row_u = _rows(k, ww, g_of_u, len(pos_shift), n)
     ys_ptr, ys = _ys(row_ptr, len(pos_shift), n)
-    n_tasks = -(-len(xs) // TASK)
-    t1 = np.zeros((n_tasks, len(shifts), n))
-    t0 = np.zeros((n_tasks, len(shifts), n))
     if grid:
         nbr_p, slot, ms, cnt, lam = _neighbour_slots(model)
         xt, ww, tt = _padded(xs, ww, tt)
@@ -617,6 +614,9 @@ def entropy_exact(model: EntropyModel, particles, weights, shifts, *,
                 ys, t1, t0)
         _run_tasks(_grid_task, n_tasks, args, threads)
     else:
+        n_tasks = -(-len(xs) // TASK)
+        t1 = np.zeros((n_tasks, len(shifts), n))
+        t0 = np.zeros((n_tasks, len(shifts), n))
         phi = np.ascontiguousarray(model.phi_to_training(
             shift_poses(xs, shifts, sen.periodic)))  # (U, N, Q)
         args = (phi, ww, tt, np.ascontiguousarray(sen.train_neighbours, dtype=np.int64),

@@ -448,8 +448,9 @@ class World:
                 [r[5] for r in rows], [r[6] for r in rows])
 
     def people_positions(self) -> dict[str, np.ndarray]:
-        """Ground truth: name -> (x, y) of every person now."""
-        return {p.name: np.array(p.body.position) for p in self.people}
+        """Ground truth: name -> (x, y) of every person now (rows of :meth:`people_xy`)."""
+        xy = self.people_xy()
+        return {p.name: xy[i] for i, p in enumerate(self.people)}
 
     def bounds(self) -> tuple[float, float, float, float]:
         seg = self.segments()
