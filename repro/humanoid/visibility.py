@@ -27,6 +27,7 @@ from numba import njit
 
 from repro.checks import as_points, as_pose
 from repro.humanoid.camera import HumanoidCamera
+from repro.sensors.first_hit import on_segment, segment_constants
 from repro.sensors.projection import OCCLUSION_MARGIN, occluded
 from repro.sensors.raycast import EPS
 
@@ -113,18 +114,9 @@ def _occluded_segments(o, pts, eye, a, e, length, slack, bottom, height, on):
 @njit(cache=True, error_model="numpy")
 def _on_segments(o, a, e, length):
     """Eye within EPS of each segment (``repro.sensors.raycast._on_segments``, one origin)."""
-    n_seg = a.shape[0]
-    on = np.zeros(n_seg, dtype=np.bool_)
-    for n in range(n_seg):
-        ao0 = o[0] - a[n, 0]
-        ao1 = o[1] - a[n, 1]
-        u = (ao0 * e[n, 0] + ao1 * e[n, 1]) / (length[n] * length[n])
-        if not np.isfinite(u):
-            u = 0.0
-        u = min(max(u, 0.0), 1.0)
-        g0 = ao0 - u * e[n, 0]
-        g1 = ao1 - u * e[n, 1]
-        on[n] = np.hypot(g0, g1) <= EPS
+    on = np.zeros(a.shape[0], dtype=np.bool_)
+    for n in range(a.shape[0]):
+        on[n] = on_segment(o[0], o[1], a, e, length, n, EPS)
     return on
 
 
@@ -158,10 +150,8 @@ class MapView:
         """Per-segment constants of the world's walls, recomputed when they change."""
         seg = self.world.segments()
         if seg is not self._seg_key:
-            e = seg.b - seg.a
-            length = np.linalg.norm(e, axis=1)
-            slack = EPS / np.where(length > 0, length, np.inf)
-            self._seg = (np.ascontiguousarray(seg.a, float), np.ascontiguousarray(e, float),
+            e, length, slack = segment_constants(seg.a, seg.b, EPS)
+            self._seg = (np.ascontiguousarray(seg.a, float), e,
                          length, slack, np.ascontiguousarray(seg.bottom, float),
                          np.ascontiguousarray(seg.height, float))
             self._seg_key = seg

@@ -14,6 +14,7 @@ import numpy as np
 import pymunk
 
 from repro.checks import MAX_COORD, as_array, as_bool, as_real
+from repro.sensors.first_hit import first_hits, segment_constants
 
 #: metres: an origin this close to a surface is on it, and a segment's ends are this long
 EPS = 1e-9
@@ -263,13 +264,74 @@ def cast_rays(world, origins, directions, max_range: float, *, z: float | None =
         surface (within ``EPS`` of a wall or a circle), whatever its direction, as pymunk reads
         it; from strictly inside a circle, the distance to where the ray leaves it.
     hit : (R,) index of the surface hit (segments first, then circles), -1 for none.
+
+    The loop over the rays is compiled (:func:`repro.sensors.first_hit.first_hits`); it gives
+    the same bits as the array form :func:`cast_rays_numpy`.
     """
+    max_range, z, ignore_kinds = _cast_args(max_range, z, ignore_kinds)
+    _check_world(world)
+    o, d, o_rows = _rays(origins, directions)
+    include_circles = as_bool("include_circles", include_circles)
+    seg = world.segments()
+    a, e, length, slack, seg_off = _segment_terms(seg, z, ignore_kinds)
+    if include_circles:
+        cir = world.circles()
+        c = np.ascontiguousarray(cir.center, dtype=float).reshape(-1, 2)
+        rad = np.ascontiguousarray(cir.radius, dtype=float)
+        cir_off = _off(cir.kind, cir.bottom, cir.height, z, ignore_kinds)
+    else:
+        c, rad, cir_off = _NO_CIRCLES
+    t, idx = first_hits(np.ascontiguousarray(o_rows, dtype=float), np.ascontiguousarray(d),
+                        a, e, length, slack, seg_off, c, rad, cir_off, EPS)
+    if len(seg.a) + len(rad) == 0:
+        return np.full(len(t), float(max_range)), np.full(len(t), -1)
+    miss = t > max_range
+    return np.where(miss, float(max_range), t), np.where(miss, -1, idx)
+
+
+_NO_CIRCLES = (np.zeros((0, 2)), np.zeros(0), np.zeros(0, dtype=bool))
+
+
+def _cast_args(max_range, z, ignore_kinds):
     max_range = as_real("max_range", max_range, lo=0, lo_open=True)
     if z is not None:
         z = as_real("z", z)
     if isinstance(ignore_kinds, str) or not all(isinstance(k, str) for k in ignore_kinds):
         raise TypeError(f"ignore_kinds must be a tuple of surface kinds (strings), "
                         f"got {ignore_kinds!r}")
+    return max_range, z, tuple(ignore_kinds)
+
+
+def _off(kinds, bottom, height, z, ignore_kinds) -> np.ndarray:
+    """Surfaces a ray passes through: an ignored kind, or not spanning the height ``z``."""
+    off = np.array([k in ignore_kinds for k in kinds], bool)
+    if z is not None:
+        off |= (np.asarray(bottom) > z) | (np.asarray(height) < z)
+    return off
+
+
+def _segment_terms(seg, z, ignore_kinds):
+    """Starts, edge vectors, lengths, end slack and the ignored segments of a segment set,
+    kept on the set for each (z, ignore_kinds): a world builds a new set when a door opens or
+    closes or an object moves, and no set is changed in place."""
+    store = getattr(seg, "__dict__", None)
+    cache = store.setdefault("_cast_terms", {}) if store is not None else {}
+    key = (z, ignore_kinds)
+    terms = cache.get(key)
+    if terms is None:
+        a = np.ascontiguousarray(seg.a, dtype=float).reshape(-1, 2)
+        e, length, slack = segment_constants(a, np.asarray(seg.b, float).reshape(-1, 2), EPS)
+        terms = (a, e, length, slack, _off(seg.kind, seg.bottom, seg.height, z, ignore_kinds))
+        cache[key] = terms
+    return terms
+
+
+def cast_rays_numpy(world, origins, directions, max_range: float, *, z: float | None = None,
+                    include_circles: bool = True, ignore_kinds: tuple[str, ...] = ("poster",)):
+    """:func:`cast_rays` with (R, N + K) arrays (:func:`intersect_all`'s distances, the
+    ignored surfaces removed, the segment-end hits joined, ``argmin``): the form the compiled
+    loop must equal, bit for bit."""
+    max_range, z, ignore_kinds = _cast_args(max_range, z, ignore_kinds)
     h, t_end, s_end = _intersect(world, origins, directions, include_circles, False)
     t = h.t.copy()
     mask = np.array([k in ignore_kinds for k in h.kind], bool)

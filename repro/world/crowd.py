@@ -10,10 +10,13 @@ breaks symmetric deadlocks, so the same seed gives the same crowd.
 Two implementations of one step compute the same velocities:
 
 * :func:`crowd_velocities_reference` -- a Python loop over people (the readable reference);
-* :func:`crowd_velocities` -- arrays: the person pairs within the 2 m cut-off come from a
-  :class:`scipy.spatial.cKDTree`, the person-wall pairs from one (n, W) array, and the forces
-  are summed per person with :func:`numpy.bincount` in the reference's order (neighbours by
-  increasing index), so both give the same floating-point numbers (tested bit for bit).
+* :func:`crowd_velocities` -- a compiled loop over the repulsion terms
+  (:mod:`repro.world.crowd_forces`): every ordered pair of people up to
+  :data:`ALL_PAIRS_UP_TO` people, beyond that the pairs within the 2 m cut-off from a
+  :class:`scipy.spatial.cKDTree`; every person-wall and person-disc pair; the forces summed
+  per person in the reference's order (neighbours by increasing index). The exponentials and
+  the dot-product norms are numpy's, so both give the same floating-point numbers (tested
+  bit for bit).
 """
 
 from __future__ import annotations
@@ -23,6 +26,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pymunk
 from scipy.spatial import cKDTree
+
+from repro.world.crowd_forces import add_repulsion, repulsion_terms
 
 GOAL_TOLERANCE = 0.3  # m: a goal counts as reached within this distance
 PEOPLE_RANGE = 0.5  # m: decay length of person-person repulsion
@@ -109,17 +114,10 @@ def _step_inputs(people: list[Person], segments, rng: np.random.Generator, posit
     return (n, pos, np.zeros((n, 2)), *_wall_ends(segments), jitter)
 
 
-#: up to this many people, every ordered pair is tested (cheaper than building a k-d tree)
-ALL_PAIRS_UP_TO = 32
-_ALL_PAIRS: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-
-
-def _all_pairs(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Receivers and sources (n (n - 1),) of every ordered pair of n people, by receiver,
-    then source: the order in which the reference sums a person's neighbours."""
-    if n not in _ALL_PAIRS:
-        _ALL_PAIRS[n] = np.nonzero(~np.eye(n, dtype=bool))  # row-major: by receiver
-    return _ALL_PAIRS[n]
+#: up to this many people, every ordered pair is tested (in the compiled loop; cheaper than
+#: building a k-d tree)
+ALL_PAIRS_UP_TO = 64
+_NO_PAIRS = np.zeros(0, dtype=np.intp)
 
 
 def crowd_velocities_reference(people: list[Person], segments, rng: np.random.Generator,
@@ -190,27 +188,16 @@ def _norm_rows(v: np.ndarray) -> np.ndarray:
     return np.sqrt(np.matmul(v[:, None, :], v[:, :, None]).reshape(len(v)))
 
 
-def _add_rows(v: np.ndarray, idx: np.ndarray, f: np.ndarray) -> None:
-    """v[i] += sum of the rows f[k] with idx[k] = i, summed in the order of k (as the
-    reference sums its neighbours), for the i that receive at least one row."""
-    n = len(v)
-    if not len(idx):
-        return
-    sx = np.bincount(idx, weights=f[:, 0], minlength=n)
-    sy = np.bincount(idx, weights=f[:, 1], minlength=n)
-    hit = np.bincount(idx, minlength=n) > 0
-    v[hit, 0] += sx[hit]
-    v[hit, 1] += sy[hit]
-
-
 def crowd_velocities(people: list[Person], segments, rng: np.random.Generator,
                      dt: float, discs=None, *, positions=None) -> np.ndarray:
-    """Velocities (n, 2) for all people for the next step, computed with arrays.
+    """Velocities (n, 2) for all people for the next step, the repulsion terms compiled.
 
     The same model and floating-point operations as :func:`crowd_velocities_reference`
     (desired velocity towards the goal, exponential repulsion from people within
-    ``PEOPLE_CUTOFF`` and from walls within ``WALL_CUTOFF``, jitter, speed cap), with the
-    person pairs found by a k-d tree: cost O(n log n + pairs) instead of O(n^2) Python work.
+    ``PEOPLE_CUTOFF`` and from walls within ``WALL_CUTOFF``, jitter, speed cap), the terms
+    found and summed by :func:`repro.world.crowd_forces.repulsion_terms` and
+    :func:`~repro.world.crowd_forces.add_repulsion`, with the person pairs of a large crowd
+    from a k-d tree: cost O(n log n + pairs) beyond :data:`ALL_PAIRS_UP_TO` people.
 
     Parameters are those of :func:`crowd_velocities_reference`; ``rng`` is drawn from once,
     (n, 2) normals, as there. ``positions`` (n, 2): the people's body positions, when the
@@ -241,53 +228,23 @@ def crowd_velocities(people: list[Person], segments, rng: np.random.Generator,
         to_goal[reached] = goal[reached] - pos[act[reached]]
         dist[reached] = _norm_rows(to_goal[reached])
     v = speed[:, None] * to_goal / np.maximum(dist, 1e-9)[:, None]
-    # people: ordered pairs (receiver k in act, source j != act[k]) within the cut-off
-    if n > 1:
-        slot = np.full(n, -1, dtype=np.intp)  # person index -> row in ``act``
-        slot[act] = np.arange(len(act))
-        if n <= ALL_PAIRS_UP_TO:
-            recv, src = _all_pairs(n)
-        else:
-            # the tree's radius is slightly generous; the reference's strict test follows
-            pairs = cKDTree(pos).query_pairs(PEOPLE_CUTOFF * (1 + 1e-9) + 1e-12,
-                                             output_type="ndarray")
-            recv = np.concatenate([pairs[:, 0], pairs[:, 1]])
-            src = np.concatenate([pairs[:, 1], pairs[:, 0]])
-            order = np.lexsort((src, recv))  # by receiver, then source: the reference's order
-            recv, src = recv[order], src[order]
-        keep = slot[recv] >= 0
-        recv, src = recv[keep], src[keep]
-        d = pos[recv] - pos[src]
-        r = np.linalg.norm(d, axis=1)
-        near = r < PEOPLE_CUTOFF
-        rk, d, r = slot[recv[near]], d[near], r[near]
-        gap = r - radius[rk] - 0.25
-        f = (PEOPLE_STRENGTH * np.exp(-gap / PEOPLE_RANGE)[:, None] * d
-             / np.maximum(r, 1e-9)[:, None])
-        _add_rows(v, rk, f)
-    if len(wa):
-        nw = len(wa)
-        pa = np.repeat(pos[act], nw, axis=0)
-        a, b = np.tile(wa, (len(act), 1)), np.tile(wb, (len(act), 1))
-        d = pa - _closest_on_segments(pa, a, b)
-        r = np.linalg.norm(d, axis=1)
-        near = np.flatnonzero(r < WALL_CUTOFF)
-        rk = near // nw
-        gap = r[near] - radius[rk]
-        f = (WALL_STRENGTH * np.exp(-gap / WALL_RANGE)[:, None] * d[near]
-             / np.maximum(r[near], 1e-9)[:, None])
-        _add_rows(v, rk, f)
-    if len(dc):  # other discs (a robot): like people, summed per person in disc order
-        nd = len(dc)
-        d = np.repeat(pos[act], nd, axis=0) - np.tile(dc, (len(act), 1))
-        r = np.linalg.norm(d, axis=1)
-        near = np.flatnonzero(r < PEOPLE_CUTOFF)
-        rk = near // nd
-        gap = r[near] - radius[rk] - np.tile(dr, len(act))[near]
-        f = (PEOPLE_STRENGTH * np.exp(-gap / PEOPLE_RANGE)[:, None] * d[near]
-             / np.maximum(r[near], 1e-9)[:, None])
-        _add_rows(v, rk, f)
-    v += jitter[act]
+    slot = np.full(n, -1, dtype=np.intp)  # person index -> row in ``act``
+    slot[act] = np.arange(len(act))
+    if n <= ALL_PAIRS_UP_TO:  # every ordered pair, by receiver then source (in the loop)
+        recv = src = _NO_PAIRS
+    else:
+        # the tree's radius is slightly generous; the reference's strict test follows
+        pairs = cKDTree(pos).query_pairs(PEOPLE_CUTOFF * (1 + 1e-9) + 1e-12,
+                                         output_type="ndarray")
+        recv = np.concatenate([pairs[:, 0], pairs[:, 1]])
+        src = np.concatenate([pairs[:, 1], pairs[:, 0]])
+        order = np.lexsort((src, recv))  # by receiver, then source: the reference's order
+        recv, src = recv[order], src[order]
+    d, r, arg, rows, n_people, n_walls = repulsion_terms(
+        pos, act, slot, radius, recv, src, n <= ALL_PAIRS_UP_TO, wa, wb, dc, dr,
+        PEOPLE_CUTOFF, PEOPLE_RANGE, WALL_CUTOFF, WALL_RANGE)
+    add_repulsion(v, d, r, np.exp(arg), rows, n_people, n_walls, PEOPLE_STRENGTH,
+                  WALL_STRENGTH, jitter[act])
     s = _norm_rows(v)
     cap = 1.3 * speed
     over = s > cap
