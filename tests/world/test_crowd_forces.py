@@ -4,7 +4,7 @@ loop on hand-made scenes with the edge cases of the wall term (people on a wall,
 ends, zero-length walls, exactly at the cut-offs)."""
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from repro.benchmarks.crowd import crowd_world
@@ -32,6 +32,7 @@ def _segments(a, b):
 
 
 @settings(max_examples=150, deadline=None)
+@example(seed=24, n=24, where="on_wall")  # a person reaching a goal on the way
 @given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 70),
        where=st.sampled_from(["on_wall", "at_end", "cutoff", "random"]))
 def test_edge_cases_of_the_wall_term_match_the_reference(seed, n, where):
@@ -53,8 +54,8 @@ def test_edge_cases_of_the_wall_term_match_the_reference(seed, n, where):
     for p, xy in zip(w.people, pos, strict=True):
         p.body.position = tuple(xy)
     segs = _segments(a, b)
-    ref = crowd_velocities_reference(w.people, segs, np.random.default_rng(1), w.dt)
     goals = [p.goal_index for p in w.people]
+    ref = crowd_velocities_reference(w.people, segs, np.random.default_rng(1), w.dt)
     for p, g in zip(w.people, goals, strict=True):  # both forms start from the same goals
         p.goal_index = g
     fast = crowd_velocities(w.people, segs, np.random.default_rng(1), w.dt,
