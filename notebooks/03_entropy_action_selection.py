@@ -693,6 +693,11 @@ print(f"{len(spread)} values checked against their spread over the runs")
 # time counts its steps; the problem is the worst case of the bound, every shifted particle
 # proposing its own view ($|Y_u| = I$); the clock is the thread's own CPU time, robust to
 # other load on the machine. The snapped variant looks eq. (5) up in the precomputed table.
+# Each of 9 rounds times every size once; the exponent is the median over the rounds of each
+# round's slope. A slow phase of a shared machine that lasts longer than a round (under a
+# second) scales all sizes of that round alike and leaves its slope alone; the slope through
+# each size's fastest time instead mixes rounds taken at different speeds, and on this host
+# moved between 1.59 and 2.13 in $I$ from one run to the next (see the row's note).
 #
 # **Rule (stated before running).** Reproduced if the literal algorithm's growth exponents are
 # within 0.25 of 2 (in $I$) and of 1 (in $J$), the snapped variant's exponent in $J$ is within

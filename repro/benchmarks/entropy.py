@@ -108,44 +108,55 @@ def _exponent(sizes, seconds) -> float:
 
 
 def growth(sizes_i=(32, 64, 128), sizes_j=(8, 16, 32, 64), j_fixed: int = 8,
-           i_fixed: int = 32, rounds: int = 3) -> dict:
+           i_fixed: int = 32, rounds: int = 9) -> dict:
     """Growth exponents of the cost of Fig. 1 in I (particles) and J (neighbours), one run.
 
     Times the literal algorithm with the J terms evaluated one by one
     (``entropy_fig1_literal(..., scalar=True)``, so that time is proportional to the number of
     steps) and the snapped literal variant (eq. 5 looked up), on :func:`growth_problem` with
-    I in ``sizes_i`` (J = ``j_fixed``) and J in ``sizes_j`` (I = ``i_fixed``).  Each size is
-    timed once per round, the rounds interleaved, and the fastest round kept; the clock is the
-    thread's CPU time, so other processes on a shared machine do not count.  The exponents
-    are log-log least-squares slopes.
+    I in ``sizes_i`` (J = ``j_fixed``) and J in ``sizes_j`` (I = ``i_fixed``).  The clock is
+    the thread's CPU time, so other processes on a shared machine do not count.  Each round
+    times every size once; an exponent is the log-log least-squares slope through one round's
+    times, and the median over the rounds is reported.  A round lasts under a second, so a
+    slow phase of the machine that outlasts it scales all of its sizes alike and leaves its
+    slope alone; the slope through each size's fastest round mixes rounds taken at different
+    speeds (on this project's shared 2-core host it ranged 1.59-2.13 in I where the median
+    of round slopes ranged 1.86-1.89).
 
     Returns
     -------
-    dict with ``exponent_{I,J}_{literal,snapped}``, the sizes, and the seconds per size
-    (``seconds_{I,J}_{literal,snapped}``: lists, machine-dependent).
+    dict with ``exponent_{I,J}_{literal,snapped}``, the sizes, and the fastest seconds per
+    size (``seconds_{I,J}_{literal,snapped}``: lists, machine-dependent).
     """
+    if int(rounds) < 1:
+        raise ValueError(f"rounds must be >= 1, got {rounds!r}")
     fns = {"literal": lambda *a: entropy_fig1_literal(*a, scalar=True),
            "snapped": entropy_snapped_literal}
     cases = [("I", n, j_fixed) for n in sizes_i] + [("J", j, i_fixed) for j in sizes_j]
     problems = {(i, j): growth_problem(i, j) for _, i, j in
                 [(a, b, c) if a == "I" else (a, c, b) for a, b, c in cases]}
-    best = {}
+    times = {(name, i, j): [] for (i, j) in problems for name in fns}
     for _ in range(int(rounds)):
         for (i, j), prob in problems.items():
             for name, fn in fns.items():
                 t0 = time.thread_time()
                 fn(*prob)
-                t = time.thread_time() - t0
-                best[name, i, j] = min(t, best.get((name, i, j), np.inf))
+                times[name, i, j].append(time.thread_time() - t0)
     out = {"sizes_I": list(sizes_i), "sizes_J": list(sizes_j), "J_fixed": j_fixed,
            "I_fixed": i_fixed}
     for name in fns:
-        t_i = [best[name, i, j_fixed] for i in sizes_i]
-        t_j = [best[name, i_fixed, j] for j in sizes_j]
-        out[f"seconds_I_{name}"], out[f"seconds_J_{name}"] = t_i, t_j
-        out[f"exponent_I_{name}"] = _exponent(sizes_i, t_i)
-        out[f"exponent_J_{name}"] = _exponent(sizes_j, t_j)
+        r_i = np.array([times[name, i, j_fixed] for i in sizes_i])  # (sizes, rounds)
+        r_j = np.array([times[name, i_fixed, j] for j in sizes_j])
+        out[f"seconds_I_{name}"] = r_i.min(axis=1).tolist()
+        out[f"seconds_J_{name}"] = r_j.min(axis=1).tolist()
+        out[f"exponent_I_{name}"] = _median_slope(sizes_i, r_i)
+        out[f"exponent_J_{name}"] = _median_slope(sizes_j, r_j)
     return out
+
+
+def _median_slope(sizes, seconds) -> float:
+    """Median over the rounds (columns of ``seconds``) of each round's :func:`_exponent`."""
+    return float(np.median([_exponent(sizes, seconds[:, r]) for r in range(seconds.shape[1])]))
 
 
 def growth_rows(g: dict) -> list[BenchRow]:

@@ -344,3 +344,21 @@ def test_growth_problem_is_the_worst_case_of_fig1_and_exponent_fit():
     sizes = np.array([8.0, 16, 32])
     assert _exponent(sizes, 3e-4 * sizes**2) == pytest.approx(2.0)
     assert _exponent(sizes, 5e-3 + 0 * sizes) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_median_round_slope_ignores_slow_rounds_that_per_size_minima_mix():
+    from repro.benchmarks.entropy import _exponent, _median_slope, growth
+
+    sizes = np.array([32.0, 64, 128])
+    base = 1e-3 * sizes**2  # exponent 2
+    # three rounds, each at its own speed (the machine's load), one with a burst on one size
+    seconds = np.column_stack([base * 1.0, base * 1.4, base * 0.8])
+    seconds[0, 2] *= 3.0
+    assert _median_slope(sizes, seconds) == pytest.approx(2.0)
+    # the fastest of each size comes from different rounds here and bends the slope
+    assert abs(_exponent(sizes, seconds.min(axis=1)) - 2.0) > 0.05
+    g = growth(sizes_i=(4, 8), sizes_j=(2, 4), i_fixed=4, j_fixed=2, rounds=3)
+    assert set(g) >= {"exponent_I_literal", "exponent_J_snapped", "seconds_I_literal"}
+    assert len(g["seconds_J_snapped"]) == 2 and min(g["seconds_I_literal"]) > 0
+    with pytest.raises(ValueError, match="rounds"):
+        growth(rounds=0)
