@@ -270,8 +270,33 @@ def cast_rays(world, origins, directions, max_range: float, *, z: float | None =
     """
     max_range, z, ignore_kinds = _cast_args(max_range, z, ignore_kinds)
     _check_world(world)
-    o, d, o_rows = _rays(origins, directions)
+    _, d, o_rows = _rays(origins, directions)
     include_circles = as_bool("include_circles", include_circles)
+    return _first_hit(world, o_rows, d, max_range, z, include_circles, ignore_kinds)
+
+
+def cast_beams(world, position: np.ndarray, directions: np.ndarray, max_range: float,
+               z: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`cast_rays` for a range sensor that has checked its arguments once: ``position``
+    a finite (2,) point within ``MAX_COORD`` (a checked pose's first two entries),
+    ``directions`` (R, 2) rows ``(cos a, sin a)`` of finite angles, ``max_range`` and ``z``
+    the sensor's checked floats; people and round objects included, posters ignored.
+
+    The directions are normalised as :func:`cast_rays` does (``(cos a, sin a)`` is a unit
+    vector only to rounding), so the result has the same bits; the checks of the public
+    function are what this skips (about 60 us of a 361-beam scan's 130 us)."""
+    with np.errstate(over="ignore", under="ignore"):
+        n = np.linalg.norm(directions, axis=1, keepdims=True)
+    return _first_hit(world, position.reshape(1, 2), directions / n, max_range, z, True,
+                      _POSTERS)
+
+
+_POSTERS = ("poster",)
+
+
+def _first_hit(world, o_rows, d, max_range, z, include_circles, ignore_kinds):
+    """The first hit of each ray from checked origins ``o_rows`` ((1, 2) or (R, 2)) along unit
+    directions ``d`` (R, 2) (the compiled loop, then ``max_range`` for the misses)."""
     seg = world.segments()
     a, e, length, slack, seg_off = _segment_terms(seg, z, ignore_kinds)
     if include_circles:

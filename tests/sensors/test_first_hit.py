@@ -133,3 +133,43 @@ def test_a_changed_segment_set_is_read_again():
         w.set_door(door.name, is_open)
         dist, _ = _same(w, o, -normal[None, :], 5.0, include_circles=False)
         assert bool(dist[0] == pytest.approx(0.3)) == (not is_open)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), world_i=st.integers(0, len(WORLDS) - 1),
+       on_wall=st.booleans())
+def test_range_sensors_read_what_cast_rays_reads(seed, world_i, on_wall):
+    """The laser and the infrared beams skip cast_rays' checks (cast_beams): the same bits as
+    cast_rays with the sensor's origin, directions, range and height, also from on a wall."""
+    from repro.sensors import Infrared, Laser
+
+    world = _world(WORLDS[world_i])
+    rng = np.random.default_rng(seed)
+    seg = world.segments()
+    if on_wall:
+        i = rng.integers(len(seg.a))
+        xy = seg.a[i] + rng.choice([0.0, 1.0, rng.uniform()]) * (seg.b[i] - seg.a[i])
+    else:
+        xy = rng.uniform(seg.a.min(axis=0), seg.a.max(axis=0))
+    pose = np.array([xy[0], xy[1], rng.uniform(-40.0, 40.0)])
+    for sensor in (Laser(), Laser(fov_deg=360, n_beams=90, max_range=3, height=0.1),
+                   Infrared(), Infrared(angles_deg=(10.0,), max_range=2)):
+        if isinstance(sensor, Laser):
+            got, ang, hit = sensor.scan(world, pose, return_hits=True)
+            a = pose[2] + ang
+        else:
+            got, hit = sensor.read(world, pose), None
+            a = pose[2] + np.radians(np.asarray(sensor.angles_deg, float))
+        d = np.column_stack([np.cos(a), np.sin(a)])
+        ref, ref_hit = cast_rays(world, pose[:2], d, sensor.max_range, z=sensor.height)
+        assert got.tobytes() == ref.tobytes()
+        if hit is not None:
+            assert hit.tobytes() == ref_hit.tobytes()
+
+
+def test_range_sensors_still_refuse_a_wrong_world_in_one_line():
+    from repro.sensors import Infrared, Laser
+
+    for read in (Laser().scan, Infrared().read):
+        with pytest.raises(TypeError, match="world must be a repro.world.World"):
+            read(object(), (0.0, 0.0, 0.0))
