@@ -36,6 +36,7 @@ import numpy as np
 import qpsolvers
 
 from repro.humanoid.cart_table import CartTable
+from repro.humanoid.qp_constraints import constraint_rows
 
 SOLVER = "daqp"
 
@@ -137,9 +138,18 @@ class QP:
 
 
 def selection(remaining: int, step_samples: int, N: int) -> tuple[np.ndarray, np.ndarray]:
-    """S_c (N,) and S (N, m): which step each of the samples k+1 .. k+N stands on."""
+    """S_c (N,) and S (N, m): which step each of the samples k+1 .. k+N stands on (read-only
+    arrays, kept per phase: a walk asks for the same few phases at every sample)."""
     if not 1 <= remaining <= step_samples:
         raise ValueError(f"remaining: must be in 1..{step_samples}, got {remaining!r}")
+    Sc, S, _ = _phase(remaining, step_samples, N)
+    return Sc, S
+
+
+@lru_cache(maxsize=256)
+def _phase(remaining, step_samples, N) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`selection`'s S_c and S, and the step (0: the current support, s: the s-th
+    future foot) of each sample; all read-only."""
     idx = np.arange(N)
     step = np.where(idx < remaining, 0, 1 + (idx - remaining) // step_samples)
     m = int(step.max())
@@ -147,7 +157,10 @@ def selection(remaining: int, step_samples: int, N: int) -> tuple[np.ndarray, np
     S = np.zeros((N, m))
     if m:
         S[idx[step > 0], step[step > 0] - 1] = 1.0
-    return Sc, S
+    sample_step = np.argmax(np.column_stack([Sc, S]), axis=1)
+    for a in (Sc, S, sample_step):
+        a.setflags(write=False)
+    return Sc, S, sample_step
 
 
 @lru_cache(maxsize=64)
@@ -210,12 +223,44 @@ def build_qp(params: WPGParams, com, support: Support, v_ref, thetas) -> QP:
             zero, b * (v_ref[ax] - p["Pvs"] @ com[:, ax]),
             c * (Sc * support.foot[ax] - p["Pzs"] @ com[:, ax]))])
     g = -M.T @ d
-    G, h = _constraints(params, com, support, thetas, Sc, S)
-    sample_step = np.argmax(np.column_stack([Sc, S]), axis=1)
+    sample_step = _phase(support.remaining, params.step_samples, N)[2]
+    G, h = _constraints(params, com, support, thetas, Sc, S, sample_step)
     return QP(H=H, g=g, G=G, h=h, M=M, d=d, m=m, sample_step=sample_step, thetas=thetas)
 
 
-def _constraints(params, com, support, thetas, Sc, S):
+def _constraints(params, com, support, thetas, Sc, S, step):
+    """``G, h`` of the ZMP and footstep constraints (:mod:`repro.humanoid.qp_constraints`,
+    compiled; the same bits as :func:`constraints_numpy`). ``step``: the foot each sample
+    stands on (0: the current support)."""
+    p = params.pred
+    m = S.shape[1]
+    zx0, zy0 = p["Pzs"] @ com[:, 0], p["Pzs"] @ com[:, 1]
+    all_th = np.concatenate([[support.theta], thetas])
+    th = all_th[step]
+    halves = np.where((step == 0)[:, None], np.asarray(support.half, float)[None],
+                      np.asarray(params.foot_half, float)[None])
+    # the footstep rows' trigonometry and first dot product as constraints_numpy takes them
+    foot_th = [all_th[s - 1] for s in range(1, m + 1)]
+    foot = np.asarray(support.foot, float)
+    prev0 = (np.array([np.array([np.cos(foot_th[0]), np.sin(foot_th[0])]) @ foot,
+                       np.array([-np.sin(foot_th[0]), np.cos(foot_th[0])]) @ foot])
+             if m else np.zeros(2))
+    lo_y, hi_y = np.empty(m), np.empty(m)
+    for s in range(1, m + 1):
+        lat = -support.side if s % 2 == 1 else support.side  # +1: the new foot goes left
+        lo_y[s - 1], hi_y[s - 1] = (params.step_y if lat > 0
+                                    else (-params.step_y[1], -params.step_y[0]))
+    return constraint_rows(
+        np.ascontiguousarray(p["Pzu"]), zx0, zy0, np.cos(th), np.sin(th),
+        np.ascontiguousarray(step, dtype=np.int64), halves,
+        np.asarray(support.centre, float), m,
+        np.array([np.cos(t) for t in foot_th]), np.array([np.sin(t) for t in foot_th]),
+        prev0, np.asarray(params.step_x, float), lo_y, hi_y)
+
+
+def constraints_numpy(params, com, support, thetas, Sc, S):
+    """:func:`_constraints` as whole-array numpy operations: the form the compiled rows must
+    equal, bit for bit."""
     N, p = params.N, params.pred
     m = S.shape[1]
     n = 2 * N + 2 * m
