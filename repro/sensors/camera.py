@@ -10,16 +10,22 @@ Pinhole geometry follows OpenCV: ``K = [[f, 0, cx], [0, f, cy], [0, 0, 1]]`` wit
 ``f = (W / 2) / tan(fov / 2)``, ``cx = (W - 1) / 2``, ``cy = (H - 1) / 2``; column u looks
 along ``(u - cx) / f`` to the right of the optical axis. The panoramic camera is cylindrical:
 column u looks at azimuth ``(cx - u) 2 pi / W`` left of the heading.
+
+:meth:`Camera.render` casts the rays and forms the per-column quantities in numpy and the
+pixels in compiled code (:mod:`repro.sensors.render_kernel`); :func:`render_numpy` is the
+array form it equals bit for bit.
 """
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 
 from repro.checks import as_bool, as_int, as_pose, as_real
 from repro.sensors.raycast import _check_world, intersect_all
+from repro.sensors.render_kernel import OK, render_pixels
 
 LIGHT_COLOR = np.array([255, 255, 235], float)
 #: pixels per image side at most (a typo such as 10**6 would otherwise exhaust memory)
@@ -154,83 +160,13 @@ class Camera:
 
         ``eye_height`` must lie strictly between the floor and the ceiling, ``pan`` be finite.
         A camera on or inside a surface sees that surface in every pixel it spans.
-        """
-        _check_world(world)
-        pose = as_pose("pose", pose)
-        hc = world.ceiling_height
-        eye_height = as_real("eye_height", eye_height, lo=0, hi=hc, lo_open=True,
-                             hi_open=True)
-        pan = as_real("pan", pan)
-        depth = as_bool("depth", depth)
-        W, H = int(self.width), int(self.height)
-        alpha = self.column_angles()
-        heading = pose[2] + pan
-        az = heading + alpha
-        dirs = np.column_stack([np.cos(az), np.sin(az)])
-        hits = intersect_all(world, pose[:2], dirs)
-        cosa = np.ones(W) if self.panoramic else np.cos(alpha)
-        f = self._focal_v()
-        cy = (H - 1) / 2
-        D = hits.t * cosa[:, None]  # (W, M) depth used for the vertical projection
-        with np.errstate(invalid="ignore", divide="ignore"):
-            lo = (cy - f * (hits.height - eye_height) / D) - 0.5  # rows covered: lo .. hi
-            hi = (cy - f * (hits.bottom - eye_height) / D) + 0.5
-        # per column only the surfaces that can be nearest in one of its pixels (in index
-        # order, then the others as padding, which are never the nearest)
-        order = _candidates(D, lo, hi)  # (W, K)
-        Dk = np.take_along_axis(D, order, axis=1)
-        rows = np.arange(H, dtype=float)[:, None, None]
-        covered = ((rows >= np.take_along_axis(lo, order, axis=1)[None])
-                   & (rows <= np.take_along_axis(hi, order, axis=1)[None]))
-        zb = np.where(covered, Dk[None, :, :], np.inf)  # (H, W, K)
-        if zb.shape[2]:
-            k = np.argmin(zb, axis=2)
-            d_surf = np.take_along_axis(zb, k[..., None], axis=2)[..., 0]
-            idx = order[np.arange(W)[None, :], k]  # (H, W) surface index
-        else:
-            idx = np.zeros((H, W), int)
-            d_surf = np.full((H, W), np.inf)
-        # ceiling above the horizon, floor below
-        vv = np.arange(H, dtype=float)[:, None] - cy
-        with np.errstate(divide="ignore"):
-            d_plane = np.where(vv < 0, (hc - eye_height) * f / -vv, eye_height * f / vv)
-        d_plane = np.broadcast_to(np.where(np.isfinite(d_plane), d_plane, 1e9), (H, W))
-        use_surface = d_surf < d_plane
-        d_pix = np.where(use_surface, d_surf, d_plane)
-        z_pix = eye_height + (cy - np.arange(H, dtype=float))[:, None] * d_pix / f
 
-        surf = None
-        if zb.shape[2]:
-            s_pix = hits.s[np.arange(W)[None, :], idx]
-            base = hits.color.astype(float)[idx]
-            tex = _texture(hits.texture, idx, s_pix, z_pix)
-            normal_shade = self._orientation_shade(world, hits, az)[np.arange(W)[None, :], idx]
-            shade = tex * normal_shade / (1.0 + 0.06 * d_pix)
-            surf = base * shade[..., None]
-        # planes: ceiling with lights, floor with tiles
-        t_ray = d_plane / cosa[None, :]
-        px = pose[0] + t_ray * np.cos(az)[None, :]
-        py = pose[1] + t_ray * np.sin(az)[None, :]
-        ceiling = np.broadcast_to(vv < 0, (H, W))
-        plane = np.where((vv < 0)[..., None], world.ceiling_color.astype(float),
-                         world.floor_color.astype(float))  # (H, 1, 3): one colour per row
-        tiles = (np.floor(px / 0.5) + np.floor(py / 0.5)) % 2
-        plane_shade = np.where(ceiling, 1.0, 0.85 + 0.15 * tiles) / (1.0 + 0.04 * d_plane)
-        plane = plane * plane_shade[..., None]
-        if len(world.lights):
-            shown = ceiling & ~use_surface  # the ceiling pixels no surface hides
-            lit = np.zeros((H, W), bool)
-            dl = np.min((px[shown][:, None] - world.lights[:, 0]) ** 2
-                        + (py[shown][:, None] - world.lights[:, 1]) ** 2, axis=-1,
-                        initial=np.inf)
-            lit[shown] = dl <= world.light_radius ** 2
-            plane = np.where(lit[..., None], LIGHT_COLOR, plane)
-        # no surface is nearer than a plane where there is none (d_surf = inf)
-        img = plane if surf is None else np.where(use_surface[..., None], surf, plane)
-        out = np.clip(np.rint(img), 0, 255).astype(np.uint8)
-        if depth:
-            return out, d_pix
-        return out
+        The rays and the per-column quantities are formed in numpy, the pixels by the
+        compiled :func:`repro.sensors.render_kernel.render_pixels`: the same bits as the
+        array form :func:`render_numpy`.
+        """
+        pose, eye_height, pan, depth = _render_args(world, pose, eye_height, pan, depth)
+        return _render_compiled(self, world, pose, eye_height, pan, depth)
 
     @staticmethod
     def _orientation_shade(world, hits, az: np.ndarray) -> np.ndarray:
@@ -244,3 +180,151 @@ class Camera:
         n_circ = hits.t.shape[1] - hits.n_segments
         shade = np.hstack([0.6 + 0.4 * cos_seg, np.full((len(az), n_circ), 0.9)])
         return shade
+
+
+def _render_args(world, pose, eye_height, pan, depth):
+    """The checked arguments of :meth:`Camera.render`: pose (3,) float64, eye height, pan
+    and depth flag (the world is only checked)."""
+    _check_world(world)
+    pose = as_pose("pose", pose)
+    hc = world.ceiling_height
+    eye_height = as_real("eye_height", eye_height, lo=0, hi=hc, lo_open=True,
+                         hi_open=True)
+    pan = as_real("pan", pan)
+    depth = as_bool("depth", depth)
+    return pose, eye_height, pan, depth
+
+
+def render_numpy(camera: Camera, world, pose, eye_height: float = 0.3, pan: float = 0.0,
+                 depth: bool = False):
+    """:meth:`Camera.render` with (H, W, K) arrays: the vectorised z-buffer over each
+    column's candidate surfaces (:func:`_candidates`), the planes, textures, shading and
+    lights as whole-image array expressions. The reference the compiled path must equal,
+    bit for bit (``tests/sensors/test_render_kernel.py``), and its fallback."""
+    pose, eye_height, pan, depth = _render_args(world, pose, eye_height, pan, depth)
+    return _render_numpy(camera, world, pose, eye_height, pan, depth)
+
+
+def _render_numpy(camera: Camera, world, pose, eye_height: float, pan: float, depth: bool):
+    """:func:`render_numpy` on checked arguments."""
+    hc = world.ceiling_height
+    W, H = int(camera.width), int(camera.height)
+    alpha = camera.column_angles()
+    heading = pose[2] + pan
+    az = heading + alpha
+    dirs = np.column_stack([np.cos(az), np.sin(az)])
+    hits = intersect_all(world, pose[:2], dirs)
+    cosa = np.ones(W) if camera.panoramic else np.cos(alpha)
+    f = camera._focal_v()
+    cy = (H - 1) / 2
+    D = hits.t * cosa[:, None]  # (W, M) depth used for the vertical projection
+    with np.errstate(invalid="ignore", divide="ignore"):
+        lo = (cy - f * (hits.height - eye_height) / D) - 0.5  # rows covered: lo .. hi
+        hi = (cy - f * (hits.bottom - eye_height) / D) + 0.5
+    # per column only the surfaces that can be nearest in one of its pixels (in index
+    # order, then the others as padding, which are never the nearest)
+    order = _candidates(D, lo, hi)  # (W, K)
+    Dk = np.take_along_axis(D, order, axis=1)
+    rows = np.arange(H, dtype=float)[:, None, None]
+    covered = ((rows >= np.take_along_axis(lo, order, axis=1)[None])
+               & (rows <= np.take_along_axis(hi, order, axis=1)[None]))
+    zb = np.where(covered, Dk[None, :, :], np.inf)  # (H, W, K)
+    if zb.shape[2]:
+        k = np.argmin(zb, axis=2)
+        d_surf = np.take_along_axis(zb, k[..., None], axis=2)[..., 0]
+        idx = order[np.arange(W)[None, :], k]  # (H, W) surface index
+    else:
+        idx = np.zeros((H, W), int)
+        d_surf = np.full((H, W), np.inf)
+    # ceiling above the horizon, floor below
+    vv = np.arange(H, dtype=float)[:, None] - cy
+    with np.errstate(divide="ignore"):
+        d_plane = np.where(vv < 0, (hc - eye_height) * f / -vv, eye_height * f / vv)
+    d_plane = np.broadcast_to(np.where(np.isfinite(d_plane), d_plane, 1e9), (H, W))
+    use_surface = d_surf < d_plane
+    d_pix = np.where(use_surface, d_surf, d_plane)
+    z_pix = eye_height + (cy - np.arange(H, dtype=float))[:, None] * d_pix / f
+
+    surf = None
+    if zb.shape[2]:
+        s_pix = hits.s[np.arange(W)[None, :], idx]
+        base = hits.color.astype(float)[idx]
+        tex = _texture(hits.texture, idx, s_pix, z_pix)
+        normal_shade = camera._orientation_shade(world, hits, az)[np.arange(W)[None, :], idx]
+        shade = tex * normal_shade / (1.0 + 0.06 * d_pix)
+        surf = base * shade[..., None]
+    # planes: ceiling with lights, floor with tiles
+    t_ray = d_plane / cosa[None, :]
+    px = pose[0] + t_ray * np.cos(az)[None, :]
+    py = pose[1] + t_ray * np.sin(az)[None, :]
+    ceiling = np.broadcast_to(vv < 0, (H, W))
+    plane = np.where((vv < 0)[..., None], world.ceiling_color.astype(float),
+                     world.floor_color.astype(float))  # (H, 1, 3): one colour per row
+    tiles = (np.floor(px / 0.5) + np.floor(py / 0.5)) % 2
+    plane_shade = np.where(ceiling, 1.0, 0.85 + 0.15 * tiles) / (1.0 + 0.04 * d_plane)
+    plane = plane * plane_shade[..., None]
+    if len(world.lights):
+        shown = ceiling & ~use_surface  # the ceiling pixels no surface hides
+        lit = np.zeros((H, W), bool)
+        dl = np.min((px[shown][:, None] - world.lights[:, 0]) ** 2
+                    + (py[shown][:, None] - world.lights[:, 1]) ** 2, axis=-1,
+                    initial=np.inf)
+        lit[shown] = dl <= world.light_radius ** 2
+        plane = np.where(lit[..., None], LIGHT_COLOR, plane)
+    # no surface is nearer than a plane where there is none (d_surf = inf)
+    img = plane if surf is None else np.where(use_surface[..., None], surf, plane)
+    out = np.clip(np.rint(img), 0, 255).astype(np.uint8)
+    if depth:
+        return out, d_pix
+    return out
+
+
+@functools.lru_cache(maxsize=64)
+def _texture_numbers(names: tuple[str, ...]) -> np.ndarray:
+    """Each surface's texture as its number in TEXTURES (-1: plain), as :func:`_texture`
+    numbers them (kept for the last few surface lists: a world's change only with its
+    surfaces; the kernel only reads them)."""
+    return np.array([TEXTURES.index(n) if n in TEXTURES else -1 for n in names], dtype=np.int64)
+
+
+def _render_compiled(camera: Camera, world, pose, eye_height: float, pan: float, depth: bool):
+    """:meth:`Camera.render` on checked arguments: the rays and the per-column quantities as
+    in :func:`_render_numpy` (the same numpy expressions), the pixels by
+    :func:`repro.sensors.render_kernel.render_pixels`; an image with a pixel whose conversion
+    numpy leaves to the platform (see there) is rendered by :func:`_render_numpy`."""
+    hc = world.ceiling_height
+    W, H = int(camera.width), int(camera.height)
+    alpha = camera.column_angles()
+    heading = pose[2] + pan
+    az = heading + alpha
+    cos_az, sin_az = np.cos(az), np.sin(az)
+    hits = intersect_all(world, pose[:2], np.column_stack([cos_az, sin_az]))
+    cosa = np.ones(W) if camera.panoramic else np.cos(alpha)
+    f = camera._focal_v()
+    cy = (H - 1) / 2
+    D = hits.t * cosa[:, None]  # (W, M) depth used for the vertical projection
+    with np.errstate(invalid="ignore", divide="ignore"):
+        lo = (cy - f * (hits.height - eye_height) / D) - 0.5  # rows covered: lo .. hi
+        hi = (cy - f * (hits.bottom - eye_height) / D) + 0.5
+    # ceiling above the horizon, floor below: one depth per row
+    vv = np.arange(H, dtype=float) - cy
+    with np.errstate(divide="ignore"):
+        d_plane = np.where(vv < 0, (hc - eye_height) * f / -vv, eye_height * f / vv)
+    d_plane = np.where(np.isfinite(d_plane), d_plane, 1e9)
+    M = D.shape[1]
+    shade = camera._orientation_shade(world, hits, az) if M else np.zeros((W, 0))
+    tex = _texture_numbers(tuple(hits.texture))
+    lights = world.lights
+    light_r2 = float(world.light_radius ** 2) if len(lights) else 0.0
+    img, d_pix, status = render_pixels(
+        np.ascontiguousarray(D), np.ascontiguousarray(lo), np.ascontiguousarray(hi),
+        np.ascontiguousarray(hits.s, dtype=float), np.ascontiguousarray(shade, dtype=float),
+        np.ascontiguousarray(hits.color, dtype=float).reshape(M, 3), tex, d_plane, cosa,
+        cos_az, sin_az, float(pose[0]), float(pose[1]), float(eye_height), float(f),
+        float(cy), world.ceiling_color.astype(float), world.floor_color.astype(float),
+        np.ascontiguousarray(lights, dtype=float).reshape(-1, 2), light_r2, LIGHT_COLOR)
+    if status != OK:
+        return _render_numpy(camera, world, pose, eye_height, pan, depth)
+    if depth:
+        return img, d_pix
+    return img
