@@ -205,15 +205,17 @@ def render_numpy(camera: Camera, world, pose, eye_height: float = 0.3, pan: floa
     return _render_numpy(camera, world, pose, eye_height, pan, depth)
 
 
-def _render_numpy(camera: Camera, world, pose, eye_height: float, pan: float, depth: bool):
-    """:func:`render_numpy` on checked arguments."""
-    hc = world.ceiling_height
+def _columns(camera: Camera, world, pose, eye_height: float, pan: float) -> tuple:
+    """What both forms of the renderer compute per column: the image size W, H, each column's
+    azimuth and its cosine and sine, the hits of its ray (:func:`intersect_all`), the cosine of
+    its angle to the optical axis (1 for the panorama), the vertical focal length and centre
+    row, and each surface's depth along the optical axis D and rows covered lo .. hi (W, M)."""
     W, H = int(camera.width), int(camera.height)
     alpha = camera.column_angles()
     heading = pose[2] + pan
     az = heading + alpha
-    dirs = np.column_stack([np.cos(az), np.sin(az)])
-    hits = intersect_all(world, pose[:2], dirs)
+    cos_az, sin_az = np.cos(az), np.sin(az)
+    hits = intersect_all(world, pose[:2], np.column_stack([cos_az, sin_az]))
     cosa = np.ones(W) if camera.panoramic else np.cos(alpha)
     f = camera._focal_v()
     cy = (H - 1) / 2
@@ -221,6 +223,14 @@ def _render_numpy(camera: Camera, world, pose, eye_height: float, pan: float, de
     with np.errstate(invalid="ignore", divide="ignore"):
         lo = (cy - f * (hits.height - eye_height) / D) - 0.5  # rows covered: lo .. hi
         hi = (cy - f * (hits.bottom - eye_height) / D) + 0.5
+    return W, H, az, cos_az, sin_az, hits, cosa, f, cy, D, lo, hi
+
+
+def _render_numpy(camera: Camera, world, pose, eye_height: float, pan: float, depth: bool):
+    """:func:`render_numpy` on checked arguments."""
+    hc = world.ceiling_height
+    W, H, az, _, _, hits, cosa, f, cy, D, lo, hi = _columns(camera, world, pose, eye_height,
+                                                             pan)
     # per column only the surfaces that can be nearest in one of its pixels (in index
     # order, then the others as padding, which are never the nearest)
     order = _candidates(D, lo, hi)  # (W, K)
@@ -293,19 +303,8 @@ def _render_compiled(camera: Camera, world, pose, eye_height: float, pan: float,
     :func:`repro.sensors.render_kernel.render_pixels`; an image with a pixel whose conversion
     numpy leaves to the platform (see there) is rendered by :func:`_render_numpy`."""
     hc = world.ceiling_height
-    W, H = int(camera.width), int(camera.height)
-    alpha = camera.column_angles()
-    heading = pose[2] + pan
-    az = heading + alpha
-    cos_az, sin_az = np.cos(az), np.sin(az)
-    hits = intersect_all(world, pose[:2], np.column_stack([cos_az, sin_az]))
-    cosa = np.ones(W) if camera.panoramic else np.cos(alpha)
-    f = camera._focal_v()
-    cy = (H - 1) / 2
-    D = hits.t * cosa[:, None]  # (W, M) depth used for the vertical projection
-    with np.errstate(invalid="ignore", divide="ignore"):
-        lo = (cy - f * (hits.height - eye_height) / D) - 0.5  # rows covered: lo .. hi
-        hi = (cy - f * (hits.bottom - eye_height) / D) + 0.5
+    W, H, az, cos_az, sin_az, hits, cosa, f, cy, D, lo, hi = _columns(camera, world, pose,
+                                                                       eye_height, pan)
     # ceiling above the horizon, floor below: one depth per row
     vv = np.arange(H, dtype=float) - cy
     with np.errstate(divide="ignore"):
