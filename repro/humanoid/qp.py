@@ -140,10 +140,15 @@ class QP:
 def selection(remaining: int, step_samples: int, N: int) -> tuple[np.ndarray, np.ndarray]:
     """S_c (N,) and S (N, m): which step each of the samples k+1 .. k+N stands on (read-only
     arrays, kept per phase: a walk asks for the same few phases at every sample)."""
+    Sc, S, _ = _checked_phase(remaining, step_samples, N)
+    return Sc, S
+
+
+def _checked_phase(remaining, step_samples, N):
+    """:func:`_phase` after the check of ``remaining`` that :func:`selection` documents."""
     if not 1 <= remaining <= step_samples:
         raise ValueError(f"remaining: must be in 1..{step_samples}, got {remaining!r}")
-    Sc, S, _ = _phase(remaining, step_samples, N)
-    return Sc, S
+    return _phase(remaining, step_samples, N)
 
 
 @lru_cache(maxsize=256)
@@ -209,7 +214,7 @@ def build_qp(params: WPGParams, com, support: Support, v_ref, thetas) -> QP:
     if v_ref.shape != (2,) or not np.all(np.isfinite(v_ref)):
         raise ValueError(f"v_ref: expected 2 finite velocities, got {v_ref!r}")
     N, p = params.N, params.pred
-    Sc, S = selection(support.remaining, params.step_samples, N)
+    Sc, S, sample_step = _checked_phase(support.remaining, params.step_samples, N)
     m = S.shape[1]
     thetas = np.atleast_1d(np.asarray(thetas, float))
     if len(thetas) < m:
@@ -223,17 +228,15 @@ def build_qp(params: WPGParams, com, support: Support, v_ref, thetas) -> QP:
             zero, b * (v_ref[ax] - p["Pvs"] @ com[:, ax]),
             c * (Sc * support.foot[ax] - p["Pzs"] @ com[:, ax]))])
     g = -M.T @ d
-    sample_step = _phase(support.remaining, params.step_samples, N)[2]
-    G, h = _constraints(params, com, support, thetas, Sc, S, sample_step)
+    G, h = _constraints(params, com, support, thetas, m, sample_step)
     return QP(H=H, g=g, G=G, h=h, M=M, d=d, m=m, sample_step=sample_step, thetas=thetas)
 
 
-def _constraints(params, com, support, thetas, Sc, S, step):
+def _constraints(params, com, support, thetas, m, step):
     """``G, h`` of the ZMP and footstep constraints (:mod:`repro.humanoid.qp_constraints`,
-    compiled; the same bits as :func:`constraints_numpy`). ``step``: the foot each sample
-    stands on (0: the current support)."""
+    compiled; the same bits as :func:`constraints_numpy`). ``m``: the future feet in the
+    horizon; ``step``: the foot each sample stands on (0: the current support)."""
     p = params.pred
-    m = S.shape[1]
     zx0, zy0 = p["Pzs"] @ com[:, 0], p["Pzs"] @ com[:, 1]
     all_th = np.concatenate([[support.theta], thetas])
     th = all_th[step]

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from repro.checks import as_array, as_bool, as_int, as_pose, as_real, as_rng
-from repro.sensors.raycast import _check_world, cast_beams
+from repro.sensors.raycast import cast_beams
 
 #: beams per laser at most (a SICK LMS has 361; the check keeps a typo from filling memory)
 MAX_BEAMS = 100_000
@@ -70,7 +70,6 @@ class Laser:
         return_hits = as_bool("return_hits", return_hits)
         ang = self.angles
         dirs = np.column_stack([np.cos(pose[2] + ang), np.sin(pose[2] + ang)])
-        _check_world(world)
         dist, hit = cast_beams(world, pose[:2], dirs, float(self.max_range), float(self.height))
         if rng is not None:
             valid = dist < self.max_range
@@ -130,7 +129,6 @@ class Infrared:
         as_rng("rng", rng, optional=True)
         ang = pose[2] + np.radians(np.asarray(self.angles_deg, float))
         dirs = np.column_stack([np.cos(ang), np.sin(ang)])
-        _check_world(world)
         dist, _ = cast_beams(world, pose[:2], dirs, float(self.max_range), float(self.height))
         if rng is not None and self.sigma > 0:
             dist = np.clip(dist + rng.normal(0.0, self.sigma, dist.shape), 0.0, self.max_range)

@@ -284,7 +284,8 @@ def cast_beams(world, position: np.ndarray, directions: np.ndarray, max_range: f
 
     The directions are normalised as :func:`cast_rays` does (``(cos a, sin a)`` is a unit
     vector only to rounding), so the result has the same bits; the checks of the public
-    function are what this skips (about 60 us of a 361-beam scan's 130 us)."""
+    function but the world's are what this skips (about 60 us of a 361-beam scan's 130 us)."""
+    _check_world(world)
     with np.errstate(over="ignore", under="ignore"):
         n = np.linalg.norm(directions, axis=1, keepdims=True)
     return _first_hit(world, position.reshape(1, 2), directions / n, max_range, z, True,
